@@ -1,0 +1,140 @@
+//! The one error type of the kinematics crate.
+
+use thiserror::Error;
+
+/// Everything that can go wrong when building or evaluating a [`Chain`](crate::Chain).
+///
+/// Variants carry the offending joint or link names and values so the CLI can print a
+/// message a user can act on without a debugger.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// The URDF text could not be parsed.
+    #[error("cannot parse URDF: {0}")]
+    Urdf(String),
+    /// A base or tip link name that the URDF does not contain.
+    #[error("unknown {role} link `{name}` (links: {known})")]
+    UnknownLink {
+        /// `"base"` or `"tip"`.
+        role: &'static str,
+        /// The name that was asked for.
+        name: String,
+        /// Comma-separated list of the links the robot has.
+        known: String,
+    },
+    /// A joint refers to a parent or child link the URDF does not define.
+    #[error("joint `{joint}` refers to undefined link `{link}`")]
+    UndefinedLink {
+        /// Joint name.
+        joint: String,
+        /// The missing link.
+        link: String,
+    },
+    /// The tip link is not below the base link in the kinematic tree.
+    #[error("link `{tip}` is not reachable from `{base}`: no serial path from base to tip")]
+    NoPath {
+        /// Base link.
+        base: String,
+        /// Tip link.
+        tip: String,
+    },
+    /// No tip was given and the tree has more than one leaf.
+    #[error("the robot is a tree with several leaf links ({leaves}); choose one with --tip")]
+    MultipleLeaves {
+        /// Comma-separated leaf link names.
+        leaves: String,
+    },
+    /// No base was given and the tree has no single root.
+    #[error("the robot has no single root link (roots: {roots})")]
+    NoSingleRoot {
+        /// Comma-separated root link names (may be empty for a cycle).
+        roots: String,
+    },
+    /// A link is the child of two joints.
+    #[error("link `{link}` has two parent joints: `{first}` and `{second}`")]
+    MultipleParents {
+        /// The link.
+        link: String,
+        /// First parent joint.
+        first: String,
+        /// Second parent joint.
+        second: String,
+    },
+    /// Following parents from a link comes back to it.
+    #[error("the joint graph has a cycle through link `{link}`")]
+    Cycle {
+        /// A link on the cycle.
+        link: String,
+    },
+    /// A floating, planar or spherical joint on the chain.
+    #[error(
+        "joint `{joint}` is {kind}: only revolute, continuous, prismatic and fixed joints are supported"
+    )]
+    UnsupportedJoint {
+        /// Joint name.
+        joint: String,
+        /// Its URDF type.
+        kind: &'static str,
+    },
+    /// A mimic joint on the chain.
+    #[error("joint `{joint}` mimics `{mimicked}`: mimic joints are not supported in serial chains")]
+    MimicJoint {
+        /// Joint name.
+        joint: String,
+        /// The joint it follows.
+        mimicked: String,
+    },
+    /// An axis of (near) zero length.
+    #[error("joint `{joint}` has a zero-length axis")]
+    ZeroAxis {
+        /// Joint name.
+        joint: String,
+    },
+    /// `lower > upper`.
+    #[error("joint `{joint}` has inverted limits: lower {lower} > upper {upper}")]
+    InvertedLimits {
+        /// Joint name.
+        joint: String,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+    /// A NaN or infinite number in the URDF where a finite one is needed.
+    #[error("{owner} `{name}` has a non-finite {field}")]
+    NonFinite {
+        /// `"joint"` or `"link"`.
+        owner: &'static str,
+        /// Its name.
+        name: String,
+        /// Which field (`origin xyz`, `axis`, `limit`, ...).
+        field: &'static str,
+    },
+    /// The chain from base to tip has no movable joint.
+    #[error("the chain from `{base}` to `{tip}` has no movable joint")]
+    NoJoints {
+        /// Base link.
+        base: String,
+        /// Tip link.
+        tip: String,
+    },
+    /// A joint vector of the wrong length.
+    #[error("expected {expected} joint values, got {got}")]
+    DofMismatch {
+        /// The chain's DOF.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
+    /// A NaN or infinite joint value.
+    #[error("joint value {index} is not finite ({value})")]
+    NonFiniteJointValue {
+        /// Position in the joint vector.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+}
+
+/// Result alias of this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,85 @@
+//! Shared CLI plumbing: loading robots, parsing number lists, output formats.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use modik_kinematics::Chain;
+
+/// Which chain of a robot file to use.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct ChainArgs {
+    /// Robot description: a URDF file.
+    pub(crate) robot: PathBuf,
+    /// Base link of the chain (default: the URDF's root link).
+    #[arg(long, value_name = "LINK")]
+    pub(crate) base: Option<String>,
+    /// Tip link of the chain (default: the single leaf link).
+    #[arg(long, value_name = "LINK")]
+    pub(crate) tip: Option<String>,
+}
+
+/// Text for people or JSON for tools.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Format {
+    /// Human-readable text.
+    Text,
+    /// JSON on stdout.
+    Json,
+}
+
+/// A robot loaded from disk: the parsed URDF (for geometry) and the chain.
+#[derive(Debug)]
+pub(crate) struct LoadedRobot {
+    pub(crate) path: PathBuf,
+    pub(crate) urdf: modik_kinematics::urdf_rs::Robot,
+    pub(crate) chain: Chain,
+}
+
+/// Reads a robot file and builds the chain; errors name the file.
+pub(crate) fn load_robot(args: &ChainArgs) -> Result<LoadedRobot> {
+    let path = &args.robot;
+    let urdf = read_urdf(path)?;
+    let chain = Chain::from_urdf(&urdf, args.base.as_deref(), args.tip.as_deref())
+        .with_context(|| format!("{}", path.display()))?;
+    Ok(LoadedRobot {
+        path: path.clone(),
+        urdf,
+        chain,
+    })
+}
+
+/// Parses a URDF file, with the file name in every error.
+pub(crate) fn read_urdf(path: &Path) -> Result<modik_kinematics::urdf_rs::Robot> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    modik_kinematics::urdf_rs::read_from_string(&text)
+        .map_err(|e| anyhow::anyhow!("{}: not a valid URDF: {e}", path.display()))
+}
+
+/// Parses `a,b,c` into finite numbers; `what` names the option in errors.
+pub(crate) fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
+    text.split(',')
+        .map(|s| {
+            let s = s.trim();
+            let v: f64 = s
+                .parse()
+                .with_context(|| format!("{what}: `{s}` is not a number"))?;
+            if !v.is_finite() {
+                bail!("{what}: `{s}` is not a finite number");
+            }
+            Ok(v)
+        })
+        .collect()
+}
+
+/// Parses exactly `n` comma-separated finite numbers.
+pub(crate) fn parse_fixed<const N: usize>(text: &str, what: &str) -> Result<[f64; N]> {
+    let v = parse_list(text, what)?;
+    v.as_slice().try_into().map_err(|_| {
+        anyhow::anyhow!(
+            "{what}: expected {N} comma-separated numbers, got {}",
+            v.len()
+        )
+    })
+}

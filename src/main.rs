@@ -1,0 +1,39 @@
+//! `modik`: inverse kinematics workbench for modular and reconfigurable robots.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cli;
+
+/// Inverse kinematics workbench for modular and reconfigurable robots: finds every IK
+/// solution of a pose for any URDF serial chain.
+#[derive(Debug, Parser)]
+#[command(name = "modik", version, about, long_about = None, propagate_version = true)]
+struct Args {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Show the serial chain of a robot: joints, axes, limits, link lengths, λ_KC.
+    Info(cli::info::InfoArgs),
+    /// Forward kinematics: the tip pose for a joint vector.
+    Fk(cli::fk::FkArgs),
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let result = match args.command {
+        Command::Info(a) => cli::info::run(&a),
+        Command::Fk(a) => cli::fk::run(&a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
