@@ -1,0 +1,1 @@
+//! Module catalog and assemblies (work in progress in this commit).

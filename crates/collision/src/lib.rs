@@ -1,0 +1,1 @@
+//! Self-collision checks (work in progress in this commit).
