@@ -1,1 +1,62 @@
-//! All IK solutions of a target pose (work in progress in this commit).
+//! All inverse-kinematics solutions of a target pose for any serial [`Chain`]: the adaptive
+//! niching GA via coevolutionary sharing of Tabandeh, Clark & Melek (section 5 of the
+//! reference paper), its post-processing (section 6: filtering, subtractive clustering in
+//! [-π, π] then [0, 2π), refinement, global/local classification), a faster mode that hands
+//! over to refinement early, and a multistart baseline.
+//!
+//! ```
+//! use modik_kinematics::Chain;
+//! use modik_solver::{solve, Problem, SolveOptions};
+//! // planar 2R arm, links 1 m and 0.8 m: a position-only target has two solutions
+//! let urdf = r#"<robot name="2r">
+//!   <link name="base"/><link name="l1"/><link name="l2"/><link name="tip"/>
+//!   <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/>
+//!     <axis xyz="0 0 1"/></joint>
+//!   <joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/>
+//!     <origin xyz="1 0 0"/><axis xyz="0 0 1"/></joint>
+//!   <joint name="t" type="fixed"><parent link="l2"/><child link="tip"/>
+//!     <origin xyz="0.8 0 0"/></joint></robot>"#;
+//! let chain = Chain::from_urdf_str(urdf, None, None)?;
+//! let target = modik_kinematics::nalgebra::Vector3::new(1.2, 0.6, 0.0);
+//! let problem = Problem::position_only(&chain, target)?;
+//! let set = solve(&problem, &SolveOptions::default())?;
+//! assert_eq!(set.solutions.len(), 2);
+//! for s in &set.solutions {
+//!     assert!(s.error.position <= 1e-6);
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod cluster;
+mod error;
+mod niching;
+mod params;
+mod problem;
+mod refine;
+mod sbx;
+mod solve;
+
+pub use cluster::{subtractive_clustering, wrap_2pi, wrap_pi};
+pub use error::{Error, Result};
+pub use niching::{Niching, Termination};
+pub use params::{FastParams, GaParams, Mode, RefineParams, SolveOptions};
+pub use problem::Problem;
+pub use refine::{Refined, Refiner};
+pub use sbx::{sbx, sbx_pair};
+pub use solve::{RunStats, Solution, SolutionKind, SolutionSet, map_into_limits, solve};
+
+pub use modik_kinematics::Chain;
+
+/// The scalar type.
+pub type Real = f64;
+
+#[cfg(test)]
+mod tests {
+    fn assert_send_sync<T: Send + Sync>() {}
+    #[test]
+    fn shared_types_are_send_sync() {
+        assert_send_sync::<crate::Problem<'static>>();
+        assert_send_sync::<crate::SolutionSet>();
+        assert_send_sync::<crate::SolveOptions>();
+    }
+}

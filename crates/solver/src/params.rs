@@ -1,0 +1,238 @@
+//! Parameters: the paper's Table V ([`GaParams::for_dof`]), refinement tolerances and the
+//! solve modes.
+
+use serde::{Deserialize, Serialize};
+
+use crate::Real;
+use crate::error::{Error, Result};
+
+/// The niching GA's parameters (paper Table V). Every field can be overridden from RON.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct GaParams {
+    /// Businessman population b (default: 2n·2^(n−2)).
+    pub businessmen: usize,
+    /// Customer population c (default: 2n·b).
+    pub customers: usize,
+    /// Fitting index κ of eq. 13 (default: 1.2).
+    pub kappa: Real,
+    /// λ of eq. 15: how far d_min shrinks by t_max (default: 0.5).
+    pub lambda: Real,
+    /// ψ: the initial population is drawn from [q_min − ψ, q_max + ψ] (default: π).
+    pub psi: Real,
+    /// SBX distribution index η at the first generation (default: 2).
+    pub eta_start: Real,
+    /// SBX distribution index η at t_max (default: 5). The paper only says η rises from
+    /// about 2 to about 5; we raise it linearly in t/t_max, like d_min (eq. 15).
+    pub eta_end: Real,
+    /// Subtractive-clustering radius as a fraction of the [-π, π] width (default: 0.0796).
+    ///
+    /// Matlab's `subclust`, which the paper used, takes radii relative to the data range of
+    /// a unit hypercube; the joint angles were mapped into [-π, π], so 0.0796 is
+    /// 0.0796·2π ≈ 0.5 rad in joint space. Prismatic joints use their limit width.
+    pub r_cluster: Real,
+    /// Filtering threshold as a multiple of F_limit: ε = filter_mu·F_limit (default: 0.5 = μ).
+    pub filter_mu: Real,
+    /// Imprint attempts per businessman, n_limit (default: 3b).
+    pub n_limit: usize,
+    /// Tournament size n_t (default: 2).
+    pub tournament: usize,
+    /// μ of eq. 16: stop when the businessmen's mean fitness ≤ μ·F_limit (default: 0.5).
+    pub mu: Real,
+    /// Maximum number of generations t_max (default: 500).
+    pub t_max: usize,
+    /// Fraction l/n of joints crossed by SBX (default: 0.5, the paper's l = 0.5n).
+    pub crossover_fraction: Real,
+}
+
+impl GaParams {
+    /// Table V for an `n`-DOF search space.
+    #[must_use]
+    pub fn for_dof(n: usize) -> GaParams {
+        let n = n.max(1);
+        let b = (2 * n * (1usize << n.saturating_sub(2))).max(2);
+        // n = 1: 2n·2^(n−2) = 1, rounded up to 2 so niching has two businessmen
+        GaParams {
+            businessmen: b,
+            customers: 2 * n * b,
+            kappa: 1.2,
+            lambda: 0.5,
+            psi: std::f64::consts::PI,
+            eta_start: 2.0,
+            eta_end: 5.0,
+            r_cluster: 0.0796,
+            filter_mu: 0.5,
+            n_limit: 3 * b,
+            tournament: 2,
+            mu: 0.5,
+            t_max: 500,
+            crossover_fraction: 0.5,
+        }
+    }
+
+    /// Checks ranges; names the field at fault.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field: &'static str, reason: &str| {
+            Err(Error::InvalidParam {
+                field,
+                reason: reason.to_string(),
+            })
+        };
+        if self.businessmen < 1 {
+            return bad("businessmen", "must be at least 1");
+        }
+        if self.customers < 2 {
+            return bad("customers", "must be at least 2");
+        }
+        if self.tournament < 1 {
+            return bad("tournament", "must be at least 1");
+        }
+        if self.t_max < 1 {
+            return bad("t_max", "must be at least 1");
+        }
+        for (field, v) in [
+            ("kappa", self.kappa),
+            ("lambda", self.lambda),
+            ("psi", self.psi),
+            ("eta_start", self.eta_start),
+            ("eta_end", self.eta_end),
+            ("r_cluster", self.r_cluster),
+            ("filter_mu", self.filter_mu),
+            ("mu", self.mu),
+            ("crossover_fraction", self.crossover_fraction),
+        ] {
+            if !v.is_finite() || v < 0.0 {
+                return bad(field, "must be a finite number ≥ 0");
+            }
+        }
+        if self.r_cluster <= 0.0 {
+            return bad("r_cluster", "must be > 0");
+        }
+        if !(0.0..=1.0).contains(&self.lambda) {
+            return bad("lambda", "must lie in [0, 1]");
+        }
+        Ok(())
+    }
+}
+
+impl Default for GaParams {
+    /// Table V for 6 DOF.
+    fn default() -> Self {
+        GaParams::for_dof(6)
+    }
+}
+
+/// Refinement tolerances and limits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RefineParams {
+    /// A solution is global when E_P ≤ this (m) (default: 1e-6).
+    pub position_tol: Real,
+    /// ... and E_O ≤ this (rad) (default: 1e-6).
+    pub orientation_tol: Real,
+    /// Levenberg–Marquardt iterations per start (default: 60).
+    pub max_iters: usize,
+    /// Two solutions are the same when every revolute joint differs by ≤ this modulo 2π
+    /// (default: 1e-4 rad, DESIGN.md).
+    pub same_angle: Real,
+    /// ... and every prismatic joint by ≤ this (default: 1e-6 m).
+    pub same_distance: Real,
+}
+
+impl Default for RefineParams {
+    fn default() -> Self {
+        RefineParams {
+            position_tol: 1e-6,
+            orientation_tol: 1e-6,
+            max_iters: 60,
+            same_angle: 1e-4,
+            same_distance: 1e-6,
+        }
+    }
+}
+
+/// Parameters of the default `fast` mode (see [`crate::solve`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FastParams {
+    /// GA generations before hand-over to refinement (default: 8).
+    pub generations: usize,
+    /// Population scale against Table V: b and c are multiplied by this (default: 0.125).
+    pub population_scale: Real,
+    /// Stop when this many consecutive refinement starts found no new solution
+    /// (default: 48).
+    pub patience: usize,
+    /// Never fewer refinement starts than this in the completion phase (default: 64).
+    pub min_starts: usize,
+    /// Never more refinement starts than this in the completion phase (default: 600).
+    pub max_starts: usize,
+}
+
+impl Default for FastParams {
+    fn default() -> Self {
+        FastParams {
+            generations: 8,
+            population_scale: 0.125,
+            patience: 48,
+            min_starts: 64,
+            max_starts: 600,
+        }
+    }
+}
+
+/// Which algorithm a solve runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// The paper's algorithm with Table V parameters, to the letter.
+    Paper,
+    /// A small GA, early hand-over to refinement, and refinement restarts until no new
+    /// solution has appeared for a while (default).
+    #[default]
+    Fast,
+    /// Refinement from uniformly random starts only: the baseline.
+    Multistart,
+}
+
+impl Mode {
+    /// Lower-case name, as in the CLI and JSON.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Paper => "paper",
+            Mode::Fast => "fast",
+            Mode::Multistart => "multistart",
+        }
+    }
+}
+
+/// Everything a solve needs besides the problem.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SolveOptions {
+    /// Algorithm (default: fast).
+    pub mode: Mode,
+    /// Run seed; the same seed and problem give the same result (default: 1).
+    pub seed: u64,
+    /// GA parameters; `None` means Table V for the problem's DOF (default: None).
+    pub ga: Option<GaParams>,
+    /// Refinement parameters.
+    pub refine: RefineParams,
+    /// Fast-mode parameters.
+    pub fast: FastParams,
+    /// Multistart budget in FK evaluations; `None` means 200 starts (default: None).
+    pub multistart_fk_budget: Option<u64>,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            mode: Mode::Fast,
+            seed: 1,
+            ga: None,
+            refine: RefineParams::default(),
+            fast: FastParams::default(),
+            multistart_fk_budget: None,
+        }
+    }
+}

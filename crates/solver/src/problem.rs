@@ -1,0 +1,186 @@
+//! An IK problem: a chain, a target, the objective weights and optional joint locks.
+
+use modik_kinematics::nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use modik_kinematics::{Chain, JointKind, Objective, PoseError, pose_error};
+
+use crate::Real;
+use crate::error::{Error, Result};
+
+/// One IK problem. Borrows the chain, which stays shared and read-only.
+///
+/// The search runs over the *free* joints (those not locked); every solution is still a
+/// full joint vector in chain order.
+#[derive(Debug, Clone)]
+pub struct Problem<'a> {
+    chain: &'a Chain,
+    target: Isometry3<Real>,
+    position_only: bool,
+    objective: Objective,
+    /// Full joint vector with locked values in place (free entries are overwritten).
+    template: Vec<Real>,
+    free: Vec<usize>,
+}
+
+impl<'a> Problem<'a> {
+    /// Full-pose target (position and orientation) with the weights of eq. 9.
+    pub fn new(chain: &'a Chain, target: Isometry3<Real>) -> Result<Problem<'a>> {
+        let finite = target.translation.vector.iter().all(|v| v.is_finite())
+            && target.rotation.coords.iter().all(|v| v.is_finite());
+        if !finite {
+            return Err(Error::NonFiniteTarget);
+        }
+        Ok(Problem {
+            chain,
+            objective: Objective::for_target(chain, &target),
+            target,
+            position_only: false,
+            template: chain.mid_configuration(),
+            free: (0..chain.dof()).collect(),
+        })
+    }
+
+    /// Position-only target: w_o = 0, orientation free.
+    pub fn position_only(chain: &'a Chain, position: Vector3<Real>) -> Result<Problem<'a>> {
+        let mut p = Problem::new(
+            chain,
+            Isometry3::from_parts(Translation3::from(position), UnitQuaternion::identity()),
+        )?;
+        p.position_only = true;
+        p.objective = Objective::position_only();
+        Ok(p)
+    }
+
+    /// Holds `joint` at `value` (rad or m); the search runs over the other joints.
+    pub fn with_lock(mut self, joint: &str, value: Real) -> Result<Problem<'a>> {
+        let i = self
+            .chain
+            .joint_index(joint)
+            .ok_or_else(|| Error::UnknownLockJoint {
+                joint: joint.to_string(),
+                known: self.chain.joint_names().join(", "),
+            })?;
+        let j = &self.chain.joints()[i];
+        let in_limits = value.is_finite()
+            && (j.kind == JointKind::Continuous || (value >= j.lower && value <= j.upper));
+        if !in_limits {
+            return Err(Error::LockOutOfLimits {
+                joint: joint.to_string(),
+                value,
+                lower: j.lower,
+                upper: j.upper,
+            });
+        }
+        self.template[i] = value;
+        self.free.retain(|&f| f != i);
+        if self.free.is_empty() {
+            return Err(Error::AllJointsLocked {
+                dof: self.chain.dof(),
+            });
+        }
+        Ok(self)
+    }
+
+    /// The chain.
+    #[must_use]
+    pub fn chain(&self) -> &'a Chain {
+        self.chain
+    }
+
+    /// The target pose (identity rotation for position-only targets).
+    #[must_use]
+    pub fn target(&self) -> &Isometry3<Real> {
+        &self.target
+    }
+
+    /// Whether the orientation is free.
+    #[must_use]
+    pub fn is_position_only(&self) -> bool {
+        self.position_only
+    }
+
+    /// The objective weights (eq. 9).
+    #[must_use]
+    pub fn objective(&self) -> &Objective {
+        &self.objective
+    }
+
+    /// Indices (in chain order) of the joints the search runs over.
+    #[must_use]
+    pub fn free_joints(&self) -> &[usize] {
+        &self.free
+    }
+
+    /// Locked joints as (index, value).
+    #[must_use]
+    pub fn locks(&self) -> Vec<(usize, Real)> {
+        (0..self.chain.dof())
+            .filter(|i| !self.free.contains(i))
+            .map(|i| (i, self.template[i]))
+            .collect()
+    }
+
+    /// Dimension of the search space.
+    #[must_use]
+    pub fn dim(&self) -> usize {
+        self.free.len()
+    }
+
+    /// Whether the solution set is a continuum: more free joints than task constraints.
+    #[must_use]
+    pub fn is_redundant(&self) -> bool {
+        self.dim() > if self.position_only { 3 } else { 6 }
+    }
+
+    /// F_limit = F_obj(T_t, I) (eq. 16).
+    #[must_use]
+    pub fn f_limit(&self) -> Real {
+        let e = self.error_of_pose(&Isometry3::identity());
+        self.objective.eval(&e)
+    }
+
+    /// A full joint-vector buffer with the locked values set.
+    #[must_use]
+    pub fn full_buffer(&self) -> Vec<Real> {
+        self.template.clone()
+    }
+
+    /// Writes the free values `x` into the full vector `full`.
+    #[inline]
+    pub fn scatter(&self, x: &[Real], full: &mut [Real]) {
+        debug_assert_eq!(x.len(), self.free.len());
+        for (&i, &v) in self.free.iter().zip(x) {
+            full[i] = v;
+        }
+    }
+
+    /// The free part of a full vector.
+    #[must_use]
+    pub fn gather(&self, full: &[Real]) -> Vec<Real> {
+        self.free.iter().map(|&i| full[i]).collect()
+    }
+
+    /// Pose error of `pose` against the target (orientation ignored for position-only).
+    #[inline]
+    #[must_use]
+    pub fn error_of_pose(&self, pose: &Isometry3<Real>) -> PoseError {
+        let mut e = pose_error(&self.target, pose);
+        if self.position_only {
+            e.orientation = 0.0;
+        }
+        e
+    }
+
+    /// Pose error at free values `x`; `full` is scratch of length dof.
+    #[inline]
+    pub fn error_at(&self, x: &[Real], full: &mut [Real]) -> PoseError {
+        self.scatter(x, full);
+        self.error_of_pose(&self.chain.fk_unchecked(full))
+    }
+
+    /// Objective f (eq. 8) at free values `x`; `full` is scratch of length dof.
+    #[inline]
+    pub fn fitness_at(&self, x: &[Real], full: &mut [Real]) -> Real {
+        let e = self.error_at(x, full);
+        self.objective.eval(&e)
+    }
+}

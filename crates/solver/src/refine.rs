@@ -1,0 +1,218 @@
+//! Numerical refinement of niche centres (paper section 6.3).
+//!
+//! The paper uses a quasi-Newton method on the objective. The 6-D pose residual has an
+//! exact Jacobian (the geometric one), so a damped Gauss–Newton (Levenberg–Marquardt) on
+//! that residual converges quadratically where a quasi-Newton method on the scalar
+//! objective must first learn the curvature. It runs thousands of times per pose, so it
+//! works in buffers sized once per start: no allocation per iteration, where the
+//! `levenberg-marquardt` crate builds dynamic nalgebra matrices every iteration, and a
+//! quasi-Newton method on the scalar objective (argmin's L-BFGS) would have to learn
+//! curvature the Jacobian gives for free.
+
+use modik_kinematics::nalgebra::{Matrix6xX, Vector3};
+use modik_kinematics::{PoseError, rotation_angle};
+
+use crate::Real;
+use crate::params::RefineParams;
+use crate::problem::Problem;
+
+/// Result of one refinement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refined {
+    /// Free joint values reached.
+    pub x: Vec<Real>,
+    /// Pose error there.
+    pub error: PoseError,
+    /// Whether both tolerances are met.
+    pub converged: bool,
+    /// FK (+Jacobian) evaluations spent.
+    pub fk_evals: u64,
+}
+
+/// Reusable buffers for [`Refiner::refine`].
+#[derive(Debug)]
+pub struct Refiner {
+    full: Vec<Real>,
+    jac: Matrix6xX<Real>,
+    a: Vec<Real>,
+    g: Vec<Real>,
+    step: Vec<Real>,
+    x: Vec<Real>,
+    trial: Vec<Real>,
+}
+
+impl Refiner {
+    /// Buffers for `problem`.
+    #[must_use]
+    pub fn new(problem: &Problem<'_>) -> Refiner {
+        let m = problem.dim();
+        Refiner {
+            full: problem.full_buffer(),
+            jac: Matrix6xX::zeros(problem.chain().dof()),
+            a: vec![0.0; m * m],
+            g: vec![0.0; m],
+            step: vec![0.0; m],
+            x: vec![0.0; m],
+            trial: vec![0.0; m],
+        }
+    }
+
+    /// Residual [ΔP; rotation vector of R_t·Rᵀ] (3 or 6 rows) at the current FK pose.
+    fn residual(
+        problem: &Problem<'_>,
+        pose: &modik_kinematics::nalgebra::Isometry3<Real>,
+    ) -> [Real; 6] {
+        let t = problem.target();
+        let dp: Vector3<Real> = t.translation.vector - pose.translation.vector;
+        if problem.is_position_only() {
+            return [dp.x, dp.y, dp.z, 0.0, 0.0, 0.0];
+        }
+        let rot = t.rotation * pose.rotation.inverse();
+        let w = rot.scaled_axis();
+        [dp.x, dp.y, dp.z, w.x, w.y, w.z]
+    }
+
+    /// Levenberg–Marquardt from `x0` (free joint values) to the tolerances in `params`.
+    ///
+    /// Iterates past the tolerances by a factor of 1000 when it can (one or two extra
+    /// quadratic steps), so reported solutions are clean, not borderline.
+    pub fn refine(&mut self, problem: &Problem<'_>, x0: &[Real], params: &RefineParams) -> Refined {
+        let m = problem.dim();
+        let chain = problem.chain();
+        let free = problem.free_joints();
+        let rows = if problem.is_position_only() { 3 } else { 6 };
+        let tight_p = params.position_tol * 1e-3;
+        let tight_o = params.orientation_tol * 1e-3;
+        self.x.copy_from_slice(x0);
+        let mut evals = 0u64;
+        let mut lambda = 1e-3;
+
+        problem.scatter(&self.x, &mut self.full);
+        let mut pose = chain.jacobian_unchecked(&self.full, &mut self.jac);
+        evals += 1;
+        let mut r = Self::residual(problem, &pose);
+        let mut cost = sq(&r[..rows]);
+        for _ in 0..params.max_iters {
+            let e = error_of(problem, &pose);
+            if e.position <= tight_p && e.orientation <= tight_o {
+                break;
+            }
+            // normal equations on the free columns: A = JᵀJ, g = Jᵀr
+            for (a, &ja) in free.iter().enumerate() {
+                let ca = self.jac.column(ja);
+                self.g[a] = (0..rows).map(|k| ca[k] * r[k]).sum();
+                for (b, &jb) in free.iter().enumerate().take(a + 1) {
+                    let cb = self.jac.column(jb);
+                    let v: Real = (0..rows).map(|k| ca[k] * cb[k]).sum();
+                    self.a[a * m + b] = v;
+                    self.a[b * m + a] = v;
+                }
+            }
+            let mut improved = false;
+            for _ in 0..12 {
+                if !solve_damped(&self.a, &self.g, lambda, m, &mut self.step) {
+                    lambda *= 4.0;
+                    continue;
+                }
+                for k in 0..m {
+                    self.trial[k] = self.x[k] + self.step[k];
+                }
+                problem.scatter(&self.trial, &mut self.full);
+                let p_trial = chain.fk_unchecked(&self.full);
+                evals += 1;
+                let r_trial = Self::residual(problem, &p_trial);
+                let c_trial = sq(&r_trial[..rows]);
+                if c_trial < cost {
+                    self.x.copy_from_slice(&self.trial);
+                    lambda = (lambda * 0.25).max(1e-12);
+                    improved = true;
+                    break;
+                }
+                lambda *= 4.0;
+            }
+            if !improved {
+                break; // stalled: a local optimum of the residual
+            }
+            problem.scatter(&self.x, &mut self.full);
+            pose = chain.jacobian_unchecked(&self.full, &mut self.jac);
+            evals += 1;
+            r = Self::residual(problem, &pose);
+            cost = sq(&r[..rows]);
+        }
+        let error = error_of(problem, &pose);
+        Refined {
+            x: self.x.clone(),
+            converged: error.position <= params.position_tol
+                && error.orientation <= params.orientation_tol,
+            error,
+            fk_evals: evals,
+        }
+    }
+}
+
+fn error_of(
+    problem: &Problem<'_>,
+    pose: &modik_kinematics::nalgebra::Isometry3<Real>,
+) -> PoseError {
+    let t = problem.target();
+    PoseError {
+        position: (t.translation.vector - pose.translation.vector).norm(),
+        orientation: if problem.is_position_only() {
+            0.0
+        } else {
+            rotation_angle(&(t.rotation * pose.rotation.inverse()))
+        },
+    }
+}
+
+fn sq(v: &[Real]) -> Real {
+    v.iter().map(|x| x * x).sum()
+}
+
+/// Solves (A + λ·(diag(A) + 1e-9)) s = g by Cholesky, in place in `s`; false if not SPD.
+/// Marquardt's diagonal scaling keeps the step invariant to joint units (rad vs m).
+fn solve_damped(a: &[Real], g: &[Real], lambda: Real, m: usize, s: &mut [Real]) -> bool {
+    // L stored in a stack buffer for m ≤ 16, which covers every realistic serial arm
+    let mut lbuf = [0.0; 256];
+    let mut heap;
+    let l: &mut [Real] = if m * m <= 256 {
+        &mut lbuf[..m * m]
+    } else {
+        heap = vec![0.0; m * m];
+        &mut heap
+    };
+    for i in 0..m {
+        for j in 0..=i {
+            let mut v = a[i * m + j];
+            if i == j {
+                v += lambda * (a[i * m + i] + 1e-9);
+            }
+            for k in 0..j {
+                v -= l[i * m + k] * l[j * m + k];
+            }
+            if i == j {
+                if v <= 0.0 || !v.is_finite() {
+                    return false;
+                }
+                l[i * m + i] = v.sqrt();
+            } else {
+                l[i * m + j] = v / l[j * m + j];
+            }
+        }
+    }
+    for i in 0..m {
+        let mut v = g[i];
+        for k in 0..i {
+            v -= l[i * m + k] * s[k];
+        }
+        s[i] = v / l[i * m + i];
+    }
+    for i in (0..m).rev() {
+        let mut v = s[i];
+        for k in i + 1..m {
+            v -= l[k * m + i] * s[k];
+        }
+        s[i] = v / l[i * m + i];
+    }
+    true
+}

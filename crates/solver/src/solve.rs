@@ -1,0 +1,444 @@
+//! The three solve modes and the post-processing of section 6: filtering, subtractive
+//! clustering twice, refinement, classification, mapping into limits, deduplication.
+
+use std::time::Instant;
+
+use modik_kinematics::{JointKind, PoseError};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::Real;
+use crate::cluster::{subtractive_clustering, wrap_2pi, wrap_pi};
+use crate::error::Result;
+use crate::niching::Niching;
+use crate::params::{GaParams, Mode, RefineParams, SolveOptions};
+use crate::problem::Problem;
+use crate::refine::{Refined, Refiner};
+
+/// Global solution or local optimum (DESIGN.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolutionKind {
+    /// Refinement reached both tolerances.
+    Global,
+    /// Refinement stalled above a tolerance.
+    LocalOptimum,
+}
+
+/// One refined joint vector.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Solution {
+    /// Full joint vector in chain order, inside the joint limits (revolute joints at their
+    /// representative in [-π, π) when that is within limits).
+    pub q: Vec<Real>,
+    /// E_P and E_O at `q`, computed by FK.
+    pub error: PoseError,
+    /// Global or local.
+    pub kind: SolutionKind,
+}
+
+/// Per-run statistics: the columns of the paper's Tables VI–IX and our own counters.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunStats {
+    /// GA generations run.
+    pub generations: usize,
+    /// N_GA: niche centres after the two clusterings (or refinement starts from the GA).
+    pub niches_ga: usize,
+    /// N_NM: distinct global solutions after refinement.
+    pub niches_nm: usize,
+    /// E^P_GA: smallest position error among niche centres before refinement (m).
+    pub ga_position_error: Real,
+    /// E^O_GA: smallest orientation error among niche centres before refinement (rad).
+    pub ga_orientation_error: Real,
+    /// E^J: mean per-joint change refinement made to the centres that became solutions (rad).
+    pub joint_correction: Real,
+    /// FK evaluations, GA and refinement (a Jacobian evaluation counts as one).
+    pub fk_evaluations: u64,
+    /// Refinement starts.
+    pub refinements: usize,
+    /// Converged refinements dropped because no representative lies within the limits.
+    pub out_of_limits: usize,
+    /// Wall time of the solve (s).
+    pub seconds: Real,
+}
+
+/// Everything a solve found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolutionSet {
+    /// Distinct global solutions, sorted by joint values.
+    pub solutions: Vec<Solution>,
+    /// The best distinct local optima (at most 8), best first.
+    pub local_optima: Vec<Solution>,
+    /// True when the problem is redundant (more free joints than task constraints): the
+    /// solutions are then distinct samples of a continuum, not the complete set.
+    pub continuum: bool,
+    /// Run statistics.
+    pub stats: RunStats,
+}
+
+const MAX_LOCAL_OPTIMA: usize = 8;
+/// Local optima closer than this (rad or m per joint) are one optimum: refinement stalls
+/// short of the exact stationary point.
+const SAME_LOCAL: Real = 1e-2;
+
+/// Finds all IK solutions of `problem`.
+///
+/// * [`Mode::Paper`]: Table V GA to termination (eq. 16), filter by ε, cluster in [-π, π]
+///   then [0, 2π), refine every centre.
+/// * [`Mode::Fast`]: a GA with a fraction of Table V's populations for a few generations,
+///   clustering and refinement of its centres, then refinement from random starts until no
+///   new solution has appeared in `patience` consecutive starts.
+/// * [`Mode::Multistart`]: refinement from uniformly random starts only, within an FK budget.
+///
+/// The same problem, options and seed give the same result on any number of threads.
+pub fn solve(problem: &Problem<'_>, opts: &SolveOptions) -> Result<SolutionSet> {
+    let start = Instant::now();
+    let ga_params = match &opts.ga {
+        Some(p) => p.clone(),
+        None => GaParams::for_dof(problem.dim()),
+    };
+    ga_params.validate()?;
+    let mut out = Collector::new(problem, &opts.refine);
+    match opts.mode {
+        Mode::Paper => run_paper(problem, ga_params, opts, &mut out),
+        Mode::Fast => run_fast(problem, ga_params, opts, &mut out),
+        Mode::Multistart => run_multistart(problem, opts, &mut out),
+    }
+    let mut set = out.finish();
+    set.stats.seconds = start.elapsed().as_secs_f64();
+    Ok(set)
+}
+
+fn run_paper(
+    problem: &Problem<'_>,
+    params: GaParams,
+    opts: &SolveOptions,
+    out: &mut Collector<'_>,
+) {
+    let eps = params.filter_mu * problem.f_limit();
+    let r_cluster = params.r_cluster;
+    let mut ga = Niching::new(problem, params, opts.seed);
+    ga.run();
+    out.stats.generations = ga.generation();
+    out.stats.fk_evaluations += ga.fk_evaluations();
+    // 6.1 filtering; an unreachable target may leave nothing, then the businessmen seed
+    let m = ga.dim();
+    let mut pts: Vec<Real> = ga
+        .customers()
+        .chunks(m)
+        .zip(ga.customer_fitness())
+        .filter(|&(_, &f)| f <= eps)
+        .flat_map(|(x, _)| x.iter().copied())
+        .collect();
+    if pts.is_empty() {
+        pts = ga.businessmen().to_vec();
+    }
+    let centres = cluster_twice(problem, &pts, r_cluster);
+    out.refine_centres(problem, &centres, &opts.refine);
+}
+
+fn run_fast(problem: &Problem<'_>, params: GaParams, opts: &SolveOptions, out: &mut Collector<'_>) {
+    let fast = &opts.fast;
+    let m = problem.dim();
+    let scale = fast.population_scale;
+    let b = ((params.businessmen as Real * scale).round() as usize).max(4);
+    let c = ((params.customers as Real * scale).round() as usize)
+        .max(4 * m)
+        .max(2 * b);
+    let small = GaParams {
+        businessmen: b,
+        customers: c,
+        n_limit: 3 * b,
+        t_max: params.t_max.min(fast.generations.max(1) * 4),
+        ..params.clone()
+    };
+    let r_cluster = small.r_cluster;
+    let mut ga = Niching::new(problem, small, opts.seed);
+    ga.run_for(fast.generations);
+    out.stats.generations = ga.generation();
+    out.stats.fk_evaluations += ga.fk_evaluations();
+    let centres = cluster_twice(problem, ga.customers(), r_cluster);
+    out.refine_centres(problem, &centres, &opts.refine);
+
+    // completion: random restarts until `patience` starts in a row found nothing new
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x9E37_79B9_7F4A_7C15);
+    let (lo, hi) = limits(problem);
+    let mut refiner = Refiner::new(problem);
+    let mut x = vec![0.0; m];
+    let mut since_new = 0;
+    let mut starts = 0;
+    while starts < fast.max_starts && (starts < fast.min_starts || since_new < fast.patience) {
+        for k in 0..m {
+            x[k] = rng.random_range(lo[k]..=hi[k]);
+        }
+        let r = refiner.refine(problem, &x, &opts.refine);
+        starts += 1;
+        since_new = if out.add(&r) { 0 } else { since_new + 1 };
+    }
+}
+
+fn run_multistart(problem: &Problem<'_>, opts: &SolveOptions, out: &mut Collector<'_>) {
+    let m = problem.dim();
+    let budget = opts.multistart_fk_budget;
+    let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+    let (lo, hi) = limits(problem);
+    let mut refiner = Refiner::new(problem);
+    let mut x = vec![0.0; m];
+    let mut starts = 0usize;
+    loop {
+        let done = match budget {
+            Some(b) => out.stats.fk_evaluations >= b,
+            None => starts >= 200,
+        };
+        if done {
+            break;
+        }
+        for k in 0..m {
+            x[k] = rng.random_range(lo[k]..=hi[k]);
+        }
+        let r = refiner.refine(problem, &x, &opts.refine);
+        out.add(&r);
+        starts += 1;
+    }
+}
+
+/// The limit box of the free joints (continuous joints: [-π, π]).
+fn limits(problem: &Problem<'_>) -> (Vec<Real>, Vec<Real>) {
+    let joints = problem.chain().joints();
+    problem
+        .free_joints()
+        .iter()
+        .map(|&i| (joints[i].lower, joints[i].upper))
+        .unzip()
+}
+
+/// Section 6.2: subtractive clustering with angles in [-π, π], then again on the centres
+/// mapped to [0, 2π) so that niches split by the ±π seam merge. Returns centre rows
+/// (wrapped into [-π, π)).
+fn cluster_twice(problem: &Problem<'_>, pts: &[Real], r_cluster: Real) -> Vec<Real> {
+    let m = problem.dim();
+    let joints = problem.chain().joints();
+    let free = problem.free_joints();
+    let rot: Vec<bool> = free
+        .iter()
+        .map(|&i| joints[i].kind.is_rotational())
+        .collect();
+    let radius: Vec<Real> = free
+        .iter()
+        .map(|&i| {
+            let j = &joints[i];
+            if j.kind.is_rotational() {
+                r_cluster * std::f64::consts::TAU
+            } else {
+                r_cluster * (j.upper - j.lower).max(1e-9)
+            }
+        })
+        .collect();
+    let mut wrapped: Vec<Real> = pts.to_vec();
+    for row in wrapped.chunks_mut(m) {
+        for (v, &r) in row.iter_mut().zip(&rot) {
+            if r {
+                *v = wrap_pi(*v);
+            }
+        }
+    }
+    let first = subtractive_clustering(&wrapped, m, &radius);
+    let mut seam: Vec<Real> = Vec::with_capacity(first.len() * m);
+    for &c in &first {
+        for (k, &r) in rot.iter().enumerate() {
+            let v = wrapped[c * m + k];
+            seam.push(if r { wrap_2pi(v) } else { v });
+        }
+    }
+    let second = subtractive_clustering(&seam, m, &radius);
+    second
+        .iter()
+        .flat_map(|&c| wrapped[first[c] * m..(first[c] + 1) * m].iter().copied())
+        .collect()
+}
+
+/// Gathers refined results into deduplicated, in-limit solution lists.
+struct Collector<'a> {
+    problem: &'a Problem<'a>,
+    params: &'a RefineParams,
+    solutions: Vec<Solution>,
+    local: Vec<Solution>,
+    stats: RunStats,
+    full: Vec<Real>,
+}
+
+impl<'a> Collector<'a> {
+    fn new(problem: &'a Problem<'a>, params: &'a RefineParams) -> Collector<'a> {
+        Collector {
+            problem,
+            params,
+            solutions: Vec::new(),
+            local: Vec::new(),
+            stats: RunStats {
+                ga_position_error: Real::INFINITY,
+                ga_orientation_error: Real::INFINITY,
+                ..RunStats::default()
+            },
+            full: problem.full_buffer(),
+        }
+    }
+
+    /// Refines every centre (in parallel, results in centre order) and records the
+    /// paper's before/after columns.
+    fn refine_centres(&mut self, problem: &Problem<'_>, centres: &[Real], params: &RefineParams) {
+        let m = problem.dim();
+        let results: Vec<(PoseError, Refined)> = centres
+            .par_chunks(m)
+            .with_min_len(8)
+            .map_init(
+                || (Refiner::new(problem), problem.full_buffer()),
+                |(refiner, full), x| {
+                    (
+                        problem.error_at(x, full),
+                        refiner.refine(problem, x, params),
+                    )
+                },
+            )
+            .collect();
+        self.stats.niches_ga = results.len();
+        let mut correction = (0.0, 0usize);
+        for ((before, r), x) in results.iter().zip(centres.chunks(m)) {
+            self.stats.fk_evaluations += 1;
+            self.stats.ga_position_error = self.stats.ga_position_error.min(before.position);
+            self.stats.ga_orientation_error =
+                self.stats.ga_orientation_error.min(before.orientation);
+            if r.converged {
+                let d: Real = r.x.iter().zip(x).map(|(a, b)| wrap_pi(a - b).abs()).sum();
+                correction.0 += d / m as Real;
+                correction.1 += 1;
+            }
+            self.add(r);
+        }
+        if correction.1 > 0 {
+            self.stats.joint_correction = correction.0 / correction.1 as Real;
+        }
+    }
+
+    /// Adds one refinement; true when it is a new global solution.
+    fn add(&mut self, r: &Refined) -> bool {
+        self.stats.refinements += 1;
+        self.stats.fk_evaluations += r.fk_evals;
+        self.problem.scatter(&r.x, &mut self.full);
+        let Some(q) = map_into_limits(self.problem, &self.full) else {
+            if r.converged {
+                self.stats.out_of_limits += 1;
+            }
+            return false;
+        };
+        let error = self
+            .problem
+            .error_of_pose(&self.problem.chain().fk_unchecked(&q));
+        let converged = error.position <= self.params.position_tol
+            && error.orientation <= self.params.orientation_tol;
+        let kind = if converged {
+            SolutionKind::Global
+        } else {
+            SolutionKind::LocalOptimum
+        };
+        let sol = Solution { q, error, kind };
+        if converged {
+            let (ang, dist) = (self.params.same_angle, self.params.same_distance);
+            insert_distinct(self.problem, &mut self.solutions, sol, ang, dist)
+        } else {
+            insert_distinct(self.problem, &mut self.local, sol, SAME_LOCAL, SAME_LOCAL);
+            false
+        }
+    }
+
+    fn finish(mut self) -> SolutionSet {
+        let objective = *self.problem.objective();
+        self.solutions
+            .sort_by(|a, b| a.q.partial_cmp(&b.q).unwrap_or(std::cmp::Ordering::Equal));
+        self.local.sort_by(|a, b| {
+            objective
+                .eval(&a.error)
+                .total_cmp(&objective.eval(&b.error))
+        });
+        self.local.truncate(MAX_LOCAL_OPTIMA);
+        if !self.stats.ga_position_error.is_finite() {
+            self.stats.ga_position_error = 0.0;
+            self.stats.ga_orientation_error = 0.0;
+        }
+        self.stats.niches_nm = self.solutions.len();
+        SolutionSet {
+            continuum: self.problem.is_redundant(),
+            solutions: self.solutions,
+            local_optima: self.local,
+            stats: self.stats,
+        }
+    }
+}
+
+/// Inserts `sol` unless an equal one (modulo 2π for angles) is there; keeps the more
+/// accurate of two equals. True when it was new.
+fn insert_distinct(
+    problem: &Problem<'_>,
+    list: &mut Vec<Solution>,
+    sol: Solution,
+    same_angle: Real,
+    same_distance: Real,
+) -> bool {
+    let joints = problem.chain().joints();
+    let same = |a: &[Real], b: &[Real]| {
+        a.iter().zip(b).zip(joints).all(|((x, y), j)| {
+            if j.kind.is_rotational() {
+                wrap_pi(x - y).abs() <= same_angle
+            } else {
+                (x - y).abs() <= same_distance
+            }
+        })
+    };
+    match list.iter_mut().find(|s| same(&s.q, &sol.q)) {
+        Some(existing) => {
+            let score = |e: &PoseError| e.position + e.orientation;
+            if score(&sol.error) < score(&existing.error) {
+                *existing = sol;
+            }
+            false
+        }
+        None => {
+            list.push(sol);
+            true
+        }
+    }
+}
+
+/// Tolerance for a value that overshoots a limit by rounding only.
+const LIMIT_SLACK: Real = 1e-9;
+
+/// The in-limit representative of a full joint vector: revolute angles modulo 2π (the one
+/// in [-π, π) when allowed, else the in-limit one nearest 0), continuous angles in [-π, π),
+/// prismatic values as they are. `None` when some joint has no in-limit value.
+#[must_use]
+pub fn map_into_limits(problem: &Problem<'_>, q: &[Real]) -> Option<Vec<Real>> {
+    use std::f64::consts::TAU;
+    q.iter()
+        .zip(problem.chain().joints())
+        .map(|(&v, j)| {
+            let (lo, hi) = (j.lower - LIMIT_SLACK, j.upper + LIMIT_SLACK);
+            match j.kind {
+                JointKind::Continuous => Some(wrap_pi(v)),
+                JointKind::Prismatic => (lo..=hi).contains(&v).then(|| v.clamp(j.lower, j.upper)),
+                JointKind::Revolute => {
+                    let w = wrap_pi(v);
+                    if (lo..=hi).contains(&w) {
+                        return Some(w.clamp(j.lower, j.upper));
+                    }
+                    let k_min = ((lo - w) / TAU).ceil() as i64;
+                    let k_max = ((hi - w) / TAU).floor() as i64;
+                    (k_min..=k_max)
+                        .map(|k| w + k as Real * TAU)
+                        .min_by(|a, b| a.abs().total_cmp(&b.abs()))
+                        .map(|v| v.clamp(j.lower, j.upper))
+                }
+            }
+        })
+        .collect()
+}

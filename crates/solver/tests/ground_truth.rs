@@ -1,0 +1,84 @@
+//! Recall and correctness against the ground-truth cases in tests/data/cases.
+
+mod common;
+
+use modik_solver::{Mode, Problem, SolveOptions, solve};
+
+/// Solves every reachable pose of `robot`; checks FK of each solution and returns
+/// (matched, total, extra) where extra counts solutions not in the ground truth.
+fn run(robot: &str, mode: Mode, max_poses: usize) -> (usize, usize, usize) {
+    let (chain, cases) = common::load(robot);
+    let opts = SolveOptions {
+        mode,
+        ..SolveOptions::default()
+    };
+    let (mut hit, mut total, mut extra) = (0, 0, 0);
+    for pose in cases.poses.iter().filter(|p| p.reachable).take(max_poses) {
+        let target = common::isometry(&pose.t);
+        let problem = Problem::new(&chain, target).unwrap();
+        let set = solve(&problem, &opts).unwrap();
+        for s in &set.solutions {
+            let e = modik_kinematics::pose_error(&target, &chain.fk(&s.q).unwrap());
+            assert!(
+                e.position <= 1e-6 && e.orientation <= 1e-6,
+                "{robot} pose {}: FK error {e:?}",
+                pose.index
+            );
+            assert!(
+                chain.within_limits(&s.q, 1e-12),
+                "{robot} pose {}: out of limits",
+                pose.index
+            );
+        }
+        let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
+        let h = common::matched(&pose.solutions, &found);
+        if h < pose.solutions.len() {
+            eprintln!(
+                "{robot} pose {}: {h}/{} (found {})",
+                pose.index,
+                pose.solutions.len(),
+                found.len()
+            );
+        }
+        hit += h;
+        total += pose.solutions.len();
+        extra += found.len().saturating_sub(h);
+    }
+    (hit, total, extra)
+}
+
+fn check_recall(robot: &str, mode: Mode, max_poses: usize, min_recall: f64) {
+    let (hit, total, extra) = run(robot, mode, max_poses);
+    let recall = hit as f64 / total as f64;
+    eprintln!("{robot} {mode:?}: recall {hit}/{total} = {recall:.4}, extra {extra}");
+    assert!(
+        recall >= min_recall,
+        "{robot} {mode:?} recall {recall} < {min_recall}"
+    );
+    assert_eq!(extra, 0, "{robot}: solutions not in the ground truth");
+}
+
+#[test]
+fn fast_mode_puma560_recall() {
+    check_recall("puma560", Mode::Fast, 30, 0.99);
+}
+
+#[test]
+fn fast_mode_ur5_recall() {
+    check_recall("ur5", Mode::Fast, 30, 0.99);
+}
+
+#[test]
+fn fast_mode_gen6r_recall() {
+    check_recall("gen6r", Mode::Fast, 30, 0.99);
+}
+
+#[test]
+fn fast_mode_arm4_recall() {
+    check_recall("arm4", Mode::Fast, 15, 0.99);
+}
+
+#[test]
+fn paper_mode_puma560_finds_all_eight() {
+    check_recall("puma560", Mode::Paper, 3, 0.99);
+}
