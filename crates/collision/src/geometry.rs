@@ -1,0 +1,274 @@
+//! parry shapes from URDF collision elements and obstacle descriptions.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use modik_kinematics::{isometry_from_urdf_pose, urdf_rs};
+use nalgebra::Isometry3;
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::shape::SharedShape;
+use serde::{Deserialize, Serialize};
+
+use crate::Real;
+use crate::convert::{pose_from_isometry, urdf_z_from_parry_y};
+use crate::error::{Error, Result};
+use crate::mesh::{MeshData, read_mesh, resolve_mesh_path};
+
+/// How mesh collision elements become parry shapes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MeshMode {
+    /// The convex hull of the mesh vertices (default): fast, robust penetration depths, and
+    /// conservative — a hull covers at least the mesh, so no collision is missed, but concave
+    /// parts (a gripper's opening) count as solid.
+    #[default]
+    ConvexHull,
+    /// The exact triangle mesh. Only surfaces are tested: a shape entirely inside a closed
+    /// mesh does not collide with it, and depths are those of triangle contacts.
+    TriMesh,
+}
+
+/// One collision shape rigidly attached to a link (or placed in the world, for obstacles).
+#[derive(Clone)]
+pub(crate) struct Element {
+    pub(crate) shape: SharedShape,
+    /// Pose of the parry shape frame in the link frame.
+    pub(crate) local: Pose,
+    /// Bounding sphere in the parry shape frame: the broad phase.
+    pub(crate) center: Vector,
+    pub(crate) radius: Real,
+}
+
+impl std::fmt::Debug for Element {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Element")
+            .field("shape", &self.shape.shape_type())
+            .field("local", &self.local)
+            .field("radius", &self.radius)
+            .finish()
+    }
+}
+
+impl Element {
+    /// A shape whose parry frame sits at `local` (nalgebra, link frame).
+    pub(crate) fn new(shape: SharedShape, local: &Isometry3<Real>) -> Element {
+        let sphere = shape.compute_local_bounding_sphere();
+        Element {
+            shape,
+            local: pose_from_isometry(local),
+            center: sphere.center,
+            radius: sphere.radius,
+        }
+    }
+}
+
+/// A URDF-style primitive, in its own frame: boxes centred, cylinders and capsules along z.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Primitive {
+    Box([Real; 3]),
+    Sphere(Real),
+    /// radius, full length along z
+    Cylinder(Real, Real),
+    /// radius, length of the cylindrical part along z
+    Capsule(Real, Real),
+}
+
+impl Primitive {
+    fn name(self) -> &'static str {
+        match self {
+            Primitive::Box(_) => "box",
+            Primitive::Sphere(_) => "sphere",
+            Primitive::Cylinder(..) => "cylinder",
+            Primitive::Capsule(..) => "capsule",
+        }
+    }
+
+    /// The first invalid dimension as `(field, value)`.
+    fn invalid_field(self) -> Option<(&'static str, Real)> {
+        let bad = |v: Real| !(v.is_finite() && v > 0.0);
+        match self {
+            Primitive::Box(s) => s.into_iter().find(|&v| bad(v)).map(|v| ("size", v)),
+            Primitive::Sphere(r) => bad(r).then_some(("radius", r)),
+            Primitive::Cylinder(r, l) => {
+                if bad(r) {
+                    Some(("radius", r))
+                } else {
+                    bad(l).then_some(("length", l))
+                }
+            }
+            Primitive::Capsule(r, l) => {
+                if bad(r) {
+                    Some(("radius", r))
+                } else {
+                    // a zero-length capsule is a sphere, which is fine
+                    (!(l.is_finite() && l >= 0.0)).then_some(("length", l))
+                }
+            }
+        }
+    }
+
+    /// The parry shape and its pose, given the primitive's URDF frame `frame`.
+    ///
+    /// `owner`/`is_obstacle` only name the culprit in errors.
+    pub(crate) fn element(
+        self,
+        frame: &Isometry3<Real>,
+        owner: &str,
+        is_obstacle: bool,
+    ) -> Result<Element> {
+        if let Some((field, value)) = self.invalid_field() {
+            return Err(if is_obstacle {
+                Error::InvalidObstacle {
+                    name: owner.to_string(),
+                    what: format!(
+                        "{} {field} must be positive and finite, got {value}",
+                        self.name()
+                    ),
+                }
+            } else {
+                Error::InvalidGeometry {
+                    link: owner.to_string(),
+                    shape: self.name(),
+                    field,
+                    value,
+                }
+            });
+        }
+        Ok(match self {
+            Primitive::Box([x, y, z]) => {
+                Element::new(SharedShape::cuboid(0.5 * x, 0.5 * y, 0.5 * z), frame)
+            }
+            Primitive::Sphere(r) => Element::new(SharedShape::ball(r), frame),
+            // URDF: along z, full length. parry: along y, half height.
+            Primitive::Cylinder(r, l) => Element::new(
+                SharedShape::cylinder(0.5 * l, r),
+                &(frame * urdf_z_from_parry_y()),
+            ),
+            // parry has a z-aligned capsule constructor, so no frame change is needed here.
+            Primitive::Capsule(r, l) => Element::new(SharedShape::capsule_z(0.5 * l, r), frame),
+        })
+    }
+}
+
+/// Reads each mesh file once, however many elements use it.
+#[derive(Debug, Default)]
+pub(crate) struct MeshCache {
+    files: HashMap<PathBuf, MeshData>,
+}
+
+/// What [`link_elements`] needs from the options.
+#[derive(Debug)]
+pub(crate) struct GeometrySource<'a> {
+    pub(crate) mesh: MeshMode,
+    pub(crate) urdf_dir: &'a std::path::Path,
+    pub(crate) package_paths: &'a [PathBuf],
+}
+
+/// The collision elements of one URDF link, in the link frame.
+pub(crate) fn link_elements(
+    link: &urdf_rs::Link,
+    source: &GeometrySource<'_>,
+    cache: &mut MeshCache,
+) -> Result<Vec<Element>> {
+    let mut out = Vec::with_capacity(link.collision.len());
+    for c in &link.collision {
+        if !c
+            .origin
+            .xyz
+            .iter()
+            .chain(c.origin.rpy.iter())
+            .all(|v| v.is_finite())
+        {
+            let value = c
+                .origin
+                .xyz
+                .iter()
+                .chain(c.origin.rpy.iter())
+                .copied()
+                .find(|v| !v.is_finite())
+                .unwrap_or(f64::NAN);
+            return Err(Error::InvalidGeometry {
+                link: link.name.clone(),
+                shape: "collision",
+                field: "origin",
+                value,
+            });
+        }
+        let frame = isometry_from_urdf_pose(&c.origin);
+        let primitive = |p: Primitive| p.element(&frame, &link.name, false);
+        let element = match &c.geometry {
+            urdf_rs::Geometry::Box { size } => primitive(Primitive::Box(size.0))?,
+            urdf_rs::Geometry::Sphere { radius } => primitive(Primitive::Sphere(*radius))?,
+            urdf_rs::Geometry::Cylinder { radius, length } => {
+                primitive(Primitive::Cylinder(*radius, *length))?
+            }
+            urdf_rs::Geometry::Capsule { radius, length } => {
+                primitive(Primitive::Capsule(*radius, *length))?
+            }
+            urdf_rs::Geometry::Mesh { filename, scale } => {
+                let scale = scale.as_ref().map_or([1.0; 3], |s| s.0);
+                mesh_element(&link.name, filename, scale, &frame, source, cache)?
+            }
+        };
+        out.push(element);
+    }
+    Ok(out)
+}
+
+fn mesh_element(
+    link: &str,
+    filename: &str,
+    scale: [Real; 3],
+    frame: &Isometry3<Real>,
+    source: &GeometrySource<'_>,
+    cache: &mut MeshCache,
+) -> Result<Element> {
+    if let Some(&value) = scale.iter().find(|v| !v.is_finite() || **v == 0.0) {
+        return Err(Error::InvalidGeometry {
+            link: link.to_string(),
+            shape: "mesh",
+            field: "scale",
+            value,
+        });
+    }
+    let path = resolve_mesh_path(filename, link, source.urdf_dir, source.package_paths)?;
+    if !cache.files.contains_key(&path) {
+        let data = read_mesh(&path)?;
+        cache.files.insert(path.clone(), data);
+    }
+    let data = &cache.files[&path];
+    let vertices: Vec<Vector> = data
+        .vertices
+        .iter()
+        .map(|v| Vector::new(v[0] * scale[0], v[1] * scale[1], v[2] * scale[2]))
+        .collect();
+    let degenerate = |what: String| Error::DegenerateMesh {
+        path: path.clone(),
+        what,
+    };
+    let shape = match source.mesh {
+        MeshMode::ConvexHull => SharedShape::convex_hull(&vertices).ok_or_else(|| {
+            degenerate(format!(
+                "no convex hull of its {} vertices (flat or too few)",
+                vertices.len()
+            ))
+        })?,
+        MeshMode::TriMesh => {
+            if data.triangles.is_empty() {
+                return Err(degenerate("no triangles".to_string()));
+            }
+            if let Some(t) = data
+                .triangles
+                .iter()
+                .find(|t| t.iter().any(|&i| i as usize >= vertices.len()))
+            {
+                return Err(degenerate(format!(
+                    "triangle {t:?} refers past the {} vertices",
+                    vertices.len()
+                )));
+            }
+            SharedShape::trimesh(vertices, data.triangles.clone())
+                .map_err(|e| degenerate(format!("not a valid triangle mesh: {e}")))?
+        }
+    };
+    Ok(Element::new(shape, frame))
+}

@@ -1,0 +1,250 @@
+//! Mesh files of URDF collision elements: resolving `package://`, `file://` and relative
+//! names, and reading STL and OBJ.
+
+use std::fs::File;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+
+/// Vertices and triangles of a mesh file, unscaled, in the file's units.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct MeshData {
+    pub(crate) vertices: Vec<[f64; 3]>,
+    pub(crate) triangles: Vec<[u32; 3]>,
+}
+
+/// The file a URDF mesh `filename` refers to.
+///
+/// `package://NAME/REST` is looked up, in order, under each package path (a folder named
+/// `NAME`, or a folder containing `NAME`), then in the URDF's folder and its parents (the usual
+/// `NAME/urdf/robot.urdf` + `NAME/meshes/…` layout). `file://` and absolute names are used as
+/// they are; other names are relative to the URDF's folder.
+pub(crate) fn resolve_mesh_path(
+    filename: &str,
+    link: &str,
+    urdf_dir: &Path,
+    package_paths: &[PathBuf],
+) -> Result<PathBuf> {
+    let not_found = |tried: Vec<PathBuf>| Error::MeshNotFound {
+        link: link.to_string(),
+        filename: filename.to_string(),
+        tried,
+    };
+    if let Some(rest) = filename.strip_prefix("package://") {
+        let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
+        let mut roots: Vec<PathBuf> = package_paths.to_vec();
+        roots.extend(urdf_dir.ancestors().map(Path::to_path_buf));
+        let mut package_dirs = Vec::new();
+        for root in &roots {
+            if root.file_name().is_some_and(|n| n == package) && root.is_dir() {
+                package_dirs.push(root.clone());
+            }
+            let sub = root.join(package);
+            if sub.is_dir() {
+                package_dirs.push(sub);
+            }
+        }
+        if package_dirs.is_empty() {
+            return Err(Error::PackageNotFound {
+                link: link.to_string(),
+                filename: filename.to_string(),
+                package: package.to_string(),
+                searched: roots,
+            });
+        }
+        let tried: Vec<PathBuf> = package_dirs.iter().map(|d| d.join(inner)).collect();
+        return tried
+            .iter()
+            .find(|p| p.is_file())
+            .cloned()
+            .ok_or_else(|| not_found(tried));
+    }
+    let path = match filename.strip_prefix("file://") {
+        Some(abs) => PathBuf::from(abs),
+        None if Path::new(filename).is_absolute() => PathBuf::from(filename),
+        None => urdf_dir.join(filename),
+    };
+    if path.is_file() {
+        Ok(path)
+    } else {
+        Err(not_found(vec![path]))
+    }
+}
+
+/// Reads an STL (binary or ASCII) or OBJ file.
+pub(crate) fn read_mesh(path: &Path) -> Result<MeshData> {
+    let extension = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let read_error = |message: String| Error::MeshRead {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mesh = match extension.as_str() {
+        "stl" => {
+            let file = File::open(path).map_err(|e| read_error(e.to_string()))?;
+            let mesh = stl_io::read_stl(&mut BufReader::new(file))
+                .map_err(|e| read_error(e.to_string()))?;
+            let vertices = mesh.vertices.iter().map(|v| v.0.map(f64::from)).collect();
+            if u32::try_from(mesh.vertices.len()).is_err() {
+                return Err(read_error("too many vertices".to_string()));
+            }
+            // every index is below vertices.len(), which fits in u32 (checked above)
+            let triangles = mesh
+                .faces
+                .iter()
+                .map(|f| f.vertices.map(|i| i as u32))
+                .collect();
+            MeshData {
+                vertices,
+                triangles,
+            }
+        }
+        "obj" => {
+            let options = tobj::LoadOptions {
+                triangulate: true,
+                ignore_points: true,
+                ignore_lines: true,
+                ..Default::default()
+            };
+            // materials are irrelevant for collision; a missing .mtl must not fail the load.
+            let (models, _materials) =
+                tobj::load_obj(path, &options).map_err(|e| read_error(e.to_string()))?;
+            let mut data = MeshData {
+                vertices: Vec::new(),
+                triangles: Vec::new(),
+            };
+            for model in &models {
+                let base = u32::try_from(data.vertices.len())
+                    .map_err(|_| read_error("too many vertices".to_string()))?;
+                data.vertices.extend(
+                    model
+                        .mesh
+                        .positions
+                        .chunks_exact(3)
+                        .map(|p| [f64::from(p[0]), f64::from(p[1]), f64::from(p[2])]),
+                );
+                data.triangles.extend(
+                    model
+                        .mesh
+                        .indices
+                        .chunks_exact(3)
+                        .map(|t| [base + t[0], base + t[1], base + t[2]]),
+                );
+            }
+            data
+        }
+        _ => {
+            return Err(Error::UnsupportedMeshFormat {
+                path: path.to_path_buf(),
+                extension,
+            });
+        }
+    };
+    if mesh.vertices.is_empty() {
+        return Err(Error::DegenerateMesh {
+            path: path.to_path_buf(),
+            what: "no vertices".to_string(),
+        });
+    }
+    if let Some(bad) = mesh.vertices.iter().flatten().find(|c| !c.is_finite()) {
+        return Err(Error::DegenerateMesh {
+            path: path.to_path_buf(),
+            what: format!("non-finite vertex coordinate {bad}"),
+        });
+    }
+    Ok(mesh)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn package_resolves_against_parent_of_urdf_folder() {
+        let dir = tempfile::tempdir().unwrap();
+        let pkg = dir.path().join("my_robot");
+        std::fs::create_dir_all(pkg.join("urdf")).unwrap();
+        std::fs::create_dir_all(pkg.join("meshes")).unwrap();
+        std::fs::write(pkg.join("meshes/a.stl"), b"solid a\nendsolid a\n").unwrap();
+        let got = resolve_mesh_path(
+            "package://my_robot/meshes/a.stl",
+            "l",
+            &pkg.join("urdf"),
+            &[],
+        )
+        .unwrap();
+        assert_eq!(got, pkg.join("meshes/a.stl"));
+    }
+
+    #[test]
+    fn package_resolves_under_package_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let share = dir.path().join("share");
+        std::fs::create_dir_all(share.join("kit/meshes")).unwrap();
+        std::fs::write(share.join("kit/meshes/b.obj"), b"v 0 0 0\n").unwrap();
+        let elsewhere = dir.path().join("elsewhere");
+        std::fs::create_dir_all(&elsewhere).unwrap();
+        let got =
+            resolve_mesh_path("package://kit/meshes/b.obj", "l", &elsewhere, &[share]).unwrap();
+        assert!(got.ends_with("share/kit/meshes/b.obj"));
+    }
+
+    #[test]
+    fn unknown_package_names_package_and_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let e =
+            resolve_mesh_path("package://nowhere_pkg/m.stl", "link3", dir.path(), &[]).unwrap_err();
+        let msg = e.to_string();
+        assert!(matches!(e, Error::PackageNotFound { .. }));
+        assert!(
+            msg.contains("nowhere_pkg") && msg.contains("link3"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn relative_missing_file_names_the_resolved_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let e = resolve_mesh_path("meshes/gone.stl", "link2", dir.path(), &[]).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("meshes/gone.stl") && msg.contains("link2"),
+            "{msg}"
+        );
+        match e {
+            Error::MeshNotFound { tried, .. } => {
+                assert_eq!(tried, [dir.path().join("meshes/gone.stl")])
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+
+    #[test]
+    fn dae_is_rejected_with_its_extension() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("m.dae");
+        std::fs::write(&p, b"<COLLADA/>").unwrap();
+        let e = read_mesh(&p).unwrap_err();
+        assert!(
+            matches!(e, Error::UnsupportedMeshFormat { ref extension, .. } if extension == "dae")
+        );
+    }
+
+    #[test]
+    fn obj_with_two_objects_offsets_indices() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("two.obj");
+        std::fs::write(
+            &p,
+            "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\no b\nv 0 0 1\nv 1 0 1\nv 0 1 1\nf 4 5 6\n",
+        )
+        .unwrap();
+        let m = read_mesh(&p).unwrap();
+        assert_eq!(m.vertices.len(), 6);
+        assert_eq!(m.triangles, vec![[0, 1, 2], [3, 4, 5]]);
+        assert_eq!(m.vertices[3], [0.0, 0.0, 1.0]);
+    }
+}

@@ -1,0 +1,629 @@
+//! The checker: link geometry placed by FK, a sphere broad phase, parry narrow phase.
+
+use std::collections::{HashMap, HashSet};
+use std::path::PathBuf;
+
+use modik_kinematics::{Chain, urdf_rs};
+use nalgebra::Isometry3;
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::query;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::Real;
+use crate::acm::{AllowedPairs, Reason};
+use crate::convert::pose_from_isometry;
+use crate::error::{Error, Result};
+use crate::geometry::{Element, GeometrySource, MeshCache, MeshMode, link_elements};
+use crate::obstacles::Obstacles;
+
+/// How [`SelfCollision::new`] builds shapes and the allowed-collision matrix.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CollisionOptions {
+    /// Mesh elements as convex hulls or exact triangle meshes (default: convex hull).
+    pub mesh: MeshMode,
+    /// Folders searched for `package://NAME/…` meshes: each may be the package folder itself
+    /// or a folder containing it (default: none; the URDF's folder and its parents are always
+    /// searched after these).
+    pub package_paths: Vec<PathBuf>,
+    /// The URDF's folder: relative mesh names are resolved against it (default: `.`).
+    pub urdf_dir: PathBuf,
+    /// Two shapes closer than this count as colliding (m); the reported depth is then
+    /// negative (default: 0, i.e. only touching or penetrating shapes collide).
+    pub safety_margin: Real,
+    /// Random configurations sampled for the `Always`/`Never` pairs of the allowed-collision
+    /// matrix; 0 disables sampling (default: 10 000, as MoveIt's setup assistant).
+    pub acm_samples: usize,
+    /// Seed of those samples (default: 0).
+    pub seed: u64,
+    /// Disable pairs that collide in none of the samples, as MoveIt does (default: true).
+    ///
+    /// "None of 10 000 samples" is not "never": a pair whose collisions fill less than about
+    /// 1/10 000 of the joint space is missed with fair probability, and an IK solution may
+    /// sit exactly there. Set this to false when a false "collision free" is costly (filtering
+    /// IK solutions); the extra pairs are cheap after the broad phase.
+    pub disable_never_colliding: bool,
+    /// A precomputed allowed-collision matrix (e.g. [`AllowedPairs::load_ron`]) used instead
+    /// of sampling; adjacent and geometry-less pairs are added to it anyway, and its `Never`
+    /// pairs are dropped when `disable_never_colliding` is false (default: none).
+    pub allowed: Option<AllowedPairs>,
+    /// Static obstacles in the chain's base frame (default: none).
+    pub obstacles: Obstacles,
+}
+
+impl Default for CollisionOptions {
+    fn default() -> Self {
+        CollisionOptions {
+            mesh: MeshMode::default(),
+            package_paths: Vec::new(),
+            urdf_dir: PathBuf::from("."),
+            safety_margin: 0.0,
+            acm_samples: 10_000,
+            seed: 0,
+            disable_never_colliding: true,
+            allowed: None,
+            obstacles: Obstacles::default(),
+        }
+    }
+}
+
+/// One colliding pair.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Contact {
+    /// A link.
+    pub a: String,
+    /// A link after `a` in chain order, or an obstacle name (see `obstacle`).
+    pub b: String,
+    /// Penetration depth (m): the largest over the pair's shapes of minus their signed
+    /// distance. Negative when the shapes do not touch but are closer than the safety margin.
+    pub depth: Real,
+    /// Whether `b` is an obstacle rather than a link.
+    pub obstacle: bool,
+}
+
+/// The result of [`SelfCollision::check`].
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CollisionReport {
+    /// Colliding pairs, deepest first (equal depths in chain order, links before obstacles);
+    /// empty when the configuration is collision free.
+    pub contacts: Vec<Contact>,
+}
+
+impl CollisionReport {
+    /// True when no pair collides.
+    #[must_use]
+    pub fn is_collision_free(&self) -> bool {
+        self.contacts.is_empty()
+    }
+
+    /// The pair to report when only one is shown: the deepest.
+    #[must_use]
+    pub fn first(&self) -> Option<&Contact> {
+        self.contacts.first()
+    }
+}
+
+/// A static obstacle's shape placed in the base frame.
+#[derive(Debug, Clone)]
+struct PlacedObstacle {
+    name: String,
+    element: Element,
+    /// Bounding-sphere centre in the base frame.
+    center: Vector,
+}
+
+/// Self-collision (and obstacle) checker of one chain.
+///
+/// Immutable after construction and `Send + Sync`: share one instance across rayon threads;
+/// every check uses its own stack buffers.
+#[derive(Debug, Clone)]
+pub struct SelfCollision {
+    chain: Chain,
+    links: Vec<String>,
+    /// `elements[ranges[i].0..ranges[i].1]` belong to link `i` (chain link order).
+    ranges: Vec<(usize, usize)>,
+    elements: Vec<Element>,
+    allowed: AllowedPairs,
+    /// Link pairs that are checked, `a < b`.
+    pairs: Vec<(usize, usize)>,
+    obstacles: Vec<PlacedObstacle>,
+    /// (link, obstacle) pairs that are checked.
+    obstacle_pairs: Vec<(usize, usize)>,
+    margin: Real,
+}
+
+/// Link poses and element poses up to these counts live on the stack.
+const STACK_LINKS: usize = 32;
+const STACK_ELEMENTS: usize = 64;
+
+/// Shapes placed for one configuration.
+struct Placed<'a> {
+    poses: &'a [Pose],
+    centers: &'a [Vector],
+}
+
+impl SelfCollision {
+    /// Builds the shapes of every link of `chain` (its path and the links fixed to it) from
+    /// `robot`'s collision elements, the obstacles, and the allowed-collision matrix (sampled
+    /// unless `options.allowed` is given).
+    ///
+    /// Errors: a missing or unreadable mesh (naming the file and link), invalid dimensions,
+    /// obstacle names that clash, an allowed-collision matrix naming unknown links.
+    pub fn new(
+        robot: &urdf_rs::Robot,
+        chain: &Chain,
+        options: &CollisionOptions,
+    ) -> Result<SelfCollision> {
+        if !(options.safety_margin.is_finite() && options.safety_margin >= 0.0) {
+            return Err(Error::InvalidOption {
+                field: "safety_margin",
+                what: format!("must be ≥ 0 and finite, got {}", options.safety_margin),
+            });
+        }
+        let links: Vec<String> = chain.links().iter().map(|l| l.name.clone()).collect();
+        let known = || links.join(", ");
+        let source = GeometrySource {
+            mesh: options.mesh,
+            urdf_dir: &options.urdf_dir,
+            package_paths: &options.package_paths,
+        };
+        let mut cache = MeshCache::default();
+        let mut elements = Vec::new();
+        let mut ranges = Vec::with_capacity(links.len());
+        for name in &links {
+            let link = robot
+                .links
+                .iter()
+                .find(|l| &l.name == name)
+                .ok_or_else(|| Error::UnknownLink {
+                    context: format!("the chain of robot `{}`", robot.name),
+                    link: name.clone(),
+                    known: robot
+                        .links
+                        .iter()
+                        .map(|l| l.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                })?;
+            let start = elements.len();
+            elements.extend(link_elements(link, &source, &mut cache)?);
+            ranges.push((start, elements.len()));
+        }
+
+        let index: HashMap<String, usize> = links
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.clone(), i))
+            .collect();
+        let mut obstacles = Vec::new();
+        let mut obstacle_pairs = Vec::new();
+        let mut names: HashSet<&str> = HashSet::new();
+        for (oi, o) in options.obstacles.obstacles.iter().enumerate() {
+            if index.contains_key(o.name.as_str()) || !names.insert(o.name.as_str()) {
+                return Err(Error::InvalidObstacle {
+                    name: o.name.clone(),
+                    what: "the name is already used by a link or another obstacle".to_string(),
+                });
+            }
+            for l in &o.ignore_links {
+                if !index.contains_key(l.as_str()) {
+                    return Err(Error::UnknownLink {
+                        context: format!("obstacle `{}`", o.name),
+                        link: l.clone(),
+                        known: known(),
+                    });
+                }
+            }
+            let element = o.element()?;
+            let center = element.local * element.center;
+            obstacles.push(PlacedObstacle {
+                name: o.name.clone(),
+                element,
+                center,
+            });
+            for (li, l) in links.iter().enumerate() {
+                if ranges[li].0 < ranges[li].1 && !o.ignore_links.contains(l) {
+                    obstacle_pairs.push((li, oi));
+                }
+            }
+        }
+
+        let mut model = SelfCollision {
+            chain: chain.clone(),
+            links,
+            ranges,
+            elements,
+            allowed: AllowedPairs {
+                robot: chain.name().to_string(),
+                samples: 0,
+                seed: options.seed,
+                safety_margin: options.safety_margin,
+                pairs: Vec::new(),
+            },
+            pairs: Vec::new(),
+            obstacles,
+            obstacle_pairs,
+            margin: options.safety_margin,
+        };
+        model.allowed = model.structural_pairs(robot);
+        match &options.allowed {
+            Some(given) => {
+                for p in &given.pairs {
+                    for l in [&p.a, &p.b] {
+                        if !index.contains_key(l.as_str()) {
+                            return Err(Error::UnknownLink {
+                                context: "the allowed-collision matrix".to_string(),
+                                link: l.clone(),
+                                known: model.links.join(", "),
+                            });
+                        }
+                    }
+                    if p.reason == Reason::Never && !options.disable_never_colliding {
+                        continue;
+                    }
+                    model.allowed.insert(&p.a, &p.b, p.reason);
+                }
+                model.allowed.samples = given.samples;
+                model.allowed.seed = given.seed;
+                model.allowed.safety_margin = given.safety_margin;
+            }
+            None if options.acm_samples > 0 => model.sample_pairs(options)?,
+            None => {}
+        }
+        model.pairs = model.candidate_pairs();
+        // chain order, so equal-depth contacts come out deterministically
+        model
+            .allowed
+            .pairs
+            .sort_by_key(|p| (index[p.a.as_str()], index[p.b.as_str()]));
+        Ok(model)
+    }
+
+    /// Adjacent pairs and pairs with a geometry-less link.
+    fn structural_pairs(&self, robot: &urdf_rs::Robot) -> AllowedPairs {
+        let n = self.links.len();
+        let index: HashMap<&str, usize> = self
+            .links
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.as_str(), i))
+            .collect();
+        let mut adjacent = vec![vec![false; n]; n];
+        for j in &robot.joints {
+            if let (Some(&p), Some(&c)) = (
+                index.get(j.parent.link.as_str()),
+                index.get(j.child.link.as_str()),
+            ) {
+                adjacent[p][c] = true;
+                adjacent[c][p] = true;
+            }
+        }
+        // As MoveIt: a link without geometry joins its neighbours to each other, so the
+        // links on either side of a bare frame (a flange, a tool0) count as adjacent.
+        for l in 0..n {
+            if self.has_geometry(l) {
+                continue;
+            }
+            let neighbours: Vec<usize> = (0..n).filter(|&k| adjacent[l][k]).collect();
+            for &x in &neighbours {
+                for &y in &neighbours {
+                    if x != y {
+                        adjacent[x][y] = true;
+                    }
+                }
+            }
+        }
+        let mut out = self.allowed.clone();
+        for (a, adjacent_to_a) in adjacent.iter().enumerate() {
+            for (b, &is_adjacent) in adjacent_to_a.iter().enumerate().skip(a + 1) {
+                let reason = if !self.has_geometry(a) || !self.has_geometry(b) {
+                    Reason::NoGeometry
+                } else if is_adjacent {
+                    Reason::Adjacent
+                } else {
+                    continue;
+                };
+                out.insert(&self.links[a], &self.links[b], reason);
+            }
+        }
+        out
+    }
+
+    /// Link pairs not in the allowed-collision matrix.
+    fn candidate_pairs(&self) -> Vec<(usize, usize)> {
+        let n = self.links.len();
+        let mut out = Vec::new();
+        for a in 0..n {
+            for b in a + 1..n {
+                if !self.allowed.contains(&self.links[a], &self.links[b]) {
+                    out.push((a, b));
+                }
+            }
+        }
+        out
+    }
+
+    /// Adds the `Always` and (optionally) `Never` pairs over seeded random configurations.
+    fn sample_pairs(&mut self, options: &CollisionOptions) -> Result<()> {
+        let candidates = self.candidate_pairs();
+        let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+        let joints = self.chain.joints();
+        let samples: Vec<Vec<Real>> = (0..options.acm_samples)
+            .map(|_| {
+                joints
+                    .iter()
+                    .map(|j| {
+                        if j.upper > j.lower {
+                            rng.random_range(j.lower..=j.upper)
+                        } else {
+                            j.lower
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        // Counts are sums over samples, so the result does not depend on the thread count.
+        let counts = samples
+            .par_chunks(256)
+            .map(|chunk| -> Result<Vec<usize>> {
+                let mut counts = vec![0usize; candidates.len()];
+                for q in chunk {
+                    self.place(q, |placed| -> Result<()> {
+                        for (k, &(a, b)) in candidates.iter().enumerate() {
+                            if self
+                                .link_pair_distance(placed, a, b, self.margin)?
+                                .is_some()
+                            {
+                                counts[k] += 1;
+                            }
+                        }
+                        Ok(())
+                    })??;
+                }
+                Ok(counts)
+            })
+            .try_reduce(
+                || vec![0usize; candidates.len()],
+                |mut x, y| {
+                    x.iter_mut().zip(y).for_each(|(a, b)| *a += b);
+                    Ok(x)
+                },
+            )?;
+        for (&(a, b), &c) in candidates.iter().zip(&counts) {
+            let reason = if c == samples.len() {
+                Reason::Always
+            } else if c == 0 && options.disable_never_colliding {
+                Reason::Never
+            } else {
+                continue;
+            };
+            let (a, b) = (self.links[a].clone(), self.links[b].clone());
+            self.allowed.insert(&a, &b, reason);
+        }
+        self.allowed.samples = samples.len();
+        self.allowed.seed = options.seed;
+        self.allowed.safety_margin = options.safety_margin;
+        Ok(())
+    }
+
+    fn has_geometry(&self, link: usize) -> bool {
+        let (s, e) = self.ranges[link];
+        e > s
+    }
+
+    /// Places every element for `q` and runs `f` on the placement.
+    fn place<R>(&self, q: &[Real], f: impl FnOnce(&Placed<'_>) -> R) -> Result<R> {
+        let n_links = self.links.len();
+        let n_el = self.elements.len();
+        let mut link_stack = [Isometry3::identity(); STACK_LINKS];
+        let mut link_heap;
+        let link_poses: &mut [Isometry3<Real>] = if n_links <= STACK_LINKS {
+            &mut link_stack[..n_links]
+        } else {
+            link_heap = vec![Isometry3::identity(); n_links];
+            &mut link_heap
+        };
+        self.chain.link_poses(q, link_poses)?;
+
+        let mut pose_stack = [Pose::IDENTITY; STACK_ELEMENTS];
+        let mut center_stack = [Vector::ZERO; STACK_ELEMENTS];
+        let (mut pose_heap, mut center_heap);
+        let (poses, centers): (&mut [Pose], &mut [Vector]) = if n_el <= STACK_ELEMENTS {
+            (&mut pose_stack[..n_el], &mut center_stack[..n_el])
+        } else {
+            pose_heap = vec![Pose::IDENTITY; n_el];
+            center_heap = vec![Vector::ZERO; n_el];
+            (&mut pose_heap, &mut center_heap)
+        };
+        for (link_pose, &(s, e)) in link_poses.iter().zip(&self.ranges) {
+            if s == e {
+                continue;
+            }
+            let lp = pose_from_isometry(link_pose);
+            for k in s..e {
+                let el = &self.elements[k];
+                poses[k] = lp * el.local;
+                centers[k] = poses[k] * el.center;
+            }
+        }
+        Ok(f(&Placed { poses, centers }))
+    }
+
+    /// The smallest signed distance between the shapes of links `a` and `b` if it is at most
+    /// `prediction`, else `None`.
+    fn link_pair_distance(
+        &self,
+        placed: &Placed<'_>,
+        a: usize,
+        b: usize,
+        prediction: Real,
+    ) -> Result<Option<Real>> {
+        let mut best: Option<Real> = None;
+        let (sa, ea) = self.ranges[a];
+        let (sb, eb) = self.ranges[b];
+        for i in sa..ea {
+            for j in sb..eb {
+                let d = signed_distance_within(
+                    (&placed.poses[i], placed.centers[i], &self.elements[i]),
+                    (&placed.poses[j], placed.centers[j], &self.elements[j]),
+                    prediction,
+                )
+                .map_err(|()| self.unsupported(a, &self.links[b]))?;
+                if let Some(d) = d {
+                    best = Some(best.map_or(d, |x: Real| x.min(d)));
+                }
+            }
+        }
+        Ok(best)
+    }
+
+    /// Like [`Self::link_pair_distance`] for a link and an obstacle.
+    fn obstacle_distance(
+        &self,
+        placed: &Placed<'_>,
+        link: usize,
+        obstacle: usize,
+        prediction: Real,
+    ) -> Result<Option<Real>> {
+        let o = &self.obstacles[obstacle];
+        let mut best: Option<Real> = None;
+        let (s, e) = self.ranges[link];
+        for i in s..e {
+            let d = signed_distance_within(
+                (&placed.poses[i], placed.centers[i], &self.elements[i]),
+                (&o.element.local, o.center, &o.element),
+                prediction,
+            )
+            .map_err(|()| self.unsupported(link, &o.name))?;
+            if let Some(d) = d {
+                best = Some(best.map_or(d, |x: Real| x.min(d)));
+            }
+        }
+        Ok(best)
+    }
+
+    fn unsupported(&self, a: usize, b: &str) -> Error {
+        Error::UnsupportedQuery {
+            a: self.links[a].clone(),
+            b: b.to_string(),
+        }
+    }
+
+    /// Every colliding pair of configuration `q` (link pairs outside the allowed-collision
+    /// matrix, and links against obstacles), deepest first.
+    ///
+    /// Errors: `q` of the wrong length or with a non-finite value.
+    pub fn check(&self, q: &[Real]) -> Result<CollisionReport> {
+        self.place(q, |placed| -> Result<CollisionReport> {
+            let mut contacts = Vec::new();
+            for &(a, b) in &self.pairs {
+                if let Some(d) = self.link_pair_distance(placed, a, b, self.margin)? {
+                    contacts.push(Contact {
+                        a: self.links[a].clone(),
+                        b: self.links[b].clone(),
+                        depth: -d,
+                        obstacle: false,
+                    });
+                }
+            }
+            for &(l, o) in &self.obstacle_pairs {
+                if let Some(d) = self.obstacle_distance(placed, l, o, self.margin)? {
+                    contacts.push(Contact {
+                        a: self.links[l].clone(),
+                        b: self.obstacles[o].name.clone(),
+                        depth: -d,
+                        obstacle: true,
+                    });
+                }
+            }
+            // stable: equal depths keep chain order
+            contacts.sort_by(|x, y| y.depth.total_cmp(&x.depth));
+            Ok(CollisionReport { contacts })
+        })?
+    }
+
+    /// Whether `q` is collision free; stops at the first colliding pair, so it is faster than
+    /// [`SelfCollision::check`] on colliding configurations. Same pairs, same margin.
+    pub fn is_collision_free(&self, q: &[Real]) -> Result<bool> {
+        self.place(q, |placed| -> Result<bool> {
+            for &(a, b) in &self.pairs {
+                if self
+                    .link_pair_distance(placed, a, b, self.margin)?
+                    .is_some()
+                {
+                    return Ok(false);
+                }
+            }
+            for &(l, o) in &self.obstacle_pairs {
+                if self.obstacle_distance(placed, l, o, self.margin)?.is_some() {
+                    return Ok(false);
+                }
+            }
+            Ok(true)
+        })?
+    }
+
+    /// The chain the checker was built for.
+    #[must_use]
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// The allowed-collision matrix in use.
+    #[must_use]
+    pub fn allowed(&self) -> &AllowedPairs {
+        &self.allowed
+    }
+
+    /// The link pairs that are checked, in chain order.
+    #[must_use]
+    pub fn checked_pairs(&self) -> Vec<(&str, &str)> {
+        self.pairs
+            .iter()
+            .map(|&(a, b)| (self.links[a].as_str(), self.links[b].as_str()))
+            .collect()
+    }
+
+    /// Names of the links with collision geometry, in chain order.
+    #[must_use]
+    pub fn links_with_geometry(&self) -> Vec<&str> {
+        (0..self.links.len())
+            .filter(|&l| self.has_geometry(l))
+            .map(|l| self.links[l].as_str())
+            .collect()
+    }
+
+    /// Number of collision shapes (URDF collision elements) over all links.
+    #[must_use]
+    pub fn shape_count(&self) -> usize {
+        self.elements.len()
+    }
+
+    /// The safety margin (m).
+    #[must_use]
+    pub fn safety_margin(&self) -> Real {
+        self.margin
+    }
+}
+
+/// Signed distance of two placed shapes if it is at most `prediction` (bounding spheres
+/// first). `Err(())` when parry has no query for the pair.
+#[inline]
+fn signed_distance_within(
+    (pose1, center1, e1): (&Pose, Vector, &Element),
+    (pose2, center2, e2): (&Pose, Vector, &Element),
+    prediction: Real,
+) -> std::result::Result<Option<Real>, ()> {
+    let reach = e1.radius + e2.radius + prediction;
+    if center1.distance_squared(center2) > reach * reach {
+        return Ok(None);
+    }
+    match query::contact(pose1, &*e1.shape, pose2, &*e2.shape, prediction) {
+        Ok(Some(c)) if c.dist <= prediction => Ok(Some(c.dist)),
+        Ok(_) => Ok(None),
+        Err(_) => Err(()),
+    }
+}
