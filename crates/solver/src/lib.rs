@@ -29,6 +29,7 @@
 
 mod cluster;
 mod error;
+pub mod ground_truth;
 mod niching;
 mod params;
 mod problem;

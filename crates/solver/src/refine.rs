@@ -16,6 +16,37 @@ use crate::Real;
 use crate::params::RefineParams;
 use crate::problem::Problem;
 
+/// Accepted steps over which the cost must at least halve (times [`STALL_RATIO`]).
+const STALL_WINDOW: usize = 4;
+/// See [`STALL_WINDOW`].
+const STALL_RATIO: Real = 0.5;
+/// Below this squared residual (≈ 3 mm / 3 mrad) a start is in its solution's quadratic
+/// basin and is never abandoned.
+const STALL_FLOOR: Real = 1e-5;
+
+/// Squared residual (≈ 1 mm / 1 mrad) below which an iterate is compared with the known
+/// solutions.
+const KNOWN_CHECK: Real = 1e-6;
+/// Joint distance (rad or m, per joint, modulo 2π for angles) at which an iterate in the
+/// quadratic basin is taken to be converging to a known solution. Ten times below the
+/// 0.01 rad the ground truth keeps between distinct solutions.
+const KNOWN_RADIUS: Real = 1e-3;
+
+fn near(problem: &Problem<'_>, known: &[Real], q: &[Real]) -> bool {
+    known
+        .iter()
+        .zip(q)
+        .zip(problem.chain().joints())
+        .all(|((a, b), j)| {
+            let d = if j.kind.is_rotational() {
+                crate::cluster::wrap_pi(a - b)
+            } else {
+                a - b
+            };
+            d.abs() <= KNOWN_RADIUS
+        })
+}
+
 /// Result of one refinement.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Refined {
@@ -25,6 +56,8 @@ pub struct Refined {
     pub error: PoseError,
     /// Whether both tolerances are met.
     pub converged: bool,
+    /// Abandoned because it was converging to an already known solution.
+    pub duplicate: bool,
     /// FK (+Jacobian) evaluations spent.
     pub fk_evals: u64,
 }
@@ -34,6 +67,7 @@ pub struct Refined {
 pub struct Refiner {
     full: Vec<Real>,
     jac: Matrix6xX<Real>,
+    jac_trial: Matrix6xX<Real>,
     a: Vec<Real>,
     g: Vec<Real>,
     step: Vec<Real>,
@@ -49,6 +83,7 @@ impl Refiner {
         Refiner {
             full: problem.full_buffer(),
             jac: Matrix6xX::zeros(problem.chain().dof()),
+            jac_trial: Matrix6xX::zeros(problem.chain().dof()),
             a: vec![0.0; m * m],
             g: vec![0.0; m],
             step: vec![0.0; m],
@@ -77,6 +112,19 @@ impl Refiner {
     /// Iterates past the tolerances by a factor of 1000 when it can (one or two extra
     /// quadratic steps), so reported solutions are clean, not borderline.
     pub fn refine(&mut self, problem: &Problem<'_>, x0: &[Real], params: &RefineParams) -> Refined {
+        self.refine_avoiding(problem, x0, params, &[])
+    }
+
+    /// [`Refiner::refine`] that gives up early (returning `converged: false`,
+    /// `duplicate: true`) once the iterate is inside the quadratic basin of one of `known`
+    /// (full joint vectors): the rest of the iterations would only rediscover it.
+    pub fn refine_avoiding(
+        &mut self,
+        problem: &Problem<'_>,
+        x0: &[Real],
+        params: &RefineParams,
+        known: &[Vec<Real>],
+    ) -> Refined {
         let m = problem.dim();
         let chain = problem.chain();
         let free = problem.free_joints();
@@ -92,10 +140,31 @@ impl Refiner {
         evals += 1;
         let mut r = Self::residual(problem, &pose);
         let mut cost = sq(&r[..rows]);
-        for _ in 0..params.max_iters {
+        let mut history = [Real::INFINITY; STALL_WINDOW];
+        for iter in 0..params.max_iters {
             let e = error_of(problem, &pose);
             if e.position <= tight_p && e.orientation <= tight_o {
                 break;
+            }
+            // a start that creeps towards a local minimum (or a singular region) would use
+            // all its iterations: give up once the cost has not halved in STALL_WINDOW
+            // accepted steps while still far from any solution
+            let slot = iter % STALL_WINDOW;
+            if iter >= STALL_WINDOW && cost > STALL_RATIO * history[slot] && cost > STALL_FLOOR {
+                break;
+            }
+            history[slot] = cost;
+            if cost < KNOWN_CHECK && !known.is_empty() {
+                problem.scatter(&self.x, &mut self.full);
+                if known.iter().any(|k| near(problem, k, &self.full)) {
+                    return Refined {
+                        x: self.x.clone(),
+                        error: error_of(problem, &pose),
+                        converged: false,
+                        duplicate: true,
+                        fk_evals: evals,
+                    };
+                }
             }
             // normal equations on the free columns: A = JᵀJ, g = Jᵀr
             for (a, &ja) in free.iter().enumerate() {
@@ -118,12 +187,18 @@ impl Refiner {
                     self.trial[k] = self.x[k] + self.step[k];
                 }
                 problem.scatter(&self.trial, &mut self.full);
-                let p_trial = chain.fk_unchecked(&self.full);
+                // the Jacobian at the trial point costs little more than FK and is what the
+                // next iteration needs when the step is accepted, as it mostly is
+                let p_trial = chain.jacobian_unchecked(&self.full, &mut self.jac_trial);
                 evals += 1;
                 let r_trial = Self::residual(problem, &p_trial);
                 let c_trial = sq(&r_trial[..rows]);
                 if c_trial < cost {
                     self.x.copy_from_slice(&self.trial);
+                    std::mem::swap(&mut self.jac, &mut self.jac_trial);
+                    pose = p_trial;
+                    r = r_trial;
+                    cost = c_trial;
                     lambda = (lambda * 0.25).max(1e-12);
                     improved = true;
                     break;
@@ -133,11 +208,6 @@ impl Refiner {
             if !improved {
                 break; // stalled: a local optimum of the residual
             }
-            problem.scatter(&self.x, &mut self.full);
-            pose = chain.jacobian_unchecked(&self.full, &mut self.jac);
-            evals += 1;
-            r = Self::residual(problem, &pose);
-            cost = sq(&r[..rows]);
         }
         let error = error_of(problem, &pose);
         Refined {
@@ -145,6 +215,7 @@ impl Refiner {
             converged: error.position <= params.position_tol
                 && error.orientation <= params.orientation_tol,
             error,
+            duplicate: false,
             fk_evals: evals,
         }
     }

@@ -142,40 +142,85 @@ fn run_paper(
 fn run_fast(problem: &Problem<'_>, params: GaParams, opts: &SolveOptions, out: &mut Collector<'_>) {
     let fast = &opts.fast;
     let m = problem.dim();
-    let scale = fast.population_scale;
-    let b = ((params.businessmen as Real * scale).round() as usize).max(4);
-    let c = ((params.customers as Real * scale).round() as usize)
-        .max(4 * m)
-        .max(2 * b);
-    let small = GaParams {
-        businessmen: b,
-        customers: c,
-        n_limit: 3 * b,
-        t_max: params.t_max.min(fast.generations.max(1) * 4),
-        ..params.clone()
-    };
-    let r_cluster = small.r_cluster;
-    let mut ga = Niching::new(problem, small, opts.seed);
-    ga.run_for(fast.generations);
-    out.stats.generations = ga.generation();
-    out.stats.fk_evaluations += ga.fk_evaluations();
-    let centres = cluster_twice(problem, ga.customers(), r_cluster);
-    out.refine_centres(problem, &centres, &opts.refine);
+    let mut refiner = Refiner::new(problem);
+    let mut seq = StartSequence::default();
 
-    // completion: random restarts until `patience` starts in a row found nothing new
+    // a small niching GA for a few generations: its businessmen are spread ≥ d_min apart
+    // over the low-error regions, so they seed refinement in distinct basins
+    if fast.generations > 0 {
+        let scale = fast.population_scale;
+        let b = ((params.businessmen as Real * scale).round() as usize).max(4);
+        let c = ((params.customers as Real * scale).round() as usize)
+            .max(4 * m)
+            .max(2 * b);
+        let small = GaParams {
+            businessmen: b,
+            customers: c,
+            n_limit: 3 * b,
+            t_max: params.t_max.min(fast.generations * 4),
+            ..params
+        };
+        let mut ga = Niching::new(problem, small, opts.seed);
+        ga.run_for(fast.generations);
+        out.stats.generations = ga.generation();
+        out.stats.fk_evaluations += ga.fk_evaluations();
+        let mut order: Vec<usize> = (0..b).collect();
+        let f = ga.businessman_fitness();
+        order.sort_by(|&i, &j| f[i].total_cmp(&f[j]));
+        out.stats.niches_ga = b;
+        let mut full = problem.full_buffer();
+        for &k in &order {
+            let x = &ga.businessmen()[k * m..(k + 1) * m];
+            let e = problem.error_at(x, &mut full);
+            out.stats.ga_position_error = out.stats.ga_position_error.min(e.position);
+            out.stats.ga_orientation_error = out.stats.ga_orientation_error.min(e.orientation);
+            seq.start(&mut refiner, problem, x, opts, out);
+        }
+    }
+
+    // completion: random restarts until no new solution for `patience` starts and for as
+    // many starts again as it took to find the last one (a rare basin found late is a sign
+    // that more may be left)
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed ^ 0x9E37_79B9_7F4A_7C15);
     let (lo, hi) = limits(problem);
-    let mut refiner = Refiner::new(problem);
     let mut x = vec![0.0; m];
-    let mut since_new = 0;
-    let mut starts = 0;
-    while starts < fast.max_starts && (starts < fast.min_starts || since_new < fast.patience) {
+    let mut completion = 0usize;
+    while completion < fast.max_starts
+        && (completion < fast.min_starts || seq.since_new < fast.patience.max(seq.last_new))
+    {
         for k in 0..m {
             x[k] = rng.random_range(lo[k]..=hi[k]);
         }
-        let r = refiner.refine(problem, &x, &opts.refine);
-        starts += 1;
-        since_new = if out.add(&r) { 0 } else { since_new + 1 };
+        seq.start(&mut refiner, problem, &x, opts, out);
+        completion += 1;
+    }
+}
+
+/// Counts refinement starts for the completion rule.
+#[derive(Debug, Default)]
+struct StartSequence {
+    starts: usize,
+    since_new: usize,
+    last_new: usize,
+}
+
+impl StartSequence {
+    fn start(
+        &mut self,
+        refiner: &mut Refiner,
+        problem: &Problem<'_>,
+        x: &[Real],
+        opts: &SolveOptions,
+        out: &mut Collector<'_>,
+    ) {
+        let r = refiner.refine_avoiding(problem, x, &opts.refine, out.known());
+        self.starts += 1;
+        if out.add(&r) {
+            self.since_new = 0;
+            self.last_new = self.starts;
+        } else {
+            self.since_new += 1;
+        }
     }
 }
 
@@ -265,6 +310,7 @@ struct Collector<'a> {
     params: &'a RefineParams,
     solutions: Vec<Solution>,
     local: Vec<Solution>,
+    known: Vec<Vec<Real>>,
     stats: RunStats,
     full: Vec<Real>,
 }
@@ -276,6 +322,7 @@ impl<'a> Collector<'a> {
             params,
             solutions: Vec::new(),
             local: Vec::new(),
+            known: Vec::new(),
             stats: RunStats {
                 ga_position_error: Real::INFINITY,
                 ga_orientation_error: Real::INFINITY,
@@ -321,10 +368,18 @@ impl<'a> Collector<'a> {
         }
     }
 
+    /// The global solutions so far (full joint vectors).
+    fn known(&self) -> &[Vec<Real>] {
+        &self.known
+    }
+
     /// Adds one refinement; true when it is a new global solution.
     fn add(&mut self, r: &Refined) -> bool {
         self.stats.refinements += 1;
         self.stats.fk_evaluations += r.fk_evals;
+        if r.duplicate {
+            return false;
+        }
         self.problem.scatter(&r.x, &mut self.full);
         let Some(q) = map_into_limits(self.problem, &self.full) else {
             if r.converged {
@@ -345,7 +400,12 @@ impl<'a> Collector<'a> {
         let sol = Solution { q, error, kind };
         if converged {
             let (ang, dist) = (self.params.same_angle, self.params.same_distance);
-            insert_distinct(self.problem, &mut self.solutions, sol, ang, dist)
+            let q = sol.q.clone();
+            let new = insert_distinct(self.problem, &mut self.solutions, sol, ang, dist);
+            if new {
+                self.known.push(q);
+            }
+            new
         } else {
             insert_distinct(self.problem, &mut self.local, sol, SAME_LOCAL, SAME_LOCAL);
             false

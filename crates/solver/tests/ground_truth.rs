@@ -2,19 +2,20 @@
 
 mod common;
 
+use modik_solver::ground_truth::compare;
 use modik_solver::{Mode, Problem, SolveOptions, solve};
 
 /// Solves every reachable pose of `robot`; checks FK of each solution and returns
 /// (matched, total, extra) where extra counts solutions not in the ground truth.
 fn run(robot: &str, mode: Mode, max_poses: usize) -> (usize, usize, usize) {
-    let (chain, cases) = common::load(robot);
+    let (cases, chain) = common::load(robot);
     let opts = SolveOptions {
         mode,
         ..SolveOptions::default()
     };
     let (mut hit, mut total, mut extra) = (0, 0, 0);
     for pose in cases.poses.iter().filter(|p| p.reachable).take(max_poses) {
-        let target = common::isometry(&pose.t);
+        let target = pose.target();
         let problem = Problem::new(&chain, target).unwrap();
         let set = solve(&problem, &opts).unwrap();
         for s in &set.solutions {
@@ -31,7 +32,7 @@ fn run(robot: &str, mode: Mode, max_poses: usize) -> (usize, usize, usize) {
             );
         }
         let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
-        let h = common::matched(&pose.solutions, &found);
+        let h = compare(&pose.solutions, &found).matched;
         if h < pose.solutions.len() {
             eprintln!(
                 "{robot} pose {}: {h}/{} (found {})",

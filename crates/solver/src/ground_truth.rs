@@ -1,0 +1,162 @@
+//! Ground-truth IK case files (`tests/data/cases/ROBOT/{robot.urdf,cases.json}`) and the
+//! recall/precision measures the tests and the benchmark report.
+
+use std::path::{Path, PathBuf};
+
+use modik_kinematics::Chain;
+use modik_kinematics::nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
+use serde::Deserialize;
+
+use crate::Real;
+use crate::cluster::wrap_pi;
+
+/// Matching tolerance per joint (rad, modulo 2π) used by the case files' README.
+pub const MATCH_TOL: Real = 1e-3;
+
+/// One pose of a case file.
+#[derive(Debug, Clone, Deserialize)]
+pub struct CasePose {
+    /// Pose index.
+    pub index: usize,
+    /// Whether the pose has solutions.
+    pub reachable: bool,
+    /// Tip pose in the base frame, 4×4 row-major (m).
+    #[serde(rename = "T")]
+    pub t: [[Real; 4]; 4],
+    /// The joint vector FK was run on (absent for unreachable poses).
+    #[serde(default)]
+    pub q_generating: Option<Vec<Real>>,
+    /// Every IK solution.
+    #[serde(default)]
+    pub solutions: Vec<Vec<Real>>,
+}
+
+impl CasePose {
+    /// The target as an isometry (the rotation block is re-orthonormalised).
+    #[must_use]
+    pub fn target(&self) -> Isometry3<Real> {
+        let t = &self.t;
+        let rot = Matrix3::from_fn(|r, c| t[r][c]);
+        let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(rot));
+        Isometry3::from_parts(Translation3::new(t[0][3], t[1][3], t[2][3]), q)
+    }
+}
+
+/// A case file with its robot.
+#[derive(Debug, Clone, Deserialize)]
+pub struct CaseSet {
+    /// Robot name.
+    pub robot: String,
+    /// Base link of the chain.
+    pub base_link: String,
+    /// Tip link of the chain.
+    pub tip_link: String,
+    /// Poses with their complete solution sets.
+    pub poses: Vec<CasePose>,
+    /// Folder the case was read from.
+    #[serde(skip)]
+    pub dir: PathBuf,
+}
+
+/// Errors reading a case folder.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CaseError {
+    /// A file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// `cases.json` does not match the schema.
+    #[error("{path}: {source}")]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: serde_json::Error,
+    },
+    /// The URDF does not give the chain.
+    #[error("{path}: {source}")]
+    Chain {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: modik_kinematics::Error,
+    },
+}
+
+impl CaseSet {
+    /// Reads `dir/cases.json` and builds the chain from `dir/robot.urdf`.
+    pub fn load(dir: &Path) -> Result<(CaseSet, Chain), CaseError> {
+        let read = |p: PathBuf| {
+            std::fs::read_to_string(&p).map_err(|source| CaseError::Io { path: p, source })
+        };
+        let json_path = dir.join("cases.json");
+        let mut cases: CaseSet =
+            serde_json::from_str(&read(json_path.clone())?).map_err(|source| CaseError::Json {
+                path: json_path,
+                source,
+            })?;
+        cases.dir = dir.to_path_buf();
+        let urdf_path = dir.join("robot.urdf");
+        let chain = Chain::from_urdf_str(
+            &read(urdf_path.clone())?,
+            Some(&cases.base_link),
+            Some(&cases.tip_link),
+        )
+        .map_err(|source| CaseError::Chain {
+            path: urdf_path,
+            source,
+        })?;
+        Ok((cases, chain))
+    }
+}
+
+/// Whether two joint vectors match within [`MATCH_TOL`] per joint modulo 2π.
+#[must_use]
+pub fn same_solution(a: &[Real], b: &[Real]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| wrap_pi(x - y).abs() <= MATCH_TOL)
+}
+
+/// How a found set compares with the ground truth of one pose.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Match {
+    /// Ground-truth solutions matched by some found solution.
+    pub matched: usize,
+    /// Ground-truth solutions.
+    pub truth: usize,
+    /// Found solutions matching no ground-truth solution.
+    pub extra: usize,
+    /// Found solutions matching a ground-truth solution another found one already matched.
+    pub duplicates: usize,
+}
+
+/// Compares `found` with `truth`.
+#[must_use]
+pub fn compare(truth: &[Vec<Real>], found: &[Vec<Real>]) -> Match {
+    let matched = truth
+        .iter()
+        .filter(|t| found.iter().any(|f| same_solution(f, t)))
+        .count();
+    let mut used = vec![false; truth.len()];
+    let (mut extra, mut duplicates) = (0, 0);
+    for f in found {
+        match truth.iter().position(|t| same_solution(f, t)) {
+            None => extra += 1,
+            Some(i) if used[i] => duplicates += 1,
+            Some(i) => used[i] = true,
+        }
+    }
+    Match {
+        matched,
+        truth: truth.len(),
+        extra,
+        duplicates,
+    }
+}

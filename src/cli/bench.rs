@@ -1,0 +1,294 @@
+//! `modik bench`: recall, precision and speed of the solve modes on the ground-truth cases,
+//! and the paper's Tables VI–IX layout. A benchmark that prints a table, not a test.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use modik_solver::ground_truth::{CaseSet, Match, compare};
+use modik_solver::{Chain, Mode, Problem, SolutionSet, SolveOptions, solve};
+
+/// Arguments of `modik bench`.
+#[derive(Debug, Args)]
+pub(crate) struct BenchArgs {
+    /// Folder of ground-truth cases (one sub-folder per robot).
+    #[arg(long, default_value = "tests/data/cases")]
+    pub(crate) cases: PathBuf,
+    /// Robots (sub-folders of --cases) to run.
+    #[arg(long, value_delimiter = ',', default_value = "arm4,puma560,ur5,gen6r")]
+    pub(crate) robots: Vec<String>,
+    /// Modes to compare; multistart gets the FK budget fast mode used on the same pose.
+    #[arg(long, value_delimiter = ',', default_value = "fast,multistart,paper")]
+    pub(crate) modes: Vec<String>,
+    /// At most this many reachable poses per robot (default: all).
+    #[arg(long)]
+    pub(crate) poses: Option<usize>,
+    /// Runs (seeds) per pose.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) runs: u64,
+    /// Also print the paper's Tables VI–IX layout (5 runs × 2 task points) for these robots.
+    #[arg(long, value_delimiter = ',', default_value = "arm4,puma560")]
+    pub(crate) paper_tables: Vec<String>,
+    /// Extra URDF chains (e.g. the 7-DOF assembly) to time in paper and fast mode on poses
+    /// made by FK of random joint vectors; reported with the solutions found (no ground truth).
+    #[arg(long)]
+    pub(crate) extra: Vec<PathBuf>,
+}
+
+fn parse_mode(s: &str) -> Result<Mode> {
+    Ok(match s {
+        "fast" => Mode::Fast,
+        "paper" => Mode::Paper,
+        "multistart" => Mode::Multistart,
+        _ => bail!("--modes: unknown mode `{s}` (fast, paper, multistart)"),
+    })
+}
+
+/// One solve with its wall time in ms.
+fn timed(problem: &Problem<'_>, opts: &SolveOptions) -> Result<(SolutionSet, f64)> {
+    let t = Instant::now();
+    let set = solve(problem, opts)?;
+    Ok((set, t.elapsed().as_secs_f64() * 1e3))
+}
+
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let i = ((v.len() - 1) as f64 * p).round() as usize;
+    v[i]
+}
+
+fn progress(len: u64) -> ProgressBar {
+    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        ProgressBar::new(len)
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>24} [{bar:30}] {pos}/{len} {elapsed}")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+#[derive(Debug, Default)]
+struct Row {
+    m: Match,
+    ms: Vec<f64>,
+    fk: Vec<f64>,
+    all_found_runs: usize,
+    runs: usize,
+}
+
+pub(crate) fn run(args: &BenchArgs) -> Result<ExitCode> {
+    let modes: Vec<Mode> = args
+        .modes
+        .iter()
+        .map(|s| parse_mode(s))
+        .collect::<Result<_>>()?;
+    let mut loaded: Vec<(String, CaseSet, Chain)> = Vec::new();
+    for r in &args.robots {
+        let (cases, chain) = CaseSet::load(&args.cases.join(r))
+            .with_context(|| format!("--robots {r} (in {})", args.cases.display()))?;
+        loaded.push((r.clone(), cases, chain));
+    }
+    println!(
+        "modik bench: single thread, {} run(s) per pose\n",
+        args.runs
+    );
+    println!(
+        "{:<9} {:<10} {:>5} {:>9} {:>9} {:>5} {:>5} {:>9} {:>9} {:>10} {:>8}",
+        "robot",
+        "mode",
+        "poses",
+        "recall",
+        "precision",
+        "dups",
+        "extra",
+        "median ms",
+        "p95 ms",
+        "FK evals",
+        "all-found"
+    );
+    // single thread: the table measures the algorithm, not the machine's core count
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    pool.install(|| -> Result<()> {
+        for (name, cases, chain) in &loaded {
+            let poses: Vec<_> = cases
+                .poses
+                .iter()
+                .filter(|p| p.reachable)
+                .take(args.poses.unwrap_or(usize::MAX))
+                .collect();
+            let mut rows: Vec<Row> = modes.iter().map(|_| Row::default()).collect();
+            let bar = progress(poses.len() as u64 * args.runs);
+            bar.set_message(name.clone());
+            for pose in &poses {
+                let problem = Problem::new(chain, pose.target())?;
+                for run in 0..args.runs {
+                    let mut fast_budget = None;
+                    for (mode, row) in modes.iter().zip(rows.iter_mut()) {
+                        let opts = SolveOptions {
+                            mode: *mode,
+                            seed: 1 + run,
+                            multistart_fk_budget: fast_budget,
+                            ..SolveOptions::default()
+                        };
+                        let (set, ms) = timed(&problem, &opts)?;
+                        if *mode == Mode::Fast {
+                            fast_budget = Some(set.stats.fk_evaluations);
+                        }
+                        let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
+                        let m = compare(&pose.solutions, &found);
+                        row.m.matched += m.matched;
+                        row.m.truth += m.truth;
+                        row.m.extra += m.extra;
+                        row.m.duplicates += m.duplicates;
+                        row.all_found_runs += usize::from(m.matched == m.truth);
+                        row.runs += 1;
+                        row.ms.push(ms);
+                        row.fk.push(set.stats.fk_evaluations as f64);
+                    }
+                    bar.inc(1);
+                }
+            }
+            bar.finish_and_clear();
+            for (mode, row) in modes.iter().zip(rows.iter_mut()) {
+                let found = row.m.matched + row.m.extra + row.m.duplicates;
+                let precision = if found == 0 { 1.0 } else { row.m.matched as f64 / found as f64 };
+                let fk_mean = row.fk.iter().sum::<f64>() / row.fk.len().max(1) as f64;
+                println!(
+                    "{:<9} {:<10} {:>5} {:>9.4} {:>9.4} {:>5} {:>5} {:>9.2} {:>9.2} {:>10.0} {:>7.1}%",
+                    name,
+                    mode.as_str(),
+                    poses.len(),
+                    row.m.matched as f64 / row.m.truth.max(1) as f64,
+                    precision,
+                    row.m.duplicates,
+                    row.m.extra,
+                    percentile(&mut row.ms, 0.5),
+                    percentile(&mut row.ms, 0.95),
+                    fk_mean,
+                    100.0 * row.all_found_runs as f64 / row.runs.max(1) as f64
+                );
+            }
+        }
+        for (name, cases, chain) in loaded.iter().filter(|(n, ..)| args.paper_tables.contains(n)) {
+            paper_tables(name, cases, chain)?;
+        }
+        for path in &args.extra {
+            extra_chain(path)?;
+        }
+        Ok(())
+    })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The paper's Tables VI–IX: 5 runs (seeds) for each of 2 task points, paper mode.
+fn paper_tables(name: &str, cases: &CaseSet, chain: &Chain) -> Result<()> {
+    for pose in cases.poses.iter().filter(|p| p.reachable).take(2) {
+        println!(
+            "\n{name}, task point {} (paper mode, Table V parameters; errors in cm and degrees as in the paper)",
+            pose.index
+        );
+        println!(
+            "{:>4} {:>6} {:>6} {:>10} {:>10} {:>10} {:>10} {:>8} {:>6} {:>9} {:>8}",
+            "run",
+            "N_GA",
+            "N_NM",
+            "E_GA^P cm",
+            "E_NM^P cm",
+            "E_GA^O °",
+            "E_NM^O °",
+            "E^J °",
+            "iter",
+            "FK evals",
+            "t (s)"
+        );
+        let problem = Problem::new(chain, pose.target())?;
+        for run in 1..=5u64 {
+            let opts = SolveOptions {
+                mode: Mode::Paper,
+                seed: run,
+                ..SolveOptions::default()
+            };
+            let set = solve(&problem, &opts)?;
+            let s = &set.stats;
+            let best = |f: fn(&modik_solver::Solution) -> f64| {
+                set.solutions.iter().map(f).fold(f64::INFINITY, f64::min)
+            };
+            let e_nm_p = best(|x| x.error.position);
+            let e_nm_o = best(|x| x.error.orientation);
+            let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
+            let m = compare(&pose.solutions, &found);
+            println!(
+                "{:>4} {:>6} {:>3}/{:<2} {:>10.4} {:>10.2e} {:>10.4} {:>10.2e} {:>8.4} {:>6} {:>9} {:>8.3}",
+                run,
+                s.niches_ga,
+                s.niches_nm,
+                m.truth,
+                s.ga_position_error * 100.0,
+                e_nm_p * 100.0,
+                s.ga_orientation_error.to_degrees(),
+                e_nm_o.to_degrees(),
+                s.joint_correction.to_degrees(),
+                s.generations,
+                s.fk_evaluations,
+                s.seconds
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Times a chain without ground truth (e.g. the 7-DOF assembly) on FK-generated poses.
+fn extra_chain(path: &PathBuf) -> Result<()> {
+    use rand::{RngExt, SeedableRng};
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let chain =
+        Chain::from_urdf_str(&text, None, None).with_context(|| path.display().to_string())?;
+    println!(
+        "\n{} ({} DOF), poses from FK of random joint vectors",
+        path.display(),
+        chain.dof()
+    );
+    println!(
+        "{:>4} {:<6} {:>10} {:>10} {:>8} {:>10} {:>10}",
+        "pose", "mode", "solutions", "continuum", "gens", "FK evals", "t (s)"
+    );
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    for i in 0..2 {
+        let q: Vec<f64> = chain
+            .joints()
+            .iter()
+            .map(|j| rng.random_range(j.lower..=j.upper))
+            .collect();
+        let target = chain.fk(&q)?;
+        let problem = Problem::new(&chain, target)?;
+        for mode in [Mode::Fast, Mode::Paper] {
+            let opts = SolveOptions {
+                mode,
+                ..SolveOptions::default()
+            };
+            let set = solve(&problem, &opts)?;
+            println!(
+                "{:>4} {:<6} {:>10} {:>10} {:>8} {:>10} {:>10.3}",
+                i,
+                mode.as_str(),
+                set.solutions.len(),
+                set.continuum,
+                set.stats.generations,
+                set.stats.fk_evaluations,
+                set.stats.seconds
+            );
+        }
+    }
+    Ok(())
+}
