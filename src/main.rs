@@ -21,6 +21,8 @@ enum Command {
     Info(cli::info::InfoArgs),
     /// Forward kinematics: the tip pose for a joint vector.
     Fk(cli::fk::FkArgs),
+    /// Benchmark the solve modes against the ground-truth cases (recall, precision, speed).
+    Bench(cli::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -28,6 +30,7 @@ fn main() -> ExitCode {
     let result = match args.command {
         Command::Info(a) => cli::info::run(&a),
         Command::Fk(a) => cli::fk::run(&a),
+        Command::Bench(a) => cli::bench::run(&a),
     };
     match result {
         Ok(code) => code,

@@ -1,6 +1,7 @@
 //! Subcommands. Each parses raw clap arguments, validates them into a typed config before
 //! any expensive work, runs, and prints.
 
+pub(crate) mod bench;
 pub(crate) mod common;
 pub(crate) mod fk;
 pub(crate) mod info;
