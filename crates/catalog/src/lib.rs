@@ -1,1 +1,89 @@
-//! Module catalog and assemblies (work in progress in this commit).
+//! Module catalogs for modular robots: modules with bodies, joints and connectors; assemblies
+//! of modules; URDF export; and the enumeration of every distinct serial assembly an
+//! inventory can build, labelled by kinematic class.
+//!
+//! - [`Catalog`]: validated [`Module`]s read from RON (`modules/wmrr.ron`).
+//! - [`Assembly`] → [`AssembledRobot`]: parts connected at [`Connector`]s; two connectors
+//!   mate when interface family and size match and polarities fit, and the child's
+//!   connector frame is the parent's flipped about x, then turned about z by the clocking
+//!   angle ([`mating_transform`]). Forward kinematics is computed directly from the modules.
+//! - [`AssembledRobot::to_urdf_string`]: one URDF link per body, one joint per module joint,
+//!   fixed joints for connections, a `tool0` link at the free end.
+//! - [`Enumeration`]: an iterator over distinct assemblies of an [`Inventory`] under
+//!   [`Rules`], with a closed-form count for WMRR-style catalogs (see [`enumerate`]).
+//! - [`KinematicSignature`]: the kinematic class of a serial robot, to group and label.
+//!
+//! ```
+//! use modik_catalog::{Assembly, Catalog};
+//! let catalog = Catalog::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../modules/wmrr.ron"))?;
+//! let arm = Assembly::serial("two_joints", [("base", 0), ("rot", 0), ("pivot", 0), ("link_200", 0), ("tool", 0)]);
+//! let robot = arm.assemble(&catalog)?;
+//! let urdf = robot.to_urdf_string();
+//! assert!(urdf.contains(r#"<joint name="j2" type="revolute">"#));
+//! assert_eq!(robot.to_urdf()?.joints.iter().filter(|j| j.name.starts_with('j')).count(), 2);
+//! # Ok::<(), modik_catalog::Error>(())
+//! ```
+
+mod assembly;
+pub mod enumerate;
+mod error;
+mod geometry;
+mod module;
+mod signature;
+mod urdf;
+
+pub use assembly::{AssembledJoint, AssembledRobot, Assembly, Mount, Part, PlacedPart, Turn};
+pub use enumerate::{Candidate, Enumeration, Inventory, Rules, SerialPart};
+pub use error::{Error, Result};
+pub use geometry::{Geometry, Pose, Shape, mating_transform};
+pub use module::{
+    Body, BodyFrame, Catalog, Clocking, Connector, Inertia, Interface, JointType, Module,
+    ModuleJoint, Polarity, Role,
+};
+pub use signature::{KinematicSignature, LinkParameters, SIGNATURE_TOLERANCE};
+pub use urdf::UrdfLink;
+
+/// The one scalar type (as in the kinematics crate).
+pub type Real = f64;
+
+/// Re-export so users build on the same nalgebra.
+pub use nalgebra;
+/// Re-export so users parse exported URDF with the same urdf-rs.
+pub use urdf_rs;
+
+/// RON options for every file the crate reads: `Some(..)` may be left out.
+pub(crate) fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+}
+
+/// Reads an assembly file and its catalog (the assembly's `catalog` path, resolved against
+/// the assembly file's folder, unless `catalog` is given) — the common first step of the
+/// `modik` commands that accept an assembly in place of a URDF.
+pub fn load_assembly(
+    path: &std::path::Path,
+    catalog: Option<&std::path::Path>,
+) -> Result<(Assembly, Catalog)> {
+    let assembly = Assembly::from_file(path)?;
+    let catalog_path = match catalog {
+        Some(c) => c.to_path_buf(),
+        None => assembly
+            .catalog_path(path)
+            .ok_or_else(|| Error::NoCatalog {
+                assembly: assembly.name.clone(),
+            })?,
+    };
+    let catalog = Catalog::from_file(&catalog_path)?;
+    Ok((assembly, catalog))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    fn assert_send_sync<T: Send + Sync>() {}
+    #[test]
+    fn models_are_send_sync() {
+        assert_send_sync::<Catalog>();
+        assert_send_sync::<AssembledRobot<'static>>();
+        assert_send_sync::<KinematicSignature>();
+    }
+}
