@@ -502,3 +502,46 @@ pub fn map_into_limits(problem: &Problem<'_>, q: &[Real]) -> Option<Vec<Real>> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use modik_kinematics::Chain;
+    use modik_kinematics::nalgebra::Vector3;
+
+    fn two_r() -> Chain {
+        Chain::from_urdf_str(
+            r#"<robot name="2r"><link name="a"/><link name="b"/><link name="c"/>
+            <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+              <limit lower="-3.14159" upper="3.14159" effort="1" velocity="1"/></joint>
+            <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="1 0 0"/>
+              <axis xyz="0 0 1"/><limit lower="-3.14159" upper="3.14159" effort="1" velocity="1"/></joint>
+            </robot>"#,
+            None,
+            None,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn clustering_merges_a_niche_split_by_the_pi_seam() {
+        let chain = two_r();
+        let problem = Problem::position_only(&chain, Vector3::new(1.0, 0.0, 0.0)).unwrap();
+        use std::f64::consts::PI;
+        let pts = [PI - 0.01, 0.3, -PI + 0.02, 0.31, PI - 0.03, 0.29, 0.0, -1.0];
+        let centres = cluster_twice(&problem, &pts, 0.0796);
+        assert_eq!(centres.len() / 2, 2, "{centres:?}");
+        // a single pass in [-π, π] alone keeps the seam niche split
+        let radius = [0.0796 * std::f64::consts::TAU; 2];
+        assert_eq!(subtractive_clustering(&pts, 2, &radius).len(), 3);
+    }
+
+    #[test]
+    fn revolute_values_map_to_their_in_limit_representative() {
+        let chain = two_r();
+        let problem = Problem::position_only(&chain, Vector3::new(1.0, 0.0, 0.0)).unwrap();
+        let q = map_into_limits(&problem, &[0.5 + 4.0 * std::f64::consts::PI, -7.0]).unwrap();
+        assert!((q[0] - 0.5).abs() < 1e-12);
+        assert!((q[1] - (-7.0 + std::f64::consts::TAU)).abs() < 1e-12);
+    }
+}

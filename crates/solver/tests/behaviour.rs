@@ -1,0 +1,264 @@
+//! Closed-form cases, unreachable targets, locks, determinism and the GA's invariants.
+
+mod common;
+
+use modik_kinematics::nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use modik_kinematics::{Chain, pose_error};
+use modik_solver::ground_truth::{compare, same_solution};
+use modik_solver::{GaParams, Mode, Niching, Problem, SolveOptions, solve, wrap_pi};
+
+/// Planar arm in the xy plane with links `lengths`, continuous joints about z.
+fn planar(lengths: &[f64]) -> Chain {
+    let mut links = String::from(r#"<link name="l0"/>"#);
+    let mut joints = String::new();
+    let mut prev = 0.0;
+    for (i, _) in lengths.iter().enumerate() {
+        links += &format!(r#"<link name="l{}"/>"#, i + 1);
+        joints += &format!(
+            r#"<joint name="j{}" type="continuous"><parent link="l{i}"/><child link="l{}"/>
+               <origin xyz="{prev} 0 0"/><axis xyz="0 0 1"/></joint>"#,
+            i + 1,
+            i + 1
+        );
+        prev = lengths[i];
+    }
+    links += r#"<link name="tip"/>"#;
+    joints += &format!(
+        r#"<joint name="t" type="fixed"><parent link="l{}"/><child link="tip"/><origin xyz="{prev} 0 0"/></joint>"#,
+        lengths.len()
+    );
+    Chain::from_urdf_str(
+        &format!(r#"<robot name="planar">{links}{joints}</robot>"#),
+        None,
+        None,
+    )
+    .unwrap()
+}
+
+#[test]
+fn planar_2r_position_only_has_the_two_closed_form_solutions() {
+    let (l1, l2) = (1.0, 0.8);
+    let chain = planar(&[l1, l2]);
+    for (x, y) in [(1.2, 0.6), (-0.4, 1.1), (0.3, -1.5), (1.75, 0.1)] {
+        let problem = Problem::position_only(&chain, Vector3::new(x, y, 0.0)).unwrap();
+        let set = solve(&problem, &SolveOptions::default()).unwrap();
+        // elbow angle from the law of cosines, shoulder from the triangle
+        let c2: f64 = (x * x + y * y - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+        let truth: Vec<Vec<f64>> = [1.0, -1.0]
+            .iter()
+            .map(|s| {
+                let q2 = s * c2.acos();
+                let q1 = y.atan2(x) - (l2 * q2.sin()).atan2(l1 + l2 * q2.cos());
+                vec![wrap_pi(q1), wrap_pi(q2)]
+            })
+            .collect();
+        let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
+        let m = compare(&truth, &found);
+        assert_eq!(
+            (m.matched, m.extra, m.duplicates),
+            (2, 0, 0),
+            "target ({x}, {y}): {found:?}"
+        );
+        assert!(!set.continuum);
+    }
+}
+
+#[test]
+fn planar_3r_full_pose_has_two_solutions() {
+    let chain = planar(&[1.0, 0.7, 0.4]);
+    let q = [0.4, 0.9, -0.6];
+    let target = chain.fk(&q).unwrap();
+    for mode in [Mode::Fast, Mode::Paper] {
+        let problem = Problem::new(&chain, target).unwrap();
+        let opts = SolveOptions {
+            mode,
+            ..SolveOptions::default()
+        };
+        let set = solve(&problem, &opts).unwrap();
+        assert_eq!(set.solutions.len(), 2, "{mode:?}: {:?}", set.solutions);
+        assert!(set.solutions.iter().any(|s| same_solution(&s.q, &q)));
+        for s in &set.solutions {
+            let e = pose_error(&target, &chain.fk(&s.q).unwrap());
+            assert!(e.position <= 1e-6 && e.orientation <= 1e-6);
+        }
+    }
+}
+
+#[test]
+fn unreachable_targets_give_local_optima_and_stop() {
+    let (cases, chain) = common::load("arm4");
+    let unreachable: Vec<_> = cases
+        .poses
+        .iter()
+        .filter(|p| !p.reachable)
+        .take(3)
+        .collect();
+    assert!(!unreachable.is_empty());
+    for pose in unreachable {
+        for mode in [Mode::Fast, Mode::Paper, Mode::Multistart] {
+            let problem = Problem::new(&chain, pose.target()).unwrap();
+            let opts = SolveOptions {
+                mode,
+                ..SolveOptions::default()
+            };
+            let set = solve(&problem, &opts).unwrap();
+            assert!(
+                set.solutions.is_empty(),
+                "{mode:?} pose {}: {:?}",
+                pose.index,
+                set.solutions
+            );
+            assert!(
+                !set.local_optima.is_empty(),
+                "{mode:?}: no local optimum reported"
+            );
+            if mode == Mode::Paper {
+                assert!(set.stats.generations <= GaParams::for_dof(4).t_max);
+            }
+        }
+    }
+    let (cases, chain) = common::load("puma560");
+    let pose = cases.poses.iter().find(|p| !p.reachable).unwrap();
+    let set = solve(
+        &Problem::new(&chain, pose.target()).unwrap(),
+        &SolveOptions::default(),
+    )
+    .unwrap();
+    assert!(set.solutions.is_empty());
+    assert!(!set.local_optima.is_empty());
+}
+
+#[test]
+fn same_seed_same_result_and_thread_count_does_not_matter() {
+    let (cases, chain) = common::load("gen6r");
+    let pose = cases.poses.iter().find(|p| p.reachable).unwrap();
+    let problem = Problem::new(&chain, pose.target()).unwrap();
+    for mode in [Mode::Fast, Mode::Paper] {
+        let opts = SolveOptions {
+            mode,
+            seed: 42,
+            ..SolveOptions::default()
+        };
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut set = pool.install(|| solve(&problem, &opts).unwrap());
+            set.stats.seconds = 0.0;
+            set
+        };
+        let one = run(1);
+        assert_eq!(one, run(2), "{mode:?}: 1 vs 2 threads");
+        assert_eq!(one, run(1), "{mode:?}: same seed twice");
+    }
+}
+
+#[test]
+fn locked_joint_keeps_its_value_and_the_matching_solutions() {
+    let (cases, chain) = common::load("puma560");
+    let pose = cases.poses.iter().find(|p| p.reachable).unwrap();
+    let q1 = pose.solutions[0][0];
+    let problem = Problem::new(&chain, pose.target())
+        .unwrap()
+        .with_lock("joint1", q1)
+        .unwrap();
+    assert_eq!(problem.dim(), 5);
+    let set = solve(&problem, &SolveOptions::default()).unwrap();
+    let truth: Vec<Vec<f64>> = pose
+        .solutions
+        .iter()
+        .filter(|s| wrap_pi(s[0] - q1).abs() < 1e-9)
+        .cloned()
+        .collect();
+    assert!(!truth.is_empty());
+    let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
+    for s in &set.solutions {
+        assert_eq!(s.q[0], q1, "the locked joint moved");
+    }
+    let m = compare(&truth, &found);
+    assert_eq!((m.matched, m.truth, m.extra), (truth.len(), truth.len(), 0));
+}
+
+#[test]
+fn bad_locks_are_typed_errors() {
+    let (_, chain) = common::load("puma560");
+    let t = Isometry3::from_parts(Translation3::new(0.5, 0.0, 0.5), UnitQuaternion::identity());
+    let p = Problem::new(&chain, t).unwrap();
+    assert!(matches!(
+        p.clone().with_lock("nope", 0.0),
+        Err(modik_solver::Error::UnknownLockJoint { .. })
+    ));
+    assert!(matches!(
+        p.clone().with_lock("joint2", 7.0),
+        Err(modik_solver::Error::LockOutOfLimits { .. })
+    ));
+    assert!(matches!(
+        p.with_lock("joint2", f64::NAN),
+        Err(modik_solver::Error::LockOutOfLimits { .. })
+    ));
+    let nan = Isometry3::from_parts(
+        Translation3::new(f64::NAN, 0.0, 0.5),
+        UnitQuaternion::identity(),
+    );
+    assert!(matches!(
+        Problem::new(&chain, nan),
+        Err(modik_solver::Error::NonFiniteTarget)
+    ));
+}
+
+#[test]
+fn position_only_on_a_redundant_arm_reports_a_continuum_of_valid_samples() {
+    let (_, chain) = common::load("arm4");
+    let q = [0.3, -0.5, 0.8, 0.2];
+    let p = chain.fk(&q).unwrap().translation.vector;
+    let problem = Problem::position_only(&chain, p).unwrap();
+    assert!(problem.is_redundant());
+    let set = solve(&problem, &SolveOptions::default()).unwrap();
+    assert!(set.continuum);
+    assert!(
+        set.solutions.len() > 2,
+        "only {} samples",
+        set.solutions.len()
+    );
+    for s in &set.solutions {
+        let e = (chain.fk(&s.q).unwrap().translation.vector - p).norm();
+        assert!(e <= 1e-6);
+    }
+}
+
+#[test]
+fn paper_mode_ga_terminates_by_eq_16_and_businessmen_keep_d_min() {
+    let (cases, chain) = common::load("arm4");
+    let pose = cases.poses.iter().find(|p| p.reachable).unwrap();
+    let problem = Problem::new(&chain, pose.target()).unwrap();
+    let params = GaParams::for_dof(4);
+    assert_eq!(
+        (params.businessmen, params.customers, params.n_limit),
+        (32, 256, 96)
+    );
+    let mut ga = Niching::new(&problem, params.clone(), 3);
+    let d0 = ga.d_min();
+    // eq. 13: κ(q_max − q_min)/(1 + b^(1/n)) with the case's [-π, π] limits
+    let expect = 1.2 * std::f64::consts::TAU / (1.0 + 32f64.powf(0.25));
+    assert!((d0 - expect).abs() < 1e-12);
+    let mut t = 0;
+    while ga.terminated().is_none() {
+        let before = ga.mean_businessman_fitness();
+        ga.next_iter();
+        t += 1;
+        // imprint only ever replaces a businessman by a better one
+        assert!(ga.mean_businessman_fitness() <= before + 1e-12);
+        let (lo, hi) = ga.bounds();
+        for row in ga.customers().chunks(ga.dim()) {
+            for ((v, l), h) in row.iter().zip(lo).zip(hi) {
+                assert!(v >= l && v <= h, "customer left the search box");
+            }
+        }
+    }
+    assert!(t < params.t_max, "no convergence by eq. 16");
+    assert!(ga.mean_businessman_fitness() <= params.mu * ga.f_limit());
+    // eq. 15
+    let expect = d0 * (1.0 - params.lambda * t as f64 / params.t_max as f64);
+    assert!((ga.d_min() - expect).abs() < 1e-12);
+}
