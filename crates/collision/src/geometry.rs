@@ -6,6 +6,8 @@ use std::path::PathBuf;
 use modik_kinematics::{isometry_from_urdf_pose, urdf_rs};
 use nalgebra::Isometry3;
 use parry3d_f64::math::{Pose, Vector};
+
+use crate::bounds::{Capsule, enclosing_capsule};
 use parry3d_f64::shape::SharedShape;
 use serde::{Deserialize, Serialize};
 
@@ -33,9 +35,8 @@ pub(crate) struct Element {
     pub(crate) shape: SharedShape,
     /// Pose of the parry shape frame in the link frame.
     pub(crate) local: Pose,
-    /// Bounding sphere in the parry shape frame: the broad phase.
-    pub(crate) center: Vector,
-    pub(crate) radius: Real,
+    /// Enclosing capsule in the parry shape frame: the broad phase.
+    pub(crate) bound: Capsule,
 }
 
 impl std::fmt::Debug for Element {
@@ -43,7 +44,7 @@ impl std::fmt::Debug for Element {
         f.debug_struct("Element")
             .field("shape", &self.shape.shape_type())
             .field("local", &self.local)
-            .field("radius", &self.radius)
+            .field("bound", &self.bound)
             .finish()
     }
 }
@@ -51,12 +52,11 @@ impl std::fmt::Debug for Element {
 impl Element {
     /// A shape whose parry frame sits at `local` (nalgebra, link frame).
     pub(crate) fn new(shape: SharedShape, local: &Isometry3<Real>) -> Element {
-        let sphere = shape.compute_local_bounding_sphere();
+        let bound = enclosing_capsule(&*shape);
         Element {
             shape,
             local: pose_from_isometry(local),
-            center: sphere.center,
-            radius: sphere.radius,
+            bound,
         }
     }
 }

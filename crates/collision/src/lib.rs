@@ -46,6 +46,7 @@
 //! ```
 
 mod acm;
+mod bounds;
 mod convert;
 mod error;
 mod geometry;

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::Real;
 use crate::acm::{AllowedPairs, Reason};
+use crate::bounds::segment_distance_squared;
 use crate::convert::pose_from_isometry;
 use crate::error::{Error, Result};
 use crate::geometry::{Element, GeometrySource, MeshCache, MeshMode, link_elements};
@@ -87,8 +88,10 @@ pub struct Contact {
 /// The result of [`SelfCollision::check`].
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct CollisionReport {
-    /// Colliding pairs, deepest first (equal depths in chain order, links before obstacles);
-    /// empty when the configuration is collision free.
+    /// Colliding pairs in check order — link pairs in chain order (by first link, then
+    /// second), then link–obstacle pairs in obstacle-file order — so the first entry is
+    /// what [`SelfCollision::first_contact`] finds. Empty when the configuration is collision
+    /// free.
     pub contacts: Vec<Contact>,
 }
 
@@ -99,10 +102,18 @@ impl CollisionReport {
         self.contacts.is_empty()
     }
 
-    /// The pair to report when only one is shown: the deepest.
+    /// The first colliding pair in check order (the one to show when only one is shown).
     #[must_use]
     pub fn first(&self) -> Option<&Contact> {
         self.contacts.first()
+    }
+
+    /// The pair with the largest penetration depth.
+    #[must_use]
+    pub fn deepest(&self) -> Option<&Contact> {
+        self.contacts
+            .iter()
+            .max_by(|x, y| x.depth.total_cmp(&y.depth))
     }
 }
 
@@ -111,8 +122,8 @@ impl CollisionReport {
 struct PlacedObstacle {
     name: String,
     element: Element,
-    /// Bounding-sphere centre in the base frame.
-    center: Vector,
+    /// Enclosing-capsule segment in the base frame.
+    seg: [Vector; 2],
 }
 
 /// Self-collision (and obstacle) checker of one chain.
@@ -139,10 +150,18 @@ pub struct SelfCollision {
 const STACK_LINKS: usize = 32;
 const STACK_ELEMENTS: usize = 64;
 
+/// The second member of a checked pair.
+#[derive(Debug, Clone, Copy)]
+enum Other {
+    Link(usize),
+    Obstacle(usize),
+}
+
 /// Shapes placed for one configuration.
 struct Placed<'a> {
     poses: &'a [Pose],
-    centers: &'a [Vector],
+    /// Enclosing-capsule segments in the base frame.
+    segs: &'a [[Vector; 2]],
 }
 
 impl SelfCollision {
@@ -218,11 +237,14 @@ impl SelfCollision {
                 }
             }
             let element = o.element()?;
-            let center = element.local * element.center;
+            let seg = [
+                element.local * element.bound.a,
+                element.local * element.bound.b,
+            ];
             obstacles.push(PlacedObstacle {
                 name: o.name.clone(),
                 element,
-                center,
+                seg,
             });
             for (li, l) in links.iter().enumerate() {
                 if ranges[li].0 < ranges[li].1 && !o.ignore_links.contains(l) {
@@ -373,10 +395,7 @@ impl SelfCollision {
                 for q in chunk {
                     self.place(q, |placed| -> Result<()> {
                         for (k, &(a, b)) in candidates.iter().enumerate() {
-                            if self
-                                .link_pair_distance(placed, a, b, self.margin)?
-                                .is_some()
-                            {
+                            if self.pair_hits(placed, a, Other::Link(b))? {
                                 counts[k] += 1;
                             }
                         }
@@ -429,14 +448,14 @@ impl SelfCollision {
         self.chain.link_poses(q, link_poses)?;
 
         let mut pose_stack = [Pose::IDENTITY; STACK_ELEMENTS];
-        let mut center_stack = [Vector::ZERO; STACK_ELEMENTS];
-        let (mut pose_heap, mut center_heap);
-        let (poses, centers): (&mut [Pose], &mut [Vector]) = if n_el <= STACK_ELEMENTS {
-            (&mut pose_stack[..n_el], &mut center_stack[..n_el])
+        let mut seg_stack = [[Vector::ZERO; 2]; STACK_ELEMENTS];
+        let (mut pose_heap, mut seg_heap);
+        let (poses, segs): (&mut [Pose], &mut [[Vector; 2]]) = if n_el <= STACK_ELEMENTS {
+            (&mut pose_stack[..n_el], &mut seg_stack[..n_el])
         } else {
             pose_heap = vec![Pose::IDENTITY; n_el];
-            center_heap = vec![Vector::ZERO; n_el];
-            (&mut pose_heap, &mut center_heap)
+            seg_heap = vec![[Vector::ZERO; 2]; n_el];
+            (&mut pose_heap, &mut seg_heap)
         };
         for (link_pose, &(s, e)) in link_poses.iter().zip(&self.ranges) {
             if s == e {
@@ -446,63 +465,68 @@ impl SelfCollision {
             for k in s..e {
                 let el = &self.elements[k];
                 poses[k] = lp * el.local;
-                centers[k] = poses[k] * el.center;
+                segs[k] = [poses[k] * el.bound.a, poses[k] * el.bound.b];
             }
         }
-        Ok(f(&Placed { poses, centers }))
+        Ok(f(&Placed { poses, segs }))
     }
 
-    /// The smallest signed distance between the shapes of links `a` and `b` if it is at most
-    /// `prediction`, else `None`.
-    fn link_pair_distance(
-        &self,
-        placed: &Placed<'_>,
+    fn placed_shape<'p>(&'p self, placed: &'p Placed<'_>, i: usize) -> PlacedShape<'p> {
+        (&placed.poses[i], &placed.segs[i], &self.elements[i])
+    }
+
+    /// The shapes of link pair `a`–`b`, or of link `a` and obstacle `b`.
+    fn pair_shapes<'p>(
+        &'p self,
+        placed: &'p Placed<'_>,
         a: usize,
-        b: usize,
-        prediction: Real,
-    ) -> Result<Option<Real>> {
-        let mut best: Option<Real> = None;
+        b: Other,
+    ) -> impl Iterator<Item = (PlacedShape<'p>, PlacedShape<'p>)> {
         let (sa, ea) = self.ranges[a];
-        let (sb, eb) = self.ranges[b];
-        for i in sa..ea {
-            for j in sb..eb {
-                let d = signed_distance_within(
-                    (&placed.poses[i], placed.centers[i], &self.elements[i]),
-                    (&placed.poses[j], placed.centers[j], &self.elements[j]),
-                    prediction,
-                )
-                .map_err(|()| self.unsupported(a, &self.links[b]))?;
-                if let Some(d) = d {
-                    best = Some(best.map_or(d, |x: Real| x.min(d)));
-                }
+        let (sb, eb, obstacle) = match b {
+            Other::Link(b) => (self.ranges[b].0, self.ranges[b].1, None),
+            Other::Obstacle(o) => (0, 1, Some(&self.obstacles[o])),
+        };
+        (sa..ea).flat_map(move |i| {
+            (sb..eb).map(move |j| {
+                let y = match obstacle {
+                    Some(o) => (&o.element.local, &o.seg, &o.element),
+                    None => self.placed_shape(placed, j),
+                };
+                (self.placed_shape(placed, i), y)
+            })
+        })
+    }
+
+    fn other_name(&self, b: Other) -> &str {
+        match b {
+            Other::Link(b) => &self.links[b],
+            Other::Obstacle(o) => &self.obstacles[o].name,
+        }
+    }
+
+    /// The smallest signed distance between the shapes of `a` and `b` if it is at most the
+    /// margin, else `None`.
+    fn pair_distance(&self, placed: &Placed<'_>, a: usize, b: Other) -> Result<Option<Real>> {
+        let mut best: Option<Real> = None;
+        for (x, y) in self.pair_shapes(placed, a, b) {
+            let d = signed_distance_within(x, y, self.margin)
+                .map_err(|()| self.unsupported(a, self.other_name(b)))?;
+            if let Some(d) = d {
+                best = Some(best.map_or(d, |m: Real| m.min(d)));
             }
         }
         Ok(best)
     }
 
-    /// Like [`Self::link_pair_distance`] for a link and an obstacle.
-    fn obstacle_distance(
-        &self,
-        placed: &Placed<'_>,
-        link: usize,
-        obstacle: usize,
-        prediction: Real,
-    ) -> Result<Option<Real>> {
-        let o = &self.obstacles[obstacle];
-        let mut best: Option<Real> = None;
-        let (s, e) = self.ranges[link];
-        for i in s..e {
-            let d = signed_distance_within(
-                (&placed.poses[i], placed.centers[i], &self.elements[i]),
-                (&o.element.local, o.center, &o.element),
-                prediction,
-            )
-            .map_err(|()| self.unsupported(link, &o.name))?;
-            if let Some(d) = d {
-                best = Some(best.map_or(d, |x: Real| x.min(d)));
+    /// Whether `a` and `b` are at most the margin apart (no depth: cheaper).
+    fn pair_hits(&self, placed: &Placed<'_>, a: usize, b: Other) -> Result<bool> {
+        for (x, y) in self.pair_shapes(placed, a, b) {
+            if within(x, y, self.margin).map_err(|()| self.unsupported(a, self.other_name(b)))? {
+                return Ok(true);
             }
         }
-        Ok(best)
+        Ok(false)
     }
 
     fn unsupported(&self, a: usize, b: &str) -> Error {
@@ -513,57 +537,70 @@ impl SelfCollision {
     }
 
     /// Every colliding pair of configuration `q` (link pairs outside the allowed-collision
-    /// matrix, and links against obstacles), deepest first.
+    /// matrix, and links against obstacles) with its penetration depth, in check order.
+    ///
+    /// Each penetrating shape pair costs a parry EPA query (≈ 5 µs for two cylinders); use
+    /// [`SelfCollision::is_collision_free`] or [`SelfCollision::first_contact`] when the full
+    /// list is not needed.
     ///
     /// Errors: `q` of the wrong length or with a non-finite value.
     pub fn check(&self, q: &[Real]) -> Result<CollisionReport> {
         self.place(q, |placed| -> Result<CollisionReport> {
             let mut contacts = Vec::new();
-            for &(a, b) in &self.pairs {
-                if let Some(d) = self.link_pair_distance(placed, a, b, self.margin)? {
-                    contacts.push(Contact {
-                        a: self.links[a].clone(),
-                        b: self.links[b].clone(),
-                        depth: -d,
-                        obstacle: false,
-                    });
+            for (a, b) in self.checked() {
+                if let Some(d) = self.pair_distance(placed, a, b)? {
+                    contacts.push(self.contact(a, b, d));
                 }
             }
-            for &(l, o) in &self.obstacle_pairs {
-                if let Some(d) = self.obstacle_distance(placed, l, o, self.margin)? {
-                    contacts.push(Contact {
-                        a: self.links[l].clone(),
-                        b: self.obstacles[o].name.clone(),
-                        depth: -d,
-                        obstacle: true,
-                    });
-                }
-            }
-            // stable: equal depths keep chain order
-            contacts.sort_by(|x, y| y.depth.total_cmp(&x.depth));
             Ok(CollisionReport { contacts })
         })?
     }
 
-    /// Whether `q` is collision free; stops at the first colliding pair, so it is faster than
-    /// [`SelfCollision::check`] on colliding configurations. Same pairs, same margin.
-    pub fn is_collision_free(&self, q: &[Real]) -> Result<bool> {
-        self.place(q, |placed| -> Result<bool> {
-            for &(a, b) in &self.pairs {
-                if self
-                    .link_pair_distance(placed, a, b, self.margin)?
-                    .is_some()
-                {
-                    return Ok(false);
+    /// The first colliding pair of `q` in check order, with its depth, or `None` when `q` is
+    /// collision free: `check(q).first()` at the cost of one depth computation.
+    pub fn first_contact(&self, q: &[Real]) -> Result<Option<Contact>> {
+        self.place(q, |placed| -> Result<Option<Contact>> {
+            for (a, b) in self.checked() {
+                if let Some(d) = self.pair_distance(placed, a, b)? {
+                    return Ok(Some(self.contact(a, b, d)));
                 }
             }
-            for &(l, o) in &self.obstacle_pairs {
-                if self.obstacle_distance(placed, l, o, self.margin)?.is_some() {
+            Ok(None)
+        })?
+    }
+
+    /// Whether `q` is collision free: the fast path for filtering. Same pairs and margin as
+    /// [`SelfCollision::check`], but a boolean parry query (no penetration depth) that stops
+    /// at the first colliding pair. The two agree except for shapes that touch to within
+    /// parry's tolerance (~1e-12 m).
+    pub fn is_collision_free(&self, q: &[Real]) -> Result<bool> {
+        self.place(q, |placed| -> Result<bool> {
+            for (a, b) in self.checked() {
+                if self.pair_hits(placed, a, b)? {
                     return Ok(false);
                 }
             }
             Ok(true)
         })?
+    }
+
+    /// Every checked pair in check order: link pairs, then link–obstacle pairs.
+    fn checked(&self) -> impl Iterator<Item = (usize, Other)> + '_ {
+        let links = self.pairs.iter().map(|&(a, b)| (a, Other::Link(b)));
+        let obstacles = self
+            .obstacle_pairs
+            .iter()
+            .map(|&(l, o)| (l, Other::Obstacle(o)));
+        links.chain(obstacles)
+    }
+
+    fn contact(&self, a: usize, b: Other, signed_distance: Real) -> Contact {
+        Contact {
+            a: self.links[a].clone(),
+            b: self.other_name(b).to_string(),
+            depth: -signed_distance,
+            obstacle: matches!(b, Other::Obstacle(_)),
+        }
     }
 
     /// The chain the checker was built for.
@@ -609,21 +646,54 @@ impl SelfCollision {
     }
 }
 
-/// Signed distance of two placed shapes if it is at most `prediction` (bounding spheres
-/// first). `Err(())` when parry has no query for the pair.
+/// A shape placed for one configuration: its pose, its enclosing-capsule segment in the base
+/// frame, and the shape.
+type PlacedShape<'a> = (&'a Pose, &'a [Vector; 2], &'a Element);
+
+/// Whether the enclosing capsules are within `margin` of each other: if not, the shapes
+/// cannot be either.
+#[inline]
+fn capsules_within(
+    (_, s1, e1): PlacedShape<'_>,
+    (_, s2, e2): PlacedShape<'_>,
+    margin: Real,
+) -> bool {
+    let reach = e1.bound.radius + e2.bound.radius + margin;
+    segment_distance_squared(s1[0], s1[1], s2[0], s2[1]) <= reach * reach
+}
+
+/// Signed distance of two placed shapes if it is at most `prediction`. `Err(())` when parry
+/// has no query for the pair.
 #[inline]
 fn signed_distance_within(
-    (pose1, center1, e1): (&Pose, Vector, &Element),
-    (pose2, center2, e2): (&Pose, Vector, &Element),
+    x: PlacedShape<'_>,
+    y: PlacedShape<'_>,
     prediction: Real,
 ) -> std::result::Result<Option<Real>, ()> {
-    let reach = e1.radius + e2.radius + prediction;
-    if center1.distance_squared(center2) > reach * reach {
+    if !capsules_within(x, y, prediction) {
         return Ok(None);
     }
-    match query::contact(pose1, &*e1.shape, pose2, &*e2.shape, prediction) {
+    match query::contact(x.0, &*x.2.shape, y.0, &*y.2.shape, prediction) {
         Ok(Some(c)) if c.dist <= prediction => Ok(Some(c.dist)),
         Ok(_) => Ok(None),
         Err(_) => Err(()),
+    }
+}
+
+/// Whether two placed shapes are at most `margin` apart: the same predicate as
+/// [`signed_distance_within`] returning `Some`, without computing a penetration depth.
+#[inline]
+fn within(x: PlacedShape<'_>, y: PlacedShape<'_>, margin: Real) -> std::result::Result<bool, ()> {
+    if !capsules_within(x, y, margin) {
+        return Ok(false);
+    }
+    if margin == 0.0 {
+        query::intersection_test(x.0, &*x.2.shape, y.0, &*y.2.shape)
+            .map(|r| r.intersecting)
+            .map_err(|_| ())
+    } else {
+        query::distance(x.0, &*x.2.shape, y.0, &*y.2.shape)
+            .map(|r| r.distance <= margin)
+            .map_err(|_| ())
     }
 }
