@@ -152,16 +152,28 @@ impl Default for RefineParams {
 }
 
 /// Parameters of the default `fast` mode (see [`crate::solve`]).
+///
+/// Tuned against the ground-truth cases with `modik bench` (20 seeds × every reachable
+/// pose): on the general 6R, a longer GA (8 generations at 1/8 of Table V) found no more
+/// solutions than 2 generations at 1/16 and cost 50 % more FK evaluations, and patience
+/// 48 instead of 96 missed 7× more solutions. Refinement from a start costs ~16 FK
+/// evaluations, so random restarts are the cheap part; the GA's businessmen, spread d_min
+/// apart over low-error regions, are the first starts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct FastParams {
-    /// GA generations before hand-over to refinement (default: 8).
+    /// GA generations before hand-over to refinement (default: 2).
     pub generations: usize,
-    /// Population scale against Table V: b and c are multiplied by this (default: 0.125).
+    /// Population scale against Table V: b and c are multiplied by this (default: 0.0625,
+    /// i.e. b = 12, c = 144 for 6 DOF).
     pub population_scale: Real,
-    /// Stop when this many consecutive refinement starts found no new solution
-    /// (default: 48).
+    /// Stop when this many consecutive refinement starts found no new solution, and at
+    /// least as many as it took to find the last new one (default: 96).
     pub patience: usize,
+    /// ... and while the Good–Turing estimate of the chance that the next start finds a new
+    /// solution (solutions reached by one start only / starts) is above this (default: 0.0):
+    /// a solution seen once hints at more rare basins.
+    pub unseen_mass: Real,
     /// Never fewer refinement starts than this in the completion phase (default: 64).
     pub min_starts: usize,
     /// Never more refinement starts than this in the completion phase (default: 600).
@@ -171,9 +183,10 @@ pub struct FastParams {
 impl Default for FastParams {
     fn default() -> Self {
         FastParams {
-            generations: 8,
-            population_scale: 0.125,
-            patience: 48,
+            generations: 2,
+            population_scale: 0.0625,
+            patience: 96,
+            unseen_mass: 0.0,
             min_starts: 64,
             max_starts: 600,
         }

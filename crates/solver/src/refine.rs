@@ -56,8 +56,8 @@ pub struct Refined {
     pub error: PoseError,
     /// Whether both tolerances are met.
     pub converged: bool,
-    /// Abandoned because it was converging to an already known solution.
-    pub duplicate: bool,
+    /// Abandoned because it was converging to this one of the known solutions.
+    pub duplicate_of: Option<usize>,
     /// FK (+Jacobian) evaluations spent.
     pub fk_evals: u64,
 }
@@ -116,7 +116,7 @@ impl Refiner {
     }
 
     /// [`Refiner::refine`] that gives up early (returning `converged: false`,
-    /// `duplicate: true`) once the iterate is inside the quadratic basin of one of `known`
+    /// `duplicate_of: Some(i)`) once the iterate is inside the quadratic basin of one of `known`
     /// (full joint vectors): the rest of the iterations would only rediscover it.
     pub fn refine_avoiding(
         &mut self,
@@ -156,12 +156,12 @@ impl Refiner {
             history[slot] = cost;
             if cost < KNOWN_CHECK && !known.is_empty() {
                 problem.scatter(&self.x, &mut self.full);
-                if known.iter().any(|k| near(problem, k, &self.full)) {
+                if let Some(i) = known.iter().position(|k| near(problem, k, &self.full)) {
                     return Refined {
                         x: self.x.clone(),
                         error: error_of(problem, &pose),
                         converged: false,
-                        duplicate: true,
+                        duplicate_of: Some(i),
                         fk_evals: evals,
                     };
                 }
@@ -215,7 +215,7 @@ impl Refiner {
             converged: error.position <= params.position_tol
                 && error.orientation <= params.orientation_tol,
             error,
-            duplicate: false,
+            duplicate_of: None,
             fk_evals: evals,
         }
     }

@@ -311,6 +311,8 @@ struct Collector<'a> {
     solutions: Vec<Solution>,
     local: Vec<Solution>,
     known: Vec<Vec<Real>>,
+    /// How many starts reached each known solution.
+    hits: Vec<usize>,
     stats: RunStats,
     full: Vec<Real>,
 }
@@ -323,6 +325,7 @@ impl<'a> Collector<'a> {
             solutions: Vec::new(),
             local: Vec::new(),
             known: Vec::new(),
+            hits: Vec::new(),
             stats: RunStats {
                 ga_position_error: Real::INFINITY,
                 ga_orientation_error: Real::INFINITY,
@@ -368,6 +371,13 @@ impl<'a> Collector<'a> {
         }
     }
 
+    /// Good–Turing estimate of the chance that one more start finds a new solution: the
+    /// share of starts whose solution no other start has reached.
+    fn unseen_mass(&self, starts: usize) -> Real {
+        let singletons = self.hits.iter().filter(|&&h| h == 1).count();
+        singletons as Real / starts.max(1) as Real
+    }
+
     /// The global solutions so far (full joint vectors).
     fn known(&self) -> &[Vec<Real>] {
         &self.known
@@ -377,7 +387,8 @@ impl<'a> Collector<'a> {
     fn add(&mut self, r: &Refined) -> bool {
         self.stats.refinements += 1;
         self.stats.fk_evaluations += r.fk_evals;
-        if r.duplicate {
+        if let Some(i) = r.duplicate_of {
+            self.hits[i] += 1;
             return false;
         }
         self.problem.scatter(&r.x, &mut self.full);
@@ -401,11 +412,17 @@ impl<'a> Collector<'a> {
         if converged {
             let (ang, dist) = (self.params.same_angle, self.params.same_distance);
             let q = sol.q.clone();
-            let new = insert_distinct(self.problem, &mut self.solutions, sol, ang, dist);
-            if new {
-                self.known.push(q);
+            match insert_distinct(self.problem, &mut self.solutions, sol, ang, dist) {
+                None => {
+                    self.known.push(q);
+                    self.hits.push(1);
+                    true
+                }
+                Some(i) => {
+                    self.hits[i] += 1;
+                    false
+                }
             }
-            new
         } else {
             insert_distinct(self.problem, &mut self.local, sol, SAME_LOCAL, SAME_LOCAL);
             false
@@ -437,14 +454,14 @@ impl<'a> Collector<'a> {
 }
 
 /// Inserts `sol` unless an equal one (modulo 2π for angles) is there; keeps the more
-/// accurate of two equals. True when it was new.
+/// accurate of two equals. Returns the index of the equal entry, `None` when `sol` was new.
 fn insert_distinct(
     problem: &Problem<'_>,
     list: &mut Vec<Solution>,
     sol: Solution,
     same_angle: Real,
     same_distance: Real,
-) -> bool {
+) -> Option<usize> {
     let joints = problem.chain().joints();
     let same = |a: &[Real], b: &[Real]| {
         a.iter().zip(b).zip(joints).all(|((x, y), j)| {
@@ -455,17 +472,17 @@ fn insert_distinct(
             }
         })
     };
-    match list.iter_mut().find(|s| same(&s.q, &sol.q)) {
-        Some(existing) => {
+    match list.iter().position(|s| same(&s.q, &sol.q)) {
+        Some(i) => {
             let score = |e: &PoseError| e.position + e.orientation;
-            if score(&sol.error) < score(&existing.error) {
-                *existing = sol;
+            if score(&sol.error) < score(&list[i].error) {
+                list[i] = sol;
             }
-            false
+            Some(i)
         }
         None => {
             list.push(sol);
-            true
+            None
         }
     }
 }
