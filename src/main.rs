@@ -21,6 +21,8 @@ enum Command {
     Info(cli::info::InfoArgs),
     /// Forward kinematics: the tip pose for a joint vector.
     Fk(cli::fk::FkArgs),
+    /// Every IK solution of a target pose (or of a targets file), as a table, JSON or picture.
+    Solve(cli::solve::SolveArgs),
     /// Benchmark the solve modes against the ground-truth cases (recall, precision, speed).
     Bench(cli::bench::BenchArgs),
 }
@@ -30,6 +32,7 @@ fn main() -> ExitCode {
     let result = match args.command {
         Command::Info(a) => cli::info::run(&a),
         Command::Fk(a) => cli::fk::run(&a),
+        Command::Solve(a) => cli::solve::run(&a),
         Command::Bench(a) => cli::bench::run(&a),
     };
     match result {

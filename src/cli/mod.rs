@@ -5,3 +5,7 @@ pub(crate) mod bench;
 pub(crate) mod common;
 pub(crate) mod fk;
 pub(crate) mod info;
+pub(crate) mod picture;
+pub(crate) mod solve;
+pub(crate) mod targets;
+pub(crate) mod write;

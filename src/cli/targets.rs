@@ -1,0 +1,495 @@
+//! The files of `modik solve` that other tools read (DESIGN.md, "Files other tools read"):
+//! the targets file it takes and the results it writes, and the checks that turn user input
+//! into rigid transforms.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, anyhow, bail};
+use modik_kinematics::nalgebra::{
+    Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+/// A quaternion whose norm is within this of 1 is normalised; any other is rejected. Looser
+/// than rounding needs (printed quaternions carry 4–6 digits), tight enough to catch a
+/// quaternion that is not one.
+pub(crate) const QUATERNION_NORM_TOL: f64 = 1e-3;
+/// Orthonormality tolerance of a 4×4 matrix's rotation block, and of its last row.
+pub(crate) const RIGID_TOL: f64 = 1e-6;
+
+/// Where the tip should be.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Target {
+    /// Position and orientation of the tip link in the base link.
+    Pose(Isometry3<f64>),
+    /// Position only; the orientation is free.
+    Position(Vector3<f64>),
+}
+
+impl Target {
+    /// The target position.
+    pub(crate) fn position(&self) -> Vector3<f64> {
+        match self {
+            Target::Pose(t) => t.translation.vector,
+            Target::Position(p) => *p,
+        }
+    }
+}
+
+/// One target with the joints it holds fixed (joint name, rad or m).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct TargetSpec {
+    /// The target.
+    pub(crate) target: Target,
+    /// Locked joints, in the order given.
+    pub(crate) locks: Vec<(String, f64)>,
+}
+
+/// A unit quaternion from `[w, x, y, z]`: near-unit ones are normalised, zero and other
+/// non-unit ones rejected.
+pub(crate) fn quaternion_from_wxyz(q: [f64; 4]) -> Result<UnitQuaternion<f64>> {
+    if q.iter().any(|v| !v.is_finite()) {
+        bail!("quaternion {q:?} has a non-finite entry");
+    }
+    let quat = modik_kinematics::nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]);
+    let norm = quat.norm();
+    if norm == 0.0 {
+        bail!("quaternion (w, x, y, z) = {q:?} has zero norm: it is no rotation");
+    }
+    if (norm - 1.0).abs() > QUATERNION_NORM_TOL {
+        bail!(
+            "quaternion (w, x, y, z) = {q:?} has norm {norm}, not 1 (within {QUATERNION_NORM_TOL}): \
+             give a unit quaternion"
+        );
+    }
+    Ok(UnitQuaternion::from_quaternion(quat))
+}
+
+/// A rigid transform from a row-major 4×4 homogeneous matrix: the rotation block must be
+/// orthonormal with determinant +1 and the last row `[0, 0, 0, 1]`, each to [`RIGID_TOL`].
+pub(crate) fn isometry_from_matrix(m: &[[f64; 4]; 4]) -> Result<Isometry3<f64>> {
+    if m.iter().flatten().any(|v| !v.is_finite()) {
+        bail!("matrix has a non-finite entry");
+    }
+    let r = Matrix3::from_fn(|i, j| m[i][j]);
+    let deviation = (r.transpose() * r - Matrix3::identity()).abs().max();
+    if deviation > RIGID_TOL {
+        bail!(
+            "matrix is not a rigid transform: its rotation block deviates from orthonormal by \
+             {deviation:.3e} (tolerance {RIGID_TOL:e})"
+        );
+    }
+    let det = r.determinant();
+    if det < 0.0 {
+        bail!("matrix is not a rigid transform: its rotation block is a reflection (det {det:.6})");
+    }
+    let last = [m[3][0], m[3][1], m[3][2], m[3][3] - 1.0];
+    if last.iter().any(|v| v.abs() > RIGID_TOL) {
+        bail!(
+            "matrix is not a rigid transform: last row is {:?}, not [0, 0, 0, 1]",
+            m[3]
+        );
+    }
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    // the rotation block is orthonormal only to 1e-6: renormalise what it gave
+    let rotation = UnitQuaternion::new_normalize(rotation.into_inner());
+    Ok(Isometry3::from_parts(
+        Translation3::new(m[0][3], m[1][3], m[2][3]),
+        rotation,
+    ))
+}
+
+/// Reads a targets file; every error names the file, and schema errors the pose and field.
+pub(crate) fn read_targets(path: &Path) -> Result<Vec<TargetSpec>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    parse_targets(&text).with_context(|| format!("targets file {}", path.display()))
+}
+
+/// Parses the text of a targets file (DESIGN.md).
+pub(crate) fn parse_targets(text: &str) -> Result<Vec<TargetSpec>> {
+    let value: Value = serde_json::from_str(text).context("not valid JSON")?;
+    let Value::Object(top) = value else {
+        bail!(r#"expected an object {{"poses": [...]}}"#);
+    };
+    if let Some(k) = top.keys().find(|k| k.as_str() != "poses") {
+        bail!("unknown top-level field `{k}` (expected only `poses`)");
+    }
+    let poses = match top.get("poses") {
+        Some(Value::Array(p)) => p,
+        Some(_) => bail!("`poses` must be an array"),
+        None => bail!("missing field `poses`"),
+    };
+    if poses.is_empty() {
+        bail!("`poses` is empty: nothing to solve");
+    }
+    poses
+        .iter()
+        .enumerate()
+        .map(|(i, p)| parse_pose(p).with_context(|| format!("pose {i}")))
+        .collect()
+}
+
+const POSE_FIELDS: [&str; 4] = ["position", "quaternion", "matrix", "lock"];
+
+fn parse_pose(v: &Value) -> Result<TargetSpec> {
+    let Value::Object(obj) = v else {
+        bail!("expected an object with `position` (+ `quaternion`) or `matrix`");
+    };
+    if let Some(k) = obj.keys().find(|k| !POSE_FIELDS.contains(&k.as_str())) {
+        bail!(
+            "unknown field `{k}` (fields: {})",
+            POSE_FIELDS.map(|f| format!("`{f}`")).join(", ")
+        );
+    }
+    let target = if let Some(m) = obj.get("matrix") {
+        if obj.contains_key("position") || obj.contains_key("quaternion") {
+            bail!("give either `matrix` or `position` (+ `quaternion`), not both");
+        }
+        let m = matrix_field(m).context("field `matrix`")?;
+        Target::Pose(isometry_from_matrix(&m).context("field `matrix`")?)
+    } else {
+        let Some(p) = obj.get("position") else {
+            if obj.contains_key("quaternion") {
+                bail!("field `quaternion` needs a `position`");
+            }
+            bail!("missing field `position` or `matrix`");
+        };
+        let p = Vector3::from(numbers::<3>(p).context("field `position`")?);
+        match obj.get("quaternion") {
+            None => Target::Position(p),
+            Some(q) => {
+                let q = numbers::<4>(q).context("field `quaternion`")?;
+                let rot = quaternion_from_wxyz(q).context("field `quaternion`")?;
+                Target::Pose(Isometry3::from_parts(Translation3::from(p), rot))
+            }
+        }
+    };
+    let locks = match obj.get("lock") {
+        None => Vec::new(),
+        Some(l) => locks_field(l).context("field `lock`")?,
+    };
+    Ok(TargetSpec { target, locks })
+}
+
+fn number(v: &Value) -> Result<f64> {
+    let x = v
+        .as_f64()
+        .ok_or_else(|| anyhow!("expected a number, got `{v}`"))?;
+    if !x.is_finite() {
+        bail!("`{v}` is not a finite number");
+    }
+    Ok(x)
+}
+
+fn numbers<const N: usize>(v: &Value) -> Result<[f64; N]> {
+    let Value::Array(a) = v else {
+        bail!("expected an array of {N} numbers, got `{v}`");
+    };
+    if a.len() != N {
+        bail!("expected {N} numbers, got {}", a.len());
+    }
+    let mut out = [0.0; N];
+    for (k, (o, x)) in out.iter_mut().zip(a).enumerate() {
+        *o = number(x).with_context(|| format!("entry {k}"))?;
+    }
+    Ok(out)
+}
+
+fn matrix_field(v: &Value) -> Result<[[f64; 4]; 4]> {
+    let Value::Array(rows) = v else {
+        bail!("expected 4 rows of 4 numbers");
+    };
+    if rows.len() != 4 {
+        bail!("expected 4 rows of 4 numbers, got {} rows", rows.len());
+    }
+    let mut m = [[0.0; 4]; 4];
+    for (r, (out, row)) in m.iter_mut().zip(rows).enumerate() {
+        *out = numbers::<4>(row).with_context(|| format!("row {r}"))?;
+    }
+    Ok(m)
+}
+
+fn locks_field(v: &Value) -> Result<Vec<(String, f64)>> {
+    let Value::Object(map) = v else {
+        bail!(r#"expected an object {{"JOINT_NAME": value}}"#);
+    };
+    map.iter()
+        .map(|(k, x)| {
+            Ok((
+                k.clone(),
+                number(x).with_context(|| format!("joint `{k}`"))?,
+            ))
+        })
+        .collect()
+}
+
+/// The targets-file JSON of `specs` (the inverse of [`parse_targets`]).
+#[cfg(test)]
+fn targets_json(specs: &[TargetSpec]) -> Value {
+    use serde_json::Map;
+    let poses: Vec<Value> = specs
+        .iter()
+        .map(|s| {
+            let mut o = Map::new();
+            match &s.target {
+                Target::Pose(t) => {
+                    let q = t.rotation.quaternion();
+                    o.insert(
+                        "position".into(),
+                        serde_json::json!(t.translation.vector.as_slice()),
+                    );
+                    o.insert("quaternion".into(), serde_json::json!([q.w, q.i, q.j, q.k]));
+                }
+                Target::Position(p) => {
+                    o.insert("position".into(), serde_json::json!(p.as_slice()));
+                }
+            }
+            if !s.locks.is_empty() {
+                let locks: Map<String, Value> = s
+                    .locks
+                    .iter()
+                    .map(|(k, v)| (k.clone(), Value::from(*v)))
+                    .collect();
+                o.insert("lock".into(), Value::Object(locks));
+            }
+            Value::Object(o)
+        })
+        .collect();
+    serde_json::json!({ "poses": poses })
+}
+
+/// The results file (DESIGN.md). Angles in radians.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Results {
+    /// Robot name from the URDF.
+    pub(crate) robot: String,
+    /// Base link of the chain.
+    pub(crate) base: String,
+    /// Tip link of the chain.
+    pub(crate) tip: String,
+    /// Joint names in chain order: the order of every `q`.
+    pub(crate) joints: Vec<String>,
+    /// `fast`, `paper` or `multistart`.
+    pub(crate) mode: String,
+    /// Run seed; pose `i` is solved with [`pose_seed`]`(seed, i)`.
+    pub(crate) seed: u64,
+    /// One entry per target, in targets order.
+    pub(crate) poses: Vec<PoseResult>,
+}
+
+/// What one target gave.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct PoseResult {
+    /// Index of the target (0-based).
+    pub(crate) index: usize,
+    /// Wall time of the solve (s).
+    pub(crate) seconds: f64,
+    /// Distinct global solutions.
+    pub(crate) solutions: Vec<SolutionRecord>,
+    /// The best local optima: not solutions.
+    pub(crate) local_optima: Vec<SolutionRecord>,
+    /// Present (and true) when the solution set is a continuum: the solutions are samples.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub(crate) continuum: bool,
+    /// Present when something about the pose needs saying, e.g. it looks out of reach.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) note: Option<String>,
+    /// The paper's run statistics.
+    pub(crate) stats: StatsRecord,
+}
+
+/// One joint vector with its pose error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct SolutionRecord {
+    /// Joint values in chain order (rad or m).
+    pub(crate) q: Vec<f64>,
+    /// E_P (m).
+    pub(crate) position_error: f64,
+    /// E_O (rad).
+    pub(crate) orientation_error: f64,
+    /// Present only when collision checking ran.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) collision_free: Option<bool>,
+}
+
+/// The paper's columns (Tables VI–IX) of one solve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct StatsRecord {
+    /// GA generations.
+    pub(crate) generations: usize,
+    /// N_GA: niches after clustering.
+    pub(crate) niches_ga: usize,
+    /// N_NM: solutions after refinement.
+    pub(crate) niches_nm: usize,
+    /// E^P_GA of the best niche centre before refinement (m).
+    pub(crate) ga_position_error: f64,
+    /// E^O_GA of the best niche centre before refinement (rad).
+    pub(crate) ga_orientation_error: f64,
+    /// E^J: mean joint change made by refinement (rad).
+    pub(crate) joint_correction: f64,
+    /// FK evaluations.
+    pub(crate) fk_evaluations: u64,
+}
+
+impl From<&modik_solver::RunStats> for StatsRecord {
+    fn from(s: &modik_solver::RunStats) -> Self {
+        StatsRecord {
+            generations: s.generations,
+            niches_ga: s.niches_ga,
+            niches_nm: s.niches_nm,
+            ga_position_error: s.ga_position_error,
+            ga_orientation_error: s.ga_orientation_error,
+            joint_correction: s.joint_correction,
+            fk_evaluations: s.fk_evaluations,
+        }
+    }
+}
+
+impl From<&modik_solver::Solution> for SolutionRecord {
+    fn from(s: &modik_solver::Solution) -> Self {
+        SolutionRecord {
+            q: s.q.clone(),
+            position_error: s.error.position,
+            orientation_error: s.error.orientation,
+            collision_free: None,
+        }
+    }
+}
+
+/// The seed of pose `index` in a run with seed `seed`: pose 0 uses the run seed itself, so a
+/// single-pose run reproduces a library `solve` with that seed; the others step by a large
+/// odd constant (a bijection of the index), so no two poses of a run share a seed and the
+/// result does not depend on which thread solved which pose.
+pub(crate) fn pose_seed(seed: u64, index: usize) -> u64 {
+    seed.wrapping_add((index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(text: &str) -> String {
+        format!("{:#}", parse_targets(text).unwrap_err())
+    }
+
+    #[test]
+    fn design_example_parses() {
+        let t = parse_targets(
+            r#"{ "poses": [ { "position": [0.4, 0.1, 0.5], "quaternion": [1.0, 0.0, 0.0, 0.0] },
+                { "matrix": [[1,0,0,0.4],[0,1,0,0.1],[0,0,1,0.5],[0,0,0,1]] } ] }"#,
+        )
+        .unwrap();
+        assert_eq!(t.len(), 2);
+        assert_eq!(t[0].target, t[1].target);
+        assert_eq!(t[0].target.position(), Vector3::new(0.4, 0.1, 0.5));
+    }
+
+    #[test]
+    fn position_without_quaternion_is_position_only_and_locks_parse() {
+        let t = parse_targets(r#"{"poses":[{"position":[1,2,3],"lock":{"j7":0.5}}]}"#).unwrap();
+        assert_eq!(t[0].target, Target::Position(Vector3::new(1.0, 2.0, 3.0)));
+        assert_eq!(t[0].locks, vec![("j7".to_string(), 0.5)]);
+    }
+
+    #[test]
+    fn targets_json_round_trips() {
+        let specs = vec![
+            TargetSpec {
+                target: Target::Pose(Isometry3::from_parts(
+                    Translation3::new(0.1, -0.2, 0.3),
+                    UnitQuaternion::from_euler_angles(0.3, -0.4, 1.1),
+                )),
+                locks: vec![("a".into(), 0.25)],
+            },
+            TargetSpec {
+                target: Target::Position(Vector3::new(0.5, 0.0, 0.2)),
+                locks: vec![],
+            },
+        ];
+        let back = parse_targets(&targets_json(&specs).to_string()).unwrap();
+        assert_eq!(back.len(), 2);
+        assert_eq!(back[1], specs[1]);
+        assert_eq!(back[0].locks, specs[0].locks);
+        let (Target::Pose(a), Target::Pose(b)) = (&back[0].target, &specs[0].target) else {
+            panic!("pose targets expected");
+        };
+        assert!(a.rotation.angle_to(&b.rotation) < 1e-12);
+        assert!((a.translation.vector - b.translation.vector).norm() < 1e-15);
+    }
+
+    #[test]
+    fn schema_errors_name_pose_and_field() {
+        let e = err(r#"{"poses":[{"position":[0,0,0]},{"position":[0,0]}]}"#);
+        assert!(e.contains("pose 1") && e.contains("`position`") && e.contains("3 numbers"));
+        let e = err(r#"{"poses":[{"position":[0,0,0],"quat":[1,0,0,0]}]}"#);
+        assert!(
+            e.contains("pose 0") && e.contains("unknown field `quat`"),
+            "{e}"
+        );
+        let e = err(r#"{"poses":[{"matrix":[[1,0,0,0],[0,1,0,0],[0,0,1,0]]}]}"#);
+        assert!(e.contains("`matrix`") && e.contains("3 rows"), "{e}");
+        let e = err(r#"{"poses":[{"position":[0,"x",0]}]}"#);
+        assert!(
+            e.contains("entry 1") && e.contains("expected a number"),
+            "{e}"
+        );
+        let e = err(r#"{"poses":[{"quaternion":[1,0,0,0]}]}"#);
+        assert!(e.contains("needs a `position`"), "{e}");
+        let e = err(r#"{"poses":[{"position":[0,0,0],"matrix":[]}]}"#);
+        assert!(e.contains("not both"), "{e}");
+        assert!(err(r#"{"poses":[]}"#).contains("empty"));
+        assert!(err(r#"{"pose":[]}"#).contains("unknown top-level field `pose`"));
+        assert!(err("[1,").contains("not valid JSON"));
+        let e = err(r#"{"poses":[{"position":[0,0,0],"lock":{"j1":"a"}}]}"#);
+        assert!(e.contains("`lock`") && e.contains("joint `j1`"), "{e}");
+    }
+
+    #[test]
+    fn quaternions_zero_rejected_near_unit_normalised() {
+        let e = format!("{:#}", quaternion_from_wxyz([0.0; 4]).unwrap_err());
+        assert!(e.contains("zero norm"), "{e}");
+        let e = format!(
+            "{:#}",
+            quaternion_from_wxyz([1.0, 0.0, 0.0, 1.0]).unwrap_err()
+        );
+        assert!(e.contains("norm 1.414"), "{e}");
+        let q = quaternion_from_wxyz([0.7072, 0.7072, 0.0, 0.0]).unwrap();
+        assert!((q.quaternion().norm() - 1.0).abs() < 1e-15);
+        assert!((q.angle() - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!(quaternion_from_wxyz([f64::NAN, 0.0, 0.0, 0.0]).is_err());
+    }
+
+    #[test]
+    fn matrices_must_be_rigid() {
+        let mut m = [
+            [0.0, -1.0, 0.0, 0.1],
+            [1.0, 0.0, 0.0, 0.2],
+            [0.0, 0.0, 1.0, 0.3],
+            [0.0, 0.0, 0.0, 1.0],
+        ];
+        let t = isometry_from_matrix(&m).unwrap();
+        assert!((t.rotation.angle() - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert_eq!(t.translation.vector, Vector3::new(0.1, 0.2, 0.3));
+        // rounding below the tolerance passes
+        m[0][0] = 5e-7;
+        assert!(isometry_from_matrix(&m).is_ok());
+        m[0][0] = 1e-3;
+        let e = format!("{:#}", isometry_from_matrix(&m).unwrap_err());
+        assert!(e.contains("not a rigid transform"), "{e}");
+        m[0][0] = 0.0;
+        m[2][2] = -1.0;
+        assert!(format!("{:#}", isometry_from_matrix(&m).unwrap_err()).contains("reflection"));
+        m[2][2] = 1.0;
+        m[3][0] = 0.5;
+        assert!(format!("{:#}", isometry_from_matrix(&m).unwrap_err()).contains("last row"));
+    }
+
+    #[test]
+    fn pose_seeds_are_distinct_and_pose_zero_keeps_the_run_seed() {
+        assert_eq!(pose_seed(7, 0), 7);
+        let seeds: std::collections::HashSet<u64> = (0..1000).map(|i| pose_seed(7, i)).collect();
+        assert_eq!(seeds.len(), 1000);
+    }
+}
