@@ -186,7 +186,9 @@ fn run_fast(problem: &Problem<'_>, params: GaParams, opts: &SolveOptions, out: &
     let mut x = vec![0.0; m];
     let mut completion = 0usize;
     while completion < fast.max_starts
-        && (completion < fast.min_starts || seq.since_new < fast.patience.max(seq.last_new))
+        && (completion < fast.min_starts
+            || seq.since_new < fast.patience.max(seq.last_new)
+            || out.unseen_mass(seq.starts) > fast.unseen_mass)
     {
         for k in 0..m {
             x[k] = rng.random_range(lo[k]..=hi[k]);
