@@ -7,11 +7,11 @@ use modik_kinematics::Chain;
 use modik_solver::ground_truth::CaseSet;
 
 /// `tests/data/cases` of the repository.
-pub fn cases_dir() -> PathBuf {
+pub(crate) fn cases_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/cases")
 }
 
 /// Case set and chain of `robot`.
-pub fn load(robot: &str) -> (CaseSet, Chain) {
+pub(crate) fn load(robot: &str) -> (CaseSet, Chain) {
     CaseSet::load(&cases_dir().join(robot)).expect("case files load")
 }
