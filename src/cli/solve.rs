@@ -461,8 +461,9 @@ fn reach_note(chain: &Chain, spec: &TargetSpec, set: &SolutionSet) -> Option<Str
     if let Some(best) = set.local_optima.first() {
         let _ = write!(
             note,
-            "; closest local optimum: E_P = {:.3e} m, E_O = {:.3e} rad",
-            best.error.position, best.error.orientation
+            "; closest local optimum: E_P = {} m, E_O = {} rad",
+            small(best.error.position, 3),
+            small(best.error.orientation, 3)
         );
     }
     Some(note)
@@ -474,6 +475,25 @@ fn joint_value(kind: JointKind, v: f64, radians: bool) -> f64 {
         v.to_degrees()
     } else {
         v
+    }
+}
+
+/// An error or statistic for people: fixed point from 0.01 up, else scientific with a
+/// signed two-digit exponent, so columns line up (`0.035`, `2.0e-11`, `0`).
+fn small(v: f64, digits: usize) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else if v.abs() >= 0.01 {
+        format!("{v:.prec$}", prec = digits + 1)
+    } else {
+        let s = format!("{v:.digits$e}");
+        match s.split_once('e') {
+            Some((m, e)) => {
+                let e: i32 = e.parse().unwrap_or(0);
+                format!("{m}e{}{:02}", if e < 0 { '-' } else { '+' }, e.abs())
+            }
+            None => s,
+        }
     }
 }
 
@@ -544,8 +564,9 @@ fn table(
         }
         let _ = write!(
             line,
-            "  {:>9.1e}  {:>9.1e}",
-            r.position_error, r.orientation_error
+            "  {:>9}  {:>9}",
+            small(r.position_error, 1),
+            small(r.orientation_error, 1)
         );
         line
     };
@@ -610,13 +631,13 @@ fn table(
         let st = &p.stats;
         let _ = writeln!(
             s,
-            "  {:>4} {:>6} {:>6} {:>11.3e} {:>12.3e} {:>9.3e} {:>6} {:>10} {:>9.3}",
+            "  {:>4} {:>6} {:>6} {:>11} {:>12} {:>9} {:>6} {:>10} {:>9.3}",
             p.index,
             st.niches_ga,
             st.niches_nm,
-            st.ga_position_error,
-            st.ga_orientation_error,
-            st.joint_correction,
+            small(st.ga_position_error, 3),
+            small(st.ga_orientation_error, 3),
+            small(st.joint_correction, 3),
             st.generations,
             st.fk_evaluations,
             p.seconds
@@ -658,8 +679,9 @@ fn picture_svg(
                 title: format!("{kind} {} of {}", k + 1, list.len()),
                 values,
                 detail: format!(
-                    "E_P {:.1e} m, E_O {:.1e} rad",
-                    s.error.position, s.error.orientation
+                    "E_P {} m, E_O {} rad",
+                    small(s.error.position, 1),
+                    small(s.error.orientation, 1)
                 ),
                 q: s.q.clone(),
             }
@@ -729,5 +751,14 @@ mod tests {
         assert!(parse_tolerance("inf").is_err());
         assert!(parse_tolerance("0").is_err());
         assert_eq!(parse_tolerance("1e-5"), Ok(1e-5));
+    }
+
+    #[test]
+    fn small_numbers_print_aligned() {
+        assert_eq!(small(0.0, 1), "0");
+        assert_eq!(small(2.0242e-11, 1), "2.0e-11");
+        assert_eq!(small(0.0348, 3), "0.0348");
+        assert_eq!(small(2.197, 1), "2.20");
+        assert_eq!(small(9.99e-3, 1), "1.0e-02");
     }
 }

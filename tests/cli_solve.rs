@@ -1,0 +1,525 @@
+//! End-to-end tests of `modik solve`: the built binary on the shared ground-truth cases.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use modik_kinematics::nalgebra::{Isometry3, Matrix4, Rotation3, Translation3, UnitQuaternion};
+use modik_kinematics::{Chain, pose_error};
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+/// The results schema of DESIGN.md, strictly: any field it does not name is an error.
+#[derive(Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+struct Results {
+    robot: String,
+    base: String,
+    tip: String,
+    joints: Vec<String>,
+    mode: String,
+    seed: u64,
+    poses: Vec<PoseResult>,
+}
+
+#[derive(Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+struct PoseResult {
+    index: usize,
+    seconds: f64,
+    solutions: Vec<Sol>,
+    local_optima: Vec<Sol>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    continuum: Option<bool>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    note: Option<String>,
+    stats: Stats,
+}
+
+#[derive(Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+struct Sol {
+    q: Vec<f64>,
+    position_error: f64,
+    orientation_error: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    collision_free: Option<bool>,
+}
+
+#[derive(Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+struct Stats {
+    generations: u64,
+    niches_ga: u64,
+    niches_nm: u64,
+    ga_position_error: f64,
+    ga_orientation_error: f64,
+    joint_correction: f64,
+    fk_evaluations: u64,
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn puma() -> PathBuf {
+    root().join("tests/data/cases/puma560/robot.urdf")
+}
+
+fn cases(robot: &str) -> Value {
+    let path = root().join(format!("tests/data/cases/{robot}/cases.json"));
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn modik(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_modik"))
+        .args(args)
+        .output()
+        .expect("the modik binary runs")
+}
+
+fn solve(args: &[&str]) -> Output {
+    let robot = puma();
+    let mut all = vec!["solve", robot.to_str().unwrap()];
+    all.extend_from_slice(args);
+    modik(&all)
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json_of(o: &Output) -> Value {
+    assert!(o.status.success(), "modik failed: {}", stderr(o));
+    serde_json::from_str(&stdout(o)).unwrap_or_else(|e| panic!("not JSON ({e}): {}", stdout(o)))
+}
+
+fn wrap(a: f64) -> f64 {
+    (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
+fn same_solution(a: &[f64], b: &[f64], tol: f64) -> bool {
+    a.iter().zip(b).all(|(x, y)| wrap(x - y).abs() <= tol)
+}
+
+fn matrix_of(pose: &Value) -> [[f64; 4]; 4] {
+    serde_json::from_value(pose["T"].clone()).unwrap()
+}
+
+fn isometry(m: &[[f64; 4]; 4]) -> Isometry3<f64> {
+    let h = Matrix4::from_fn(|i, j| m[i][j]);
+    let r = Rotation3::from_matrix(&h.fixed_view::<3, 3>(0, 0).into_owned());
+    Isometry3::from_parts(
+        Translation3::new(m[0][3], m[1][3], m[2][3]),
+        UnitQuaternion::from_rotation_matrix(&r),
+    )
+}
+
+/// Writes a targets file of the given case poses (as matrices) into `dir`.
+fn targets_file(dir: &Path, poses: &[Value]) -> PathBuf {
+    let file = dir.join("targets.json");
+    let poses: Vec<Value> = poses.iter().map(|p| json!({ "matrix": p["T"] })).collect();
+    std::fs::write(&file, json!({ "poses": poses }).to_string()).unwrap();
+    file
+}
+
+fn without_timing(mut v: Value) -> Value {
+    for p in v["poses"].as_array_mut().unwrap() {
+        p.as_object_mut().unwrap().remove("seconds");
+    }
+    v
+}
+
+#[test]
+fn readme_pose_gives_eight_solutions_that_satisfy_fk_and_json_round_trips() {
+    let out = solve(&[
+        "--xyz",
+        "0.5,0.2,0.3",
+        "--rpy",
+        "0,90,0",
+        "--degrees",
+        "--format",
+        "json",
+    ]);
+    let value = json_of(&out);
+    let results: Results = serde_json::from_value(value.clone()).expect("DESIGN.md schema");
+    assert_eq!(serde_json::to_value(&results).unwrap(), value);
+    assert_eq!(
+        (
+            results.robot.as_str(),
+            results.base.as_str(),
+            results.tip.as_str()
+        ),
+        ("puma560", "base_link", "tool0")
+    );
+    assert_eq!(results.joints.len(), 6);
+    assert_eq!((results.mode.as_str(), results.seed), ("fast", 1));
+    let pose = &results.poses[0];
+    assert_eq!(pose.index, 0);
+    assert_eq!(pose.solutions.len(), 8, "the README promises 8 solutions");
+    assert_eq!(pose.continuum, None);
+    assert_eq!(pose.note, None);
+    assert_eq!(pose.stats.niches_nm, 8);
+
+    let chain =
+        Chain::from_urdf_str(&std::fs::read_to_string(puma()).unwrap(), None, None).unwrap();
+    let target = Isometry3::from_parts(
+        Translation3::new(0.5, 0.2, 0.3),
+        UnitQuaternion::from_euler_angles(0.0, 90f64.to_radians(), 0.0),
+    );
+    for s in &pose.solutions {
+        let e = pose_error(&target, &chain.fk(&s.q).unwrap());
+        assert!(e.position <= 1e-6 && e.orientation <= 1e-6, "{s:?}: {e:?}");
+        // the reported errors are the FK errors
+        assert!((e.position - s.position_error).abs() < 1e-9);
+        assert!((e.orientation - s.orientation_error).abs() < 1e-9);
+        assert!(chain.within_limits(&s.q, 0.0));
+    }
+    for (i, a) in pose.solutions.iter().enumerate() {
+        for b in &pose.solutions[i + 1..] {
+            assert!(!same_solution(&a.q, &b.q, 1e-4), "duplicate {a:?}");
+        }
+    }
+}
+
+#[test]
+fn recall_on_a_batch_of_puma_poses_from_a_targets_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let all = cases("puma560");
+    let poses: Vec<Value> = all["poses"].as_array().unwrap()[..10].to_vec();
+    let file = targets_file(dir.path(), &poses);
+    let v = json_of(&solve(&[
+        "--targets",
+        file.to_str().unwrap(),
+        "--format",
+        "json",
+    ]));
+    let results: Results = serde_json::from_value(v).unwrap();
+    assert_eq!(results.poses.len(), poses.len());
+    let chain =
+        Chain::from_urdf_str(&std::fs::read_to_string(puma()).unwrap(), None, None).unwrap();
+    let (mut found, mut total) = (0, 0);
+    for (gt, res) in poses.iter().zip(&results.poses) {
+        let target = isometry(&matrix_of(gt));
+        for s in &res.solutions {
+            let e = pose_error(&target, &chain.fk(&s.q).unwrap());
+            assert!(e.position <= 1e-6 && e.orientation <= 1e-6);
+        }
+        for g in gt["solutions"].as_array().unwrap() {
+            let g: Vec<f64> = serde_json::from_value(g.clone()).unwrap();
+            total += 1;
+            found += usize::from(res.solutions.iter().any(|s| same_solution(&s.q, &g, 1e-3)));
+        }
+    }
+    assert_eq!(total, 80);
+    let recall = found as f64 / total as f64;
+    assert!(recall >= 0.95, "recall {found}/{total}");
+}
+
+#[test]
+fn unreachable_pose_exits_zero_with_no_solutions_local_optima_and_a_note() {
+    let dir = tempfile::tempdir().unwrap();
+    let all = cases("puma560");
+    let unreachable: Vec<Value> = all["poses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["reachable"] == false)
+        .take(2)
+        .cloned()
+        .collect();
+    assert_eq!(unreachable.len(), 2);
+    let file = targets_file(dir.path(), &unreachable);
+    let v = json_of(&solve(&["--targets", file.to_str().unwrap()]));
+    let results: Results = serde_json::from_value(v).unwrap();
+    for p in &results.poses {
+        assert!(p.solutions.is_empty());
+        assert!(!p.local_optima.is_empty());
+        let note = p.note.as_deref().expect("a note");
+        assert!(note.contains("out of reach"), "{note}");
+    }
+    // a position far beyond the links' total length says so, in the table too
+    let out = solve(&["--xyz", "3,0,0", "--format", "table"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let table = stdout(&out);
+    assert!(table.contains("0 solutions"), "{table}");
+    assert!(table.contains("local optima (not solutions"), "{table}");
+    assert!(
+        table.contains("out of reach") && table.contains("links add up to"),
+        "{table}"
+    );
+}
+
+#[test]
+fn thread_count_does_not_change_the_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let all = cases("gen6r");
+    let poses: Vec<Value> = all["poses"].as_array().unwrap()[..6].to_vec();
+    let file = targets_file(dir.path(), &poses);
+    let robot = root().join("tests/data/cases/gen6r/robot.urdf");
+    let run = |threads: &str| {
+        json_of(&modik(&[
+            "solve",
+            robot.to_str().unwrap(),
+            "--base",
+            all["base_link"].as_str().unwrap(),
+            "--tip",
+            all["tip_link"].as_str().unwrap(),
+            "--targets",
+            file.to_str().unwrap(),
+            "--seed",
+            "11",
+            "--threads",
+            threads,
+            "--format",
+            "json",
+        ]))
+    };
+    let one = without_timing(run("1"));
+    assert_eq!(one["seed"], 11);
+    assert!(one["poses"][0]["solutions"].as_array().unwrap().len() >= 2);
+    assert_eq!(one, without_timing(run("2")));
+}
+
+#[test]
+fn out_is_written_atomically_and_never_over_a_file_without_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("r.json");
+    let f = file.to_str().unwrap();
+    let args = [
+        "--xyz",
+        "0.5,0.2,0.3",
+        "--rpy",
+        "0,90,0",
+        "--degrees",
+        "--out",
+        f,
+    ];
+    let first = solve(&args);
+    assert!(first.status.success(), "{}", stderr(&first));
+    // not a terminal and no --format: the JSON goes to the file only
+    assert_eq!(stdout(&first), "");
+    let written = std::fs::read_to_string(&file).unwrap();
+    let _: Results = serde_json::from_str(&written).unwrap();
+
+    let again = solve(&args);
+    assert!(!again.status.success());
+    assert!(stderr(&again).contains("--force"), "{}", stderr(&again));
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), written);
+
+    let mut forced = args.to_vec();
+    forced.extend(["--force", "--seed", "2", "--format", "table"]);
+    let out = solve(&forced);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("8 solutions"));
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    assert_eq!(v["seed"], 2);
+
+    // a missing folder is found before solving, and nothing is written anywhere
+    let missing = dir.path().join("no/such/r.json");
+    let out = solve(&["--xyz", "0.5,0.2,0.3", "--out", missing.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("does not exist"), "{}", stderr(&out));
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        names,
+        vec![std::ffi::OsString::from("r.json")],
+        "no temporary files left"
+    );
+}
+
+#[test]
+fn each_bad_input_gives_one_clear_message_and_a_non_zero_exit() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let zero_quat = write(
+        "zq.json",
+        r#"{"poses":[{"position":[0.5,0.2,0.3]},{"position":[0.5,0.2,0.3],"quaternion":[0,0,0,0]}]}"#,
+    );
+    let skew = write(
+        "skew.json",
+        r#"{"poses":[{"matrix":[[1,0,0,0.4],[0,1,0.001,0.1],[0,0,1,0.5],[0,0,0,1]]}]}"#,
+    );
+    let schema = write(
+        "schema.json",
+        r#"{"poses":[{"position":[0.5,0.2,0.3]},{"position":[0.5,0.2,0.3]},{"positon":[1,2,3]}]}"#,
+    );
+    let short = write("short.json", r#"{"poses":[{"position":[0.5,0.2]}]}"#);
+    let huge = write("huge.json", r#"{"poses":[{"position":[0.5,1e999,0.3]}]}"#);
+    let lock = write(
+        "lock.json",
+        r#"{"poses":[{"position":[0.5,0.2,0.3],"lock":{"joint9":0.1}}]}"#,
+    );
+    let cases: Vec<(Vec<&str>, &[&str])> = vec![
+        (vec![], &["--xyz", "--targets", "Usage"]),
+        (
+            vec!["--xyz", "0.5,abc,0.3"],
+            &["--xyz", "`abc` is not a number"],
+        ),
+        (vec!["--xyz", "0.5,0.2"], &["--xyz", "expected 3"]),
+        (
+            vec!["--xyz", "0.5,NaN,0.3"],
+            &["--xyz", "not a finite number"],
+        ),
+        (vec!["--xyz", "0.5,inf,0.3"], &["not a finite number"]),
+        (
+            vec!["--xyz", "0.5,0.2,0.3", "--quat", "0,0,0,0"],
+            &["--quat", "zero norm"],
+        ),
+        (
+            vec!["--xyz", "0.5,0.2,0.3", "--quat", "2,0,0,0"],
+            &["--quat", "not 1"],
+        ),
+        (
+            vec!["--targets", &zero_quat],
+            &["pose 1", "`quaternion`", "zero norm"],
+        ),
+        (
+            vec!["--targets", &skew],
+            &["pose 0", "`matrix`", "not a rigid transform"],
+        ),
+        (
+            vec!["--targets", &schema],
+            &["pose 2", "unknown field `positon`"],
+        ),
+        (
+            vec!["--targets", &short],
+            &["pose 0", "`position`", "expected 3 numbers"],
+        ),
+        (
+            vec!["--targets", &huge],
+            &["not valid JSON", "out of range"],
+        ),
+        (vec!["--targets", &lock], &["pose 0", "joint9"]),
+        (
+            vec!["--xyz", "0.5,0.2,0.3", "--tip", "nowhere"],
+            &["unknown tip link `nowhere`"],
+        ),
+        (
+            vec!["--xyz", "0.5,0.2,0.3", "--base", "link3", "--tip", "link1"],
+            &["not reachable"],
+        ),
+        (
+            vec!["--xyz", "0.5,0.2,0.3", "--threads", "0"],
+            &["--threads", "at least 1"],
+        ),
+        (
+            vec!["--xyz", "0.5,0.2,0.3", "--lock", "joint1=1e3"],
+            &["joint1", "outside its limits"],
+        ),
+        (
+            vec!["--xyz", "0.5,0.2,0.3", "--position-tol", "nan"],
+            &["--position-tol"],
+        ),
+        (
+            vec!["--xyz", "0.5,0.2,0.3", "--out", "/no/such/folder/r.json"],
+            &["does not exist"],
+        ),
+        (
+            vec!["--xyz", "0.5,0.2,0.3", "--picture", "/tmp/p.gif"],
+            &[".svg or .png"],
+        ),
+    ];
+    for (args, wanted) in cases {
+        let out = solve(&args);
+        let err = stderr(&out);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(stdout(&out), "", "{args:?} printed results");
+        for w in wanted {
+            assert!(err.contains(w), "{args:?}: `{w}` not in: {err}");
+        }
+    }
+}
+
+#[test]
+fn position_only_targets_and_locks() {
+    // position only: a 6-DOF arm has a continuum of solutions, reported as such
+    let v = json_of(&solve(&["--xyz", "0.5,0.2,0.3", "--format", "json"]));
+    let results: Results = serde_json::from_value(v).unwrap();
+    let p = &results.poses[0];
+    assert_eq!(p.continuum, Some(true));
+    assert!(!p.solutions.is_empty());
+    let chain =
+        Chain::from_urdf_str(&std::fs::read_to_string(puma()).unwrap(), None, None).unwrap();
+    for s in &p.solutions {
+        let t = chain.fk(&s.q).unwrap().translation.vector;
+        assert!((t - modik_kinematics::nalgebra::Vector3::new(0.5, 0.2, 0.3)).norm() <= 1e-6);
+    }
+
+    // a per-pose lock at a ground-truth value: the solutions keep it and include that one
+    let dir = tempfile::tempdir().unwrap();
+    let pose = cases("puma560")["poses"][3].clone();
+    let gt: Vec<Vec<f64>> = serde_json::from_value(pose["solutions"].clone()).unwrap();
+    let file = dir.path().join("lock.json");
+    let targets = json!({"poses": [{"matrix": pose["T"], "lock": {"joint4": gt[0][3]}}]});
+    std::fs::write(&file, targets.to_string()).unwrap();
+    let v = json_of(&solve(&[
+        "--targets",
+        file.to_str().unwrap(),
+        "--format",
+        "json",
+    ]));
+    let results: Results = serde_json::from_value(v).unwrap();
+    let sols = &results.poses[0].solutions;
+    assert!(sols.iter().all(|s| (s.q[3] - gt[0][3]).abs() < 1e-12));
+    assert!(
+        sols.iter().any(|s| same_solution(&s.q, &gt[0], 1e-3)),
+        "{sols:?}"
+    );
+    let target = isometry(&matrix_of(&pose));
+    for s in sols {
+        let e = pose_error(&target, &chain.fk(&s.q).unwrap());
+        assert!(e.position <= 1e-6 && e.orientation <= 1e-6);
+    }
+}
+
+#[test]
+fn pictures_have_one_panel_per_solution_in_svg_and_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("p.svg");
+    let out = solve(&[
+        "--xyz",
+        "0.5,0.2,0.3",
+        "--rpy",
+        "0,90,0",
+        "--degrees",
+        "--picture",
+        svg.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let _ = json_of(&out);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
+    for k in 1..=8 {
+        assert!(text.contains(&format!("solution {k} of 8")), "panel {k}");
+    }
+    assert!(!text.contains("solution 9"));
+    // every collision cylinder of the URDF is outlined in every panel
+    let shapes = std::fs::read_to_string(puma())
+        .unwrap()
+        .matches("<collision>")
+        .count();
+    assert!(shapes > 8);
+    assert_eq!(text.matches("<polygon").count(), 8 * shapes);
+
+    let png = dir.path().join("p.png");
+    let out = solve(&["--xyz", "0.5,0.2,0.3", "--picture", png.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let width = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let height = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    assert!(width >= 700 && height >= 300, "{width}x{height}");
+}
