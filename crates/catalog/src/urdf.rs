@@ -167,11 +167,13 @@ impl AssembledRobot<'_> {
             }
             if let (Some(jd), Some(ji)) = (&d.joint, self.joint_of_part(pi)) {
                 let j = &self.joints()[ji];
+                // origin: the child body's pose in the parent body at q = 0; reversed, the
+                // child link frame sits at the joint, so the URDF origin comes out as identity
                 let (parent, child, origin, axis) = if j.reversed {
                     (
                         link_of(pi, 1),
                         link_of(pi, 0),
-                        Isometry3::identity(),
+                        jd.origin.inverse(),
                         -jd.axis.into_inner(),
                     )
                 } else {
