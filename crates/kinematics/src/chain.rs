@@ -4,6 +4,7 @@ use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::Real;
+use crate::compiled::Compiled;
 
 /// How a joint moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -98,6 +99,7 @@ pub struct LinkFrame {
 /// Built once (usually by [`Chain::from_urdf`]) and shared read-only, e.g. across rayon
 /// threads; algorithms take `&Chain` and write into caller-owned buffers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "ChainData")]
 pub struct Chain {
     pub(crate) name: String,
     pub(crate) base: String,
@@ -106,6 +108,26 @@ pub struct Chain {
     /// Pose of the tip link in the last joint's moved frame.
     pub(crate) tip_offset: Isometry3<Real>,
     pub(crate) links: Vec<LinkFrame>,
+    /// Derived from the fields above; rebuilt on deserialisation, never written.
+    #[serde(skip_serializing)]
+    pub(crate) compiled: Compiled,
+}
+
+/// The serialised form of a [`Chain`]: everything but the derived evaluation data.
+#[derive(Deserialize)]
+struct ChainData {
+    name: String,
+    base: String,
+    tip: String,
+    joints: Vec<Joint>,
+    tip_offset: Isometry3<Real>,
+    links: Vec<LinkFrame>,
+}
+
+impl From<ChainData> for Chain {
+    fn from(d: ChainData) -> Chain {
+        Chain::from_parts(d.name, d.base, d.tip, d.joints, d.tip_offset, d.links)
+    }
 }
 
 impl Chain {
@@ -122,6 +144,7 @@ impl Chain {
         tip_offset: Isometry3<Real>,
         links: Vec<LinkFrame>,
     ) -> Chain {
+        let compiled = Compiled::new(&joints, &tip_offset, &links);
         Chain {
             name: name.into(),
             base: base.into(),
@@ -129,6 +152,7 @@ impl Chain {
             joints,
             tip_offset,
             links,
+            compiled,
         }
     }
 

@@ -126,6 +126,16 @@ pub enum Error {
         /// The length given.
         got: usize,
     },
+    /// A caller-owned output buffer of the wrong size (link poses, Jacobian columns).
+    #[error("the {buffer} buffer has {got} entries, the chain needs {expected}")]
+    BufferSize {
+        /// Which buffer.
+        buffer: &'static str,
+        /// The size the chain needs.
+        expected: usize,
+        /// The size given.
+        got: usize,
+    },
     /// A NaN or infinite joint value.
     #[error("joint value {index} is not finite ({value})")]
     NonFiniteJointValue {

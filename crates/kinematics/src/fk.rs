@@ -1,10 +1,18 @@
-//! Forward kinematics and the geometric Jacobian. Nothing here allocates.
+//! Forward kinematics and the geometric Jacobian. Nothing here allocates (link poses of
+//! chains with more than `MAX_STACK_DOF` joints use one scratch vector).
+//!
+//! All evaluation runs on the chain's precomputed form (see `compiled.rs`): one rigid
+//! product of rotation matrices and one sin/cos per joint.
 
 use nalgebra::{Isometry3, Matrix6xX, Vector3};
 
 use crate::Real;
-use crate::chain::{Chain, JointKind};
+use crate::chain::Chain;
+use crate::compiled::{Frame, then};
 use crate::error::{Error, Result};
+
+/// Chains up to this DOF compute link poses without touching the heap.
+const MAX_STACK_DOF: usize = 16;
 
 impl Chain {
     fn check_q(&self, q: &[Real]) -> Result<()> {
@@ -32,43 +40,42 @@ impl Chain {
     #[must_use]
     pub fn fk_unchecked(&self, q: &[Real]) -> Isometry3<Real> {
         debug_assert_eq!(q.len(), self.dof());
-        let mut t = Isometry3::identity();
-        for (j, &v) in self.joints.iter().zip(q) {
-            t = t * j.origin * j.motion(v);
-        }
-        t * self.tip_offset
+        let f = self.compiled.walk(q, |_, _, _| {});
+        then(&f, &self.compiled.tip).to_isometry()
     }
 
     /// Pose of every link of [`Chain::links`] in the base frame, written into `out`
-    /// (`out.len()` must be `links().len()`).
+    /// (`out.len()` must be `links().len()`, else [`Error::BufferSize`]).
     pub fn link_poses(&self, q: &[Real], out: &mut [Isometry3<Real>]) -> Result<()> {
         self.check_q(q)?;
         if out.len() != self.links.len() {
-            return Err(Error::DofMismatch {
+            return Err(Error::BufferSize {
+                buffer: "link poses",
                 expected: self.links.len(),
                 got: out.len(),
             });
         }
-        // links are stored base first, in path order, then fixed descendants: segments are
-        // not sorted, so keep the joint frames and look them up.
-        let mut frames = [Isometry3::identity(); MAX_STACK_DOF];
-        let mut t = Isometry3::identity();
         let n = self.dof();
+        let mut stack = [Frame::IDENTITY; MAX_STACK_DOF];
         let mut heap;
-        let frames: &mut [Isometry3<Real>] = if n <= MAX_STACK_DOF {
-            &mut frames[..n]
+        let frames: &mut [Frame] = if n <= MAX_STACK_DOF {
+            &mut stack[..n]
         } else {
-            heap = vec![Isometry3::identity(); n];
+            heap = vec![Frame::IDENTITY; n];
             &mut heap
         };
-        for ((j, &v), f) in self.joints.iter().zip(q).zip(frames.iter_mut()) {
-            t = t * j.origin * j.motion(v);
-            *f = t;
-        }
-        for (l, o) in self.links.iter().zip(out.iter_mut()) {
+        // links are stored base first, then the path, then fixed descendants in any segment
+        // order: keep every joint frame and look them up.
+        self.compiled.walk(q, |i, _, after| frames[i] = *after);
+        for ((l, offset), o) in self
+            .links
+            .iter()
+            .zip(&self.compiled.links)
+            .zip(out.iter_mut())
+        {
             *o = match l.segment {
                 None => l.offset,
-                Some(i) => frames[i] * l.offset,
+                Some(i) => then(&frames[i], offset).to_isometry(),
             };
         }
         Ok(())
@@ -76,10 +83,13 @@ impl Chain {
 
     /// The geometric Jacobian of the tip (6×n, base frame, rows: linear velocity then
     /// angular velocity) written into `jac`; returns the tip pose.
+    ///
+    /// `jac` must have [`Chain::dof`] columns, else [`Error::BufferSize`].
     pub fn jacobian(&self, q: &[Real], jac: &mut Matrix6xX<Real>) -> Result<Isometry3<Real>> {
         self.check_q(q)?;
         if jac.ncols() != self.dof() {
-            return Err(Error::DofMismatch {
+            return Err(Error::BufferSize {
+                buffer: "Jacobian columns",
                 expected: self.dof(),
                 got: jac.ncols(),
             });
@@ -92,36 +102,25 @@ impl Chain {
     pub fn jacobian_unchecked(&self, q: &[Real], jac: &mut Matrix6xX<Real>) -> Isometry3<Real> {
         debug_assert_eq!(q.len(), self.dof());
         debug_assert_eq!(jac.ncols(), self.dof());
-        let mut t = Isometry3::identity();
-        for (i, (j, &v)) in self.joints.iter().zip(q).enumerate() {
-            t = t * j.origin;
-            let z = t.rotation * j.axis.into_inner();
-            let p = t.translation.vector;
+        let f = self.compiled.walk(q, |i, before, _| {
+            // the joint axis in the base frame, and its origin parked in the linear rows
+            // until the tip position is known
             let mut col = jac.column_mut(i);
-            // stash the joint origin in the linear rows until the tip is known
-            col.fixed_rows_mut::<3>(0).copy_from(&p);
-            col.fixed_rows_mut::<3>(3).copy_from(&z);
-            if j.kind == JointKind::Prismatic {
-                col[0] = f64::NAN; // marker, replaced below
-            }
-            t *= j.motion(v);
-        }
-        let tip = t * self.tip_offset;
-        let pt = tip.translation.vector;
-        for (i, j) in self.joints.iter().enumerate() {
+            col.fixed_rows_mut::<3>(0).copy_from(&before.t);
+            col.fixed_rows_mut::<3>(3).copy_from(&before.z_axis());
+        });
+        let tip = then(&f, &self.compiled.tip);
+        for (i, j) in self.compiled.joints.iter().enumerate() {
             let mut col = jac.column_mut(i);
             let z: Vector3<Real> = col.fixed_rows::<3>(3).into_owned();
-            if j.kind == JointKind::Prismatic {
+            if j.prismatic {
                 col.fixed_rows_mut::<3>(0).copy_from(&z);
                 col.fixed_rows_mut::<3>(3).fill(0.0);
             } else {
                 let p: Vector3<Real> = col.fixed_rows::<3>(0).into_owned();
-                col.fixed_rows_mut::<3>(0).copy_from(&z.cross(&(pt - p)));
+                col.fixed_rows_mut::<3>(0).copy_from(&z.cross(&(tip.t - p)));
             }
         }
-        tip
+        tip.to_isometry()
     }
 }
-
-/// Chains up to this DOF compute link poses without touching the heap.
-const MAX_STACK_DOF: usize = 16;

@@ -185,14 +185,14 @@ impl Chain {
         }
         attach_fixed_descendants(robot, &mut links)?;
 
-        Ok(Chain {
-            name: robot.name.clone(),
-            base: base.to_string(),
-            tip: tip.to_string(),
+        Ok(Chain::from_parts(
+            robot.name.clone(),
+            base,
+            tip,
             joints,
-            tip_offset: pending,
+            pending,
             links,
-        })
+        ))
     }
 }
 

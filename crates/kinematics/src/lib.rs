@@ -22,6 +22,7 @@
 //! ```
 
 mod chain;
+mod compiled;
 mod error;
 mod fk;
 mod from_urdf;

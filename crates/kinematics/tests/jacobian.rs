@@ -1,13 +1,14 @@
-//! The geometric Jacobian against central finite differences of FK, as a property over random
-//! in-limit configurations of the four case robots and of a mixed chain (prismatic and
-//! continuous joints, general axes, fixed joints in between).
+//! The geometric Jacobian against central finite differences of FK, and FK and link poses
+//! against the plain joint-by-joint product of the public joint data, as properties over
+//! random in-limit configurations of the four case robots and of a mixed chain (prismatic
+//! and continuous joints, general axes, fixed joints in between).
 
 mod common;
 
 use std::sync::LazyLock;
 
 use common::{CASE_ROBOTS, load_case};
-use modik_kinematics::nalgebra::{Matrix6xX, Vector3};
+use modik_kinematics::nalgebra::{Isometry3, Matrix6xX, Vector3};
 use modik_kinematics::{Chain, Real};
 use proptest::prelude::*;
 
@@ -94,6 +95,70 @@ proptest! {
         let err = (&jac - &fd).abs().max();
         prop_assert!(err <= TOL, "{}: |J - J_fd|_max = {:e} at q = {:?}\nJ = {}\nJ_fd = {}",
             name, err, q, jac, fd);
+    }
+}
+
+/// FK the slow, obvious way: `origin_1·motion_1(q_1)·…·origin_n·motion_n(q_n)·tip_offset`, and
+/// the frame after each joint.
+fn reference_frames(chain: &Chain, q: &[Real]) -> (Vec<Isometry3<Real>>, Isometry3<Real>) {
+    let mut t = Isometry3::identity();
+    let mut frames = Vec::new();
+    for (j, &v) in chain.joints().iter().zip(q) {
+        t = t * j.origin * j.motion(v);
+        frames.push(t);
+    }
+    (frames, t * chain.tip_offset())
+}
+
+fn max_diff(a: &Isometry3<Real>, b: &Isometry3<Real>) -> Real {
+    (a.to_homogeneous() - b.to_homogeneous()).abs().max()
+}
+
+proptest! {
+    #[test]
+    fn fk_and_link_poses_match_the_joint_by_joint_product(
+        which in 0..CASE_ROBOTS.len() + 1,
+        u in prop::collection::vec(0.0..1.0f64, 6),
+    ) {
+        let (name, chain) = &CHAINS[which];
+        let q: Vec<Real> = chain
+            .joints()
+            .iter()
+            .zip(&u)
+            .map(|(j, &t)| j.lower + t * j.range())
+            .collect();
+        let (frames, tip) = reference_frames(chain, &q);
+        let fk = chain.fk(&q).unwrap();
+        prop_assert!(max_diff(&fk, &tip) < 1e-12, "{}: fk {} vs {}", name, fk, tip);
+        prop_assert_eq!(fk, chain.fk_unchecked(&q));
+        let mut poses = vec![Isometry3::identity(); chain.links().len()];
+        chain.link_poses(&q, &mut poses).unwrap();
+        for (l, p) in chain.links().iter().zip(&poses) {
+            let expected = match l.segment {
+                None => l.offset,
+                Some(i) => frames[i] * l.offset,
+            };
+            prop_assert!(max_diff(p, &expected) < 1e-12, "{}: link {}", name, l.name);
+        }
+    }
+}
+
+/// A chain survives a serde round trip: its derived evaluation data is rebuilt, not lost.
+/// (serde_json's default float parsing may be off by one ulp, hence the tolerance.)
+#[test]
+fn chain_serde_round_trip_keeps_fk() {
+    for (name, chain) in CHAINS.iter() {
+        let json = serde_json::to_string(chain).unwrap();
+        let back: Chain = serde_json::from_str(&json).unwrap();
+        assert_eq!(back.joint_names(), chain.joint_names(), "{name}");
+        assert_eq!(back.links().len(), chain.links().len(), "{name}");
+        let q: Vec<Real> = chain
+            .joints()
+            .iter()
+            .map(|j| j.lower + 0.3 * j.range())
+            .collect();
+        let err = max_diff(&back.fk(&q).unwrap(), &chain.fk(&q).unwrap());
+        assert!(err < 1e-14, "{name}: {err:e}");
     }
 }
 

@@ -477,3 +477,31 @@ fn non_finite_joint_value_names_its_index() {
         Err(Error::NonFiniteJointValue { index: 0, .. })
     ));
 }
+
+#[test]
+fn output_buffers_of_the_wrong_size_are_refused() {
+    let chain = build(&serial()).unwrap();
+    let mut poses = vec![Isometry3::identity(); chain.links().len() + 1];
+    let e = chain.link_poses(&[0.0, 0.0], &mut poses).unwrap_err();
+    assert_eq!(
+        e,
+        Error::BufferSize {
+            buffer: "link poses",
+            expected: 3,
+            got: 4
+        }
+    );
+    assert_eq!(
+        e.to_string(),
+        "the link poses buffer has 4 entries, the chain needs 3"
+    );
+    let mut jac = Matrix6xX::zeros(5);
+    assert_eq!(
+        chain.jacobian(&[0.0, 0.0], &mut jac).unwrap_err(),
+        Error::BufferSize {
+            buffer: "Jacobian columns",
+            expected: 2,
+            got: 5
+        }
+    );
+}
