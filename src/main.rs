@@ -25,6 +25,10 @@ enum Command {
     Solve(cli::solve::SolveArgs),
     /// Benchmark the solve modes against the ground-truth cases (recall, precision, speed).
     Bench(cli::bench::BenchArgs),
+    /// Export a module assembly (RON) to URDF.
+    Assemble(cli::assemble::AssembleArgs),
+    /// Every distinct serial assembly an inventory of modules can build, with kinematic classes.
+    Enumerate(cli::enumerate::EnumerateArgs),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +38,8 @@ fn main() -> ExitCode {
         Command::Fk(a) => cli::fk::run(&a),
         Command::Solve(a) => cli::solve::run(&a),
         Command::Bench(a) => cli::bench::run(&a),
+        Command::Assemble(a) => cli::assemble::run(&a),
+        Command::Enumerate(a) => cli::enumerate::run(&a),
     };
     match result {
         Ok(code) => code,

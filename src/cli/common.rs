@@ -9,7 +9,7 @@ use modik_kinematics::Chain;
 /// Which chain of a robot file to use.
 #[derive(Debug, Clone, Args)]
 pub(crate) struct ChainArgs {
-    /// Robot description: a URDF file.
+    /// Robot description: a URDF file, or a module assembly (.ron, exported to URDF in memory).
     pub(crate) robot: PathBuf,
     /// Base link of the chain (default: the URDF's root link).
     #[arg(long, value_name = "LINK")]
@@ -39,7 +39,11 @@ pub(crate) struct LoadedRobot {
 /// Reads a robot file and builds the chain; errors name the file.
 pub(crate) fn load_robot(args: &ChainArgs) -> Result<LoadedRobot> {
     let path = &args.robot;
-    let urdf = read_urdf(path)?;
+    let urdf = if path.extension().is_some_and(|e| e == "ron") {
+        assembly_urdf(path)?
+    } else {
+        read_urdf(path)?
+    };
     let chain = Chain::from_urdf(&urdf, args.base.as_deref(), args.tip.as_deref())
         .with_context(|| format!("{}", path.display()))?;
     Ok(LoadedRobot {
@@ -47,6 +51,15 @@ pub(crate) fn load_robot(args: &ChainArgs) -> Result<LoadedRobot> {
         urdf,
         chain,
     })
+}
+
+/// Exports a module assembly file to URDF in memory (its catalog is the one it names).
+pub(crate) fn assembly_urdf(path: &Path) -> Result<modik_kinematics::urdf_rs::Robot> {
+    let (assembly, catalog) = modik_catalog::load_assembly(path, None)?;
+    let robot = assembly
+        .assemble(&catalog)
+        .with_context(|| format!("{}", path.display()))?;
+    Ok(robot.to_urdf()?)
 }
 
 /// Parses a URDF file, with the file name in every error.

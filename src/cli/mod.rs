@@ -1,8 +1,10 @@
 //! Subcommands. Each parses raw clap arguments, validates them into a typed config before
 //! any expensive work, runs, and prints.
 
+pub(crate) mod assemble;
 pub(crate) mod bench;
 pub(crate) mod common;
+pub(crate) mod enumerate;
 pub(crate) mod fk;
 pub(crate) mod info;
 pub(crate) mod picture;

@@ -1,0 +1,63 @@
+//! `modik assemble`: an assembly of catalog modules → URDF.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use modik_catalog::{KinematicSignature, SIGNATURE_TOLERANCE};
+use modik_kinematics::Chain;
+
+/// Arguments of `modik assemble`.
+#[derive(Debug, Args)]
+pub(crate) struct AssembleArgs {
+    /// Assembly file (RON): the catalog, the parts and the clocking at each connection.
+    pub(crate) assembly: PathBuf,
+    /// Write the URDF here (default: stdout).
+    #[arg(short, long, value_name = "FILE")]
+    pub(crate) output: Option<PathBuf>,
+    /// Module catalog to use instead of the one the assembly names.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) catalog: Option<PathBuf>,
+}
+
+pub(crate) fn run(args: &AssembleArgs) -> Result<ExitCode> {
+    let (assembly, catalog) =
+        modik_catalog::load_assembly(&args.assembly, args.catalog.as_deref())?;
+    let robot = assembly
+        .assemble(&catalog)
+        .with_context(|| format!("{}", args.assembly.display()))?;
+    let urdf = robot.to_urdf_string();
+    // the export must load as a chain before it is written anywhere
+    let summary = if robot.is_serial() {
+        let chain = Chain::from_urdf_str(&urdf, None, None)
+            .with_context(|| format!("{}: exported URDF does not load", args.assembly.display()))?;
+        let sig = KinematicSignature::of(&robot, SIGNATURE_TOLERANCE)?;
+        format!(
+            "{} DOF, {} → {}, λ_KC {:.3} m, class {} ({sig})",
+            chain.dof(),
+            chain.base_link(),
+            chain.tip_link(),
+            chain.lambda_kc(),
+            sig.class_id()
+        )
+    } else {
+        format!(
+            "{} DOF, tree with {} free ends",
+            robot.dof(),
+            robot.leaves().len()
+        )
+    };
+    match &args.output {
+        Some(path) => {
+            std::fs::write(path, &urdf)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            eprintln!("wrote {}: {summary}", path.display());
+        }
+        None => {
+            print!("{urdf}");
+            eprintln!("{}: {summary}", assembly.name);
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,201 @@
+//! `modik enumerate`: every distinct serial assembly an inventory can build.
+
+use std::collections::{BTreeMap, HashMap};
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use modik_catalog::{
+    Catalog, Enumeration, Inventory, KinematicSignature, Rules, SIGNATURE_TOLERANCE,
+};
+
+/// Arguments of `modik enumerate`.
+#[derive(Debug, Args)]
+pub(crate) struct EnumerateArgs {
+    /// Module catalog (RON), e.g. modules/wmrr.ron.
+    pub(crate) catalog: PathBuf,
+    /// Inventory (RON map from module name to count), e.g. {"base": 1, "rot": 2, "tool": 1}.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) inventory: PathBuf,
+    /// Most joints per assembly (default: no limit).
+    #[arg(long, value_name = "N")]
+    pub(crate) max_dof: Option<usize>,
+    /// Fewest joints per assembly.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub(crate) min_dof: usize,
+    /// Also keep assemblies whose root is not a base module.
+    #[arg(long)]
+    pub(crate) optional_base: bool,
+    /// Also keep assemblies that do not end with a tool module.
+    #[arg(long)]
+    pub(crate) optional_tool: bool,
+    /// No two link modules directly connected.
+    #[arg(long)]
+    pub(crate) no_adjacent_links: bool,
+    /// Orientations tried for continuous clockings (2π/N apart).
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub(crate) continuous_steps: u32,
+    /// Write one URDF per assembly and index.csv into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub(crate) out: Option<PathBuf>,
+    /// Stop after this many assemblies.
+    #[arg(long, value_name = "N")]
+    pub(crate) limit: Option<u64>,
+    /// Print the index (CSV) on stdout.
+    #[arg(long)]
+    pub(crate) list: bool,
+}
+
+const HEADER: &str = "id,dof,modules,clockings,class,signature,urdf";
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
+    // everything that can be wrong with the input is found before the walk starts
+    let catalog = Catalog::from_file(&args.catalog)?;
+    let inventory = Inventory::from_file(&args.inventory)?;
+    let rules = Rules {
+        min_dof: args.min_dof,
+        max_dof: args.max_dof,
+        require_base: !args.optional_base,
+        require_tool: !args.optional_tool,
+        no_adjacent_links: args.no_adjacent_links,
+        continuous_steps: args.continuous_steps,
+        keep_symmetric_duplicates: false,
+    };
+    let walk = Enumeration::new(&catalog, &inventory, rules).with_context(|| {
+        format!(
+            "{} with {}",
+            args.catalog.display(),
+            args.inventory.display()
+        )
+    })?;
+    if args.limit == Some(0) {
+        bail!("--limit must be at least 1");
+    }
+    let mut index = match &args.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+            let path = dir.join("index.csv");
+            let file = std::fs::File::create(&path)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            let mut w = std::io::BufWriter::new(file);
+            writeln!(w, "{HEADER}")?;
+            Some((path, w))
+        }
+        None => None,
+    };
+
+    let progress = if std::io::stderr().is_terminal() {
+        // a counting pass first, so the bar knows its length
+        let total = walk.clone().count() as u64;
+        let total = args.limit.map_or(total, |l| l.min(total));
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} assemblies ({per_sec}, eta {eta})")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    if args.list {
+        writeln!(out, "{HEADER}")?;
+    }
+    let mut by_dof: BTreeMap<usize, u64> = BTreeMap::new();
+    // grows with the number of kinematic classes, not with the number of assemblies
+    let mut by_class: HashMap<String, (u64, String)> = HashMap::new();
+    let mut total = 0u64;
+    let mut stopped = false;
+    for cand in walk {
+        if args.limit.is_some_and(|l| total >= l) {
+            stopped = true;
+            break;
+        }
+        total += 1;
+        let id = format!("a{:06}", cand.id);
+        let robot = cand.assemble(&catalog, &format!("{}_{id}", catalog.name()));
+        let sig = KinematicSignature::of(&robot, SIGNATURE_TOLERANCE)?;
+        let class = sig.class_id();
+        let urdf_name = format!("{id}.urdf");
+        if let Some(dir) = &args.out {
+            let path = dir.join(&urdf_name);
+            std::fs::write(&path, robot.to_urdf_string())
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        let modules = cand.module_names(&catalog).join(" ");
+        let clockings = cand
+            .clockings()
+            .iter()
+            .map(u32::to_string)
+            .collect::<Vec<_>>()
+            .join(" ");
+        let row = format!(
+            "{id},{},{},{},{class},{},{}",
+            cand.dof,
+            csv_field(&modules),
+            csv_field(&clockings),
+            csv_field(&sig.to_string()),
+            if args.out.is_some() {
+                urdf_name.as_str()
+            } else {
+                ""
+            }
+        );
+        if let Some((_, w)) = &mut index {
+            writeln!(w, "{row}")?;
+        }
+        if args.list {
+            writeln!(out, "{row}")?;
+        }
+        *by_dof.entry(cand.dof).or_default() += 1;
+        by_class
+            .entry(class)
+            .or_insert_with(|| (0, sig.to_string()))
+            .0 += 1;
+        progress.inc(1);
+    }
+    progress.finish_and_clear();
+    drop(out);
+    // the summary goes to stdout, unless stdout carries the index
+    let mut report: Box<dyn Write> = if args.list {
+        Box::new(std::io::stderr())
+    } else {
+        Box::new(std::io::stdout())
+    };
+    if let Some((path, mut w)) = index {
+        w.flush()
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        writeln!(report, "index: {}", path.display())?;
+    }
+    let dofs = by_dof
+        .iter()
+        .map(|(d, n)| format!("{d} DOF: {n}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let limited = if stopped { " (stopped at --limit)" } else { "" };
+    writeln!(
+        report,
+        "{total} distinct assemblies{limited} ({dofs}); {} kinematic classes",
+        by_class.len()
+    )?;
+    let mut largest: Vec<(&String, &(u64, String))> = by_class.iter().collect();
+    largest.sort_by(|a, b| b.1.0.cmp(&a.1.0).then_with(|| a.0.cmp(b.0)));
+    for (class, (n, sig)) in largest.iter().take(5) {
+        writeln!(report, "  {class}: {n} assemblies, {sig}")?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
