@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, Point3, Unit, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::Real;
-use crate::error::{Error, Result};
+use crate::error::{Error, MatingMismatch, Result};
 use crate::geometry::mating_transform;
 use crate::module::{Catalog, Clocking, JointType};
 
@@ -236,7 +236,7 @@ impl Assembly {
             let (at, via, clocking) = match (at, via) {
                 (Some(a), Some(v)) => {
                     let c = catalog.mating(pm, a, module, v).map_err(|reason| {
-                        Error::InvalidMating {
+                        Error::InvalidMating(Box::new(MatingMismatch {
                             parent: parts[parent].name.clone(),
                             parent_connector: catalog.modules()[pm].connectors[a].name.clone(),
                             parent_interface: catalog.describe_connector(pm, a),
@@ -244,7 +244,7 @@ impl Assembly {
                             child_connector: catalog.modules()[module].connectors[v].name.clone(),
                             child_interface: catalog.describe_connector(module, v),
                             reason,
-                        }
+                        }))
                     })?;
                     (a, v, c)
                 }
@@ -310,6 +310,9 @@ pub(crate) fn turn_angle(turn: Turn, clocking: Clocking) -> Option<Real> {
         }
     }
 }
+
+/// A joint axis as a line: a point on it, its unit direction, and the joint type.
+pub type AxisLine = (Point3<Real>, Unit<Vector3<Real>>, JointType);
 
 /// How a part is attached to its parent.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -530,10 +533,7 @@ impl<'c> AssembledRobot<'c> {
 
     /// Joint axes as world lines at `q`: `(point on the axis, unit direction, type)` in
     /// joint order. The direction is the module's axis direction (body 1 relative to body 0).
-    pub fn joint_axes(
-        &self,
-        q: &[Real],
-    ) -> Result<Vec<(Point3<Real>, Unit<Vector3<Real>>, JointType)>> {
+    pub fn joint_axes(&self, q: &[Real]) -> Result<Vec<AxisLine>> {
         let bodies = self.body_poses(q)?;
         Ok(self
             .joints

@@ -81,26 +81,8 @@ pub enum Error {
         known: String,
     },
     /// Two connectors cannot mate: interface family or size differ, or polarities do not fit.
-    #[error(
-        "cannot mate `{parent}`.`{parent_connector}` ({parent_interface}) with \
-         `{child}`.`{child_connector}` ({child_interface}): {reason}"
-    )]
-    InvalidMating {
-        /// Parent part name.
-        parent: String,
-        /// Parent connector name.
-        parent_connector: String,
-        /// Parent connector interface and polarity, e.g. `wmrr/90 male`.
-        parent_interface: String,
-        /// Child part name.
-        child: String,
-        /// Child connector name.
-        child_connector: String,
-        /// Child connector interface and polarity.
-        child_interface: String,
-        /// Why they do not mate.
-        reason: String,
-    },
+    #[error("{0}")]
+    InvalidMating(Box<MatingMismatch>),
     /// No free connector of the parent mates with any connector of the child.
     #[error(
         "no free connector of `{parent}` (module `{parent_module}`) mates with `{child}` (module `{child_module}`)"
@@ -215,6 +197,29 @@ pub enum Error {
         /// What contradicts what.
         reason: String,
     },
+}
+
+/// Why two named connectors do not mate (boxed in [`Error::InvalidMating`]).
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+#[error(
+    "cannot mate `{parent}`.`{parent_connector}` ({parent_interface}) with \
+     `{child}`.`{child_connector}` ({child_interface}): {reason}"
+)]
+pub struct MatingMismatch {
+    /// Parent part name.
+    pub parent: String,
+    /// Parent connector name.
+    pub parent_connector: String,
+    /// Parent connector interface and polarity, e.g. `wmrr/90 male`.
+    pub parent_interface: String,
+    /// Child part name.
+    pub child: String,
+    /// Child connector name.
+    pub child_connector: String,
+    /// Child connector interface and polarity.
+    pub child_interface: String,
+    /// Why they do not mate.
+    pub reason: String,
 }
 
 /// `Result` with the catalog [`enum@Error`].

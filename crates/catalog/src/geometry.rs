@@ -33,7 +33,7 @@ impl Pose {
     };
 
     /// Roll, pitch, yaw in radians, whichever way they were written; `Err` names the problem.
-    pub fn rpy_radians(&self) -> Result<[Real; 3], String> {
+    pub(crate) fn rpy_radians(&self) -> Result<[Real; 3], String> {
         match (self.rpy, self.rpy_deg) {
             (Some(_), Some(_)) => Err("a pose gives both `rpy` and `rpy_deg`".into()),
             (Some(r), None) => Ok(r),
@@ -43,7 +43,7 @@ impl Pose {
     }
 
     /// Checks that the numbers are finite and at most one rotation is given.
-    pub fn check(&self) -> Result<(), String> {
+    pub(crate) fn check(&self) -> Result<(), String> {
         let rpy = self.rpy_radians()?;
         if self.xyz.iter().chain(&rpy).all(|v| v.is_finite()) {
             Ok(())
@@ -55,7 +55,8 @@ impl Pose {
         }
     }
 
-    /// The transform. Call [`Pose::check`] first: an invalid rotation counts as zero.
+    /// The transform. Catalog loading rejects poses that give both `rpy` and `rpy_deg`;
+    /// here such a pose counts as unrotated.
     #[must_use]
     pub fn isometry(&self) -> Isometry3<Real> {
         let [r, p, y] = self.rpy_radians().unwrap_or([0.0; 3]);
@@ -105,7 +106,7 @@ fn unit_scale() -> [Real; 3] {
 
 impl Shape {
     /// Checks that sizes are finite and positive.
-    pub fn check(&self) -> Result<(), String> {
+    pub(crate) fn check(&self) -> Result<(), String> {
         let dims: Vec<Real> = match self {
             Shape::Box { size } => size.to_vec(),
             Shape::Cylinder { radius, length } => vec![*radius, *length],

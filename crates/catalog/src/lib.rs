@@ -32,9 +32,11 @@ mod module;
 mod signature;
 mod urdf;
 
-pub use assembly::{AssembledJoint, AssembledRobot, Assembly, Mount, Part, PlacedPart, Turn};
+pub use assembly::{
+    AssembledJoint, AssembledRobot, Assembly, AxisLine, Mount, Part, PlacedPart, Turn,
+};
 pub use enumerate::{Candidate, Enumeration, Inventory, Rules, SerialPart};
-pub use error::{Error, Result};
+pub use error::{Error, MatingMismatch, Result};
 pub use geometry::{Geometry, Pose, Shape, mating_transform};
 pub use module::{
     Body, BodyFrame, Catalog, Clocking, Connector, Inertia, Interface, JointType, Module,

@@ -519,7 +519,7 @@ impl Catalog {
 
     /// The clocking of mating connector `pc` of module `pm` with connector `cc` of module
     /// `cm`, or why they cannot mate.
-    pub fn mating(
+    pub(crate) fn mating(
         &self,
         pm: usize,
         pc: usize,

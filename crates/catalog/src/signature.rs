@@ -19,7 +19,7 @@ use std::fmt;
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
 
 use crate::Real;
-use crate::assembly::AssembledRobot;
+use crate::assembly::{AssembledRobot, AxisLine};
 use crate::error::{Error, Result};
 use crate::module::JointType;
 
@@ -89,11 +89,7 @@ impl KinematicSignature {
     /// The signature of joint axis lines `(point, direction, type)` in base coordinates,
     /// base to tip, and the tool pose.
     #[must_use]
-    pub fn from_axes(
-        axes: &[(Point3<Real>, Unit<Vector3<Real>>, JointType)],
-        tool: &Isometry3<Real>,
-        tol: Real,
-    ) -> KinematicSignature {
+    pub fn from_axes(axes: &[AxisLine], tool: &Isometry3<Real>, tol: Real) -> KinematicSignature {
         let mut lines = vec![Line {
             p: Point3::origin(),
             u: Vector3::z_axis(),

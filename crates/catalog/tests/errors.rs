@@ -26,22 +26,16 @@ fn male_to_male_is_an_invalid_mating() {
     )
     .unwrap_err();
     match &e {
-        Error::InvalidMating {
-            parent,
-            parent_connector,
-            child_connector,
-            reason,
-            ..
-        } => {
+        Error::InvalidMating(m) => {
             assert_eq!(
                 (
-                    parent.as_str(),
-                    parent_connector.as_str(),
-                    child_connector.as_str()
+                    m.parent.as_str(),
+                    m.parent_connector.as_str(),
+                    m.child_connector.as_str()
                 ),
                 ("p0_base", "out", "out")
             );
-            assert!(reason.contains("polarities"), "{reason}");
+            assert!(m.reason.contains("polarities"), "{}", m.reason);
         }
         other => panic!("expected InvalidMating, got {other:?}"),
     }
