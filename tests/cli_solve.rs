@@ -523,3 +523,102 @@ fn pictures_have_one_panel_per_solution_in_svg_and_png() {
     let height = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
     assert!(width >= 700 && height >= 300, "{width}x{height}");
 }
+
+#[test]
+fn collision_checking_marks_filters_and_names_obstacles() {
+    let readme = ["--xyz", "0.5,0.2,0.3", "--rpy", "0,90,0", "--degrees"];
+    let with = |extra: &[&str]| {
+        let mut args = readme.to_vec();
+        args.extend_from_slice(extra);
+        args.extend(["--format", "json"]);
+        let results: Results = serde_json::from_value(json_of(&solve(&args))).unwrap();
+        results
+    };
+    // without checking, no collision_free field
+    assert!(
+        with(&[]).poses[0]
+            .solutions
+            .iter()
+            .all(|s| s.collision_free.is_none())
+    );
+
+    let checked = with(&["--collision"]);
+    let sols = &checked.poses[0].solutions;
+    assert_eq!(sols.len(), 8);
+    let urdf = modik_kinematics::urdf_rs::read_file(puma()).unwrap();
+    let chain = Chain::from_urdf(&urdf, None, None).unwrap();
+    let options = modik_collision::CollisionOptions {
+        disable_never_colliding: false,
+        ..Default::default()
+    };
+    let checker = modik_collision::SelfCollision::new(&urdf, &chain, &options).unwrap();
+    for s in sols {
+        assert_eq!(
+            s.collision_free,
+            Some(checker.is_collision_free(&s.q).unwrap()),
+            "{s:?}"
+        );
+    }
+
+    let free = with(&["--collision-free-only"]);
+    let kept: Vec<&Sol> = sols
+        .iter()
+        .filter(|s| s.collision_free == Some(true))
+        .collect();
+    assert_eq!(free.poses[0].solutions.iter().collect::<Vec<_>>(), kept);
+    let dropped = sols.len() - kept.len();
+    if dropped > 0 {
+        let note = free.poses[0].note.as_deref().unwrap();
+        assert!(
+            note.contains(&format!("{dropped} of 8 solutions collide")),
+            "{note}"
+        );
+    }
+
+    // an obstacle around the target: the tool is inside it in every solution
+    let dir = tempfile::tempdir().unwrap();
+    let ron = dir.path().join("obstacles.ron");
+    std::fs::write(
+        &ron,
+        r#"(obstacles: [(name: "ball", shape: Sphere(radius: 0.05), xyz: (0.5, 0.2, 0.3))])"#,
+    )
+    .unwrap();
+    let ron = ron.to_str().unwrap();
+    let blocked = with(&["--obstacles", ron]);
+    assert!(
+        blocked.poses[0]
+            .solutions
+            .iter()
+            .all(|s| s.collision_free == Some(false))
+    );
+    let mut args = readme.to_vec();
+    args.extend(["--obstacles", ron, "--format", "table"]);
+    let table = stdout(&solve(&args));
+    // the first contact is reported: self-collisions come first in check order
+    assert_eq!(
+        table.matches("x obstacle ball").count(),
+        kept.len(),
+        "{table}"
+    );
+    assert!(!table.contains("  free"), "{table}");
+    let none = with(&["--obstacles", ron, "--collision-free-only"]);
+    assert!(none.poses[0].solutions.is_empty());
+    assert!(
+        none.poses[0]
+            .note
+            .as_deref()
+            .unwrap()
+            .contains("8 of 8 solutions collide")
+    );
+
+    for (extra, wanted) in [
+        (vec!["--safety-margin", "-0.1"], "--safety-margin"),
+        (vec!["--obstacles", "/no/such.ron"], "/no/such.ron"),
+    ] {
+        let mut args = readme.to_vec();
+        args.extend(extra);
+        let out = solve(&args);
+        assert!(!out.status.success());
+        assert!(stderr(&out).contains(wanted), "{}", stderr(&out));
+    }
+}

@@ -13,6 +13,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
+use modik_collision::{ObstacleShape, Obstacles};
 use modik_kinematics::nalgebra::{Isometry3, Point3, Vector3};
 use modik_kinematics::urdf_rs::Geometry;
 use modik_kinematics::{Chain, isometry_from_urdf_pose};
@@ -71,6 +72,8 @@ pub(crate) struct Panel {
     pub(crate) detail: String,
     /// The joint vector (rad or m).
     pub(crate) q: Vec<f64>,
+    /// Links or obstacles in collision, drawn in red (empty: none, or not checked).
+    pub(crate) colliding: Vec<String>,
 }
 
 /// The fixed view: orthographic, eye at (azimuth, elevation).
@@ -118,6 +121,48 @@ fn circle(radius: f64, z: f64) -> impl Iterator<Item = Point3<f64>> {
     })
 }
 
+impl Shape {
+    fn cuboid(size: [f64; 3]) -> Shape {
+        let h = size.map(|s| s / 2.0);
+        Shape::Hull(
+            (0..8)
+                .map(|k| {
+                    let s = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
+                    Point3::new(s(1) * h[0], s(2) * h[1], s(4) * h[2])
+                })
+                .collect(),
+        )
+    }
+
+    fn cylinder(radius: f64, length: f64) -> Shape {
+        Shape::Hull(
+            circle(radius, -length / 2.0)
+                .chain(circle(radius, length / 2.0))
+                .collect(),
+        )
+    }
+
+    fn sphere(radius: f64) -> Shape {
+        Shape::Discs(vec![(Point3::origin(), radius)])
+    }
+}
+
+/// Obstacles as shapes in the base frame.
+fn obstacle_shapes(obstacles: &Obstacles) -> Vec<(String, Isometry3<f64>, Shape)> {
+    obstacles
+        .obstacles
+        .iter()
+        .map(|o| {
+            let shape = match o.shape {
+                ObstacleShape::Box { size } => Shape::cuboid(size),
+                ObstacleShape::Sphere { radius } => Shape::sphere(radius),
+                ObstacleShape::Cylinder { radius, length } => Shape::cylinder(radius, length),
+            };
+            (o.name.clone(), o.pose(), shape)
+        })
+        .collect()
+}
+
 /// The collision shapes of every link of the chain (meshes are skipped: their outline
 /// would need the mesh file; the skeleton still shows the link).
 fn link_shapes(robot: &LoadedRobot) -> Vec<Vec<(Isometry3<f64>, Shape)>> {
@@ -134,29 +179,13 @@ fn link_shapes(robot: &LoadedRobot) -> Vec<Vec<(Isometry3<f64>, Shape)>> {
                 .filter_map(|c| {
                     let origin = isometry_from_urdf_pose(&c.origin);
                     let shape = match &c.geometry {
-                        Geometry::Box { size } => {
-                            let h = [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0];
-                            Shape::Hull(
-                                (0..8)
-                                    .map(|k| {
-                                        let s = |bit: usize| if k & bit == 0 { -1.0 } else { 1.0 };
-                                        Point3::new(s(1) * h[0], s(2) * h[1], s(4) * h[2])
-                                    })
-                                    .collect(),
-                            )
-                        }
-                        Geometry::Cylinder { radius, length } => Shape::Hull(
-                            circle(*radius, -length / 2.0)
-                                .chain(circle(*radius, length / 2.0))
-                                .collect(),
-                        ),
+                        Geometry::Box { size } => Shape::cuboid([size[0], size[1], size[2]]),
+                        Geometry::Cylinder { radius, length } => Shape::cylinder(*radius, *length),
                         Geometry::Capsule { radius, length } => Shape::Discs(vec![
                             (Point3::new(0.0, 0.0, -length / 2.0), *radius),
                             (Point3::new(0.0, 0.0, length / 2.0), *radius),
                         ]),
-                        Geometry::Sphere { radius } => {
-                            Shape::Discs(vec![(Point3::origin(), *radius)])
-                        }
+                        Geometry::Sphere { radius } => Shape::sphere(*radius),
                         Geometry::Mesh { .. } => return None,
                     };
                     Some((origin, shape))
@@ -197,11 +226,21 @@ fn convex_hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     hull
 }
 
+/// A filled silhouette.
+#[derive(Debug)]
+struct Outline {
+    points: Vec<[f64; 2]>,
+    /// Link or obstacle name.
+    name: String,
+    /// An obstacle rather than a link.
+    obstacle: bool,
+}
+
 /// What one panel shows, in view coordinates (metres).
 #[derive(Debug)]
 struct Scene {
-    /// Link outlines, back to front.
-    outlines: Vec<Vec<[f64; 2]>>,
+    /// Link and obstacle outlines, back to front.
+    outlines: Vec<Outline>,
     /// Skeleton through the path links' frames, base to tip.
     skeleton: Vec<[f64; 2]>,
     /// The skeleton dropped onto the floor.
@@ -212,9 +251,26 @@ struct Scene {
     tip: [f64; 2],
 }
 
+/// The silhouette of `shape` placed at `t`, with the depth of its centre.
+fn silhouette(view: &View, t: &Isometry3<f64>, shape: &Shape) -> (f64, Vec<[f64; 2]>) {
+    let pts: Vec<[f64; 2]> = match shape {
+        Shape::Hull(p) => p.iter().map(|p| view.project(&(t * p))).collect(),
+        // an orthographic sphere is a disc of its own radius
+        Shape::Discs(discs) => discs
+            .iter()
+            .flat_map(|(c, r)| {
+                let c = view.project(&(t * c));
+                circle(*r, 0.0).map(move |p| [c[0] + p.x, c[1] + p.y])
+            })
+            .collect(),
+    };
+    (view.depth(&(t * Point3::origin())), convex_hull(pts))
+}
+
 fn scene(
     chain: &Chain,
     shapes: &[Vec<(Isometry3<f64>, Shape)>],
+    obstacles: &[(String, Isometry3<f64>, Shape)],
     view: &View,
     q: &[f64],
     axis_len: f64,
@@ -223,23 +279,34 @@ fn scene(
     chain
         .link_poses(q, &mut poses)
         .context("drawing a solution")?;
-    let mut outlines: Vec<(f64, Vec<[f64; 2]>)> = Vec::new();
-    for (pose, link_shapes) in poses.iter().zip(shapes) {
+    let mut outlines: Vec<(f64, Outline)> = Vec::new();
+    for ((pose, link_shapes), frame) in poses.iter().zip(shapes).zip(chain.links()) {
         for (origin, shape) in link_shapes {
-            let t = pose * origin;
-            let centre = t * Point3::origin();
-            let pts: Vec<[f64; 2]> = match shape {
-                Shape::Hull(p) => p.iter().map(|p| view.project(&(t * p))).collect(),
-                Shape::Discs(discs) => discs
-                    .iter()
-                    .flat_map(|(c, r)| {
-                        let c = view.project(&(t * c));
-                        circle(*r, 0.0).map(move |p| [c[0] + p.x, c[1] + p.y])
-                    })
-                    .collect(),
-            };
-            outlines.push((view.depth(&centre), convex_hull(pts)));
+            let (depth, points) = silhouette(view, &(pose * origin), shape);
+            let name = frame.name.clone();
+            let obstacle = false;
+            outlines.push((
+                depth,
+                Outline {
+                    points,
+                    name,
+                    obstacle,
+                },
+            ));
         }
+    }
+    for (name, pose, shape) in obstacles {
+        let (depth, points) = silhouette(view, pose, shape);
+        let name = name.clone();
+        let obstacle = true;
+        outlines.push((
+            depth,
+            Outline {
+                points,
+                name,
+                obstacle,
+            },
+        ));
     }
     outlines.sort_by(|a, b| a.0.total_cmp(&b.0));
     // the path is the base link, then each path link in order, up to the tip link
@@ -321,9 +388,12 @@ fn polyline(points: &[[f64; 2]], map: &impl Fn([f64; 2]) -> [f64; 2]) -> String 
         .join(" ")
 }
 
+/// A 3-D line segment.
+type Segment = (Point3<f64>, Point3<f64>);
+
 /// The floor grid (base z = 0) covering the arm's footprint, step 0.1 m (0.5 m for big
 /// scenes), as 3-D segments.
-fn floor_grid(footprint: &[Point3<f64>]) -> Vec<(Point3<f64>, Point3<f64>)> {
+fn floor_grid(footprint: &[Point3<f64>]) -> (f64, Vec<Segment>) {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in footprint {
         for k in 0..2 {
@@ -345,7 +415,7 @@ fn floor_grid(footprint: &[Point3<f64>]) -> Vec<(Point3<f64>, Point3<f64>)> {
         let y = lo[1] + i as f64 * step;
         lines.push((Point3::new(lo[0], y, 0.0), Point3::new(hi[0], y, 0.0)));
     }
-    lines
+    (step, lines)
 }
 
 /// Draws the panels as one SVG document. `header` lines go on top.
@@ -354,15 +424,17 @@ pub(crate) fn draw_svg(
     target: &Target,
     header: &[String],
     panels: &[Panel],
+    obstacles: &Obstacles,
 ) -> Result<String> {
     let chain = &robot.chain;
     let view = View::oblique();
     let shapes = link_shapes(robot);
+    let obstacle_shapes = obstacle_shapes(obstacles);
     let reach = chain.lambda_kc().max(0.1);
     let axis_len = 0.08 * reach;
     let scenes = panels
         .iter()
-        .map(|p| scene(chain, &shapes, &view, &p.q, axis_len))
+        .map(|p| scene(chain, &shapes, &obstacle_shapes, &view, &p.q, axis_len))
         .collect::<Result<Vec<_>>>()?;
 
     // 3-D points of everything drawn, for the floor footprint
@@ -373,8 +445,8 @@ pub(crate) fn draw_svg(
         chain.link_poses(&p.q, &mut poses)?;
         footprint.extend(poses.iter().map(|t| t * Point3::origin()));
     }
-    let grid = floor_grid(&footprint);
-    let triad_len = 0.15 * reach;
+    let (grid_step, grid) = floor_grid(&footprint);
+    let triad_len = 0.1 * reach;
     let triad: Vec<(Point3<f64>, &str, &str)> = match target {
         Target::Pose(t) => [("#d62728", "x"), ("#2ca02c", "y"), ("#1f77b4", "z")]
             .iter()
@@ -390,7 +462,10 @@ pub(crate) fn draw_svg(
 
     let mut b = Bounds::empty();
     for s in &scenes {
-        s.outlines.iter().flatten().for_each(|&p| b.add(p));
+        s.outlines
+            .iter()
+            .flat_map(|o| &o.points)
+            .for_each(|&p| b.add(p));
         s.skeleton.iter().for_each(|&p| b.add(p));
     }
     for (a, c) in &grid {
@@ -450,18 +525,19 @@ pub(crate) fn draw_svg(
     }
     let _ = writeln!(
         svg,
-        r##"<text x="{GAP}" y="{:.1}" font-size="11" fill="#666">target frame: x red, y green, z blue · tip: black dot · grey: floor (base z = 0, grid {}) and the arm's shadow · blue: collision geometry</text>"##,
+        r##"<text x="{GAP}" y="{:.1}" font-size="11" fill="#666">target frame: x red, y green, z blue · tip: black dot · grey: floor (base z = 0, grid {} m) and the arm's shadow · blue: collision geometry{}</text>"##,
         header_h - 8.0,
-        if grid.len() > 1 && (grid[1].0.x - grid[0].0.x) > 0.2 {
-            "0.5 m"
+        grid_step,
+        if obstacles.is_empty() {
+            ""
         } else {
-            "0.1 m"
+            " · brown: obstacles · red: bodies in collision"
         }
     );
     if panels.is_empty() {
         let _ = writeln!(
             svg,
-            r##"<text x="{:.1}" y="{:.1}" font-size="14" fill="#a00">no solution and no local optimum to draw</text>"##,
+            r##"<text x="{:.1}" y="{:.1}" font-size="14" fill="#a00">nothing to draw</text>"##,
             left + 10.0,
             header_h + 30.0
         );
@@ -479,7 +555,13 @@ pub(crate) fn draw_svg(
         };
         let _ = writeln!(
             svg,
-            r##"<g><rect x="{x0:.1}" y="{y0:.1}" width="{PANEL_W}" height="{panel_h:.1}" rx="6" fill="#fbfbfd" stroke="#c8c8d0"/>"##
+            r##"<g><rect x="{x0:.1}" y="{y0:.1}" width="{PANEL_W}" height="{panel_h:.1}" rx="6" fill="#fbfbfd" stroke="{}" stroke-width="{}"/>"##,
+            if panel.colliding.is_empty() {
+                "#c8c8d0"
+            } else {
+                "#c0392b"
+            },
+            if panel.colliding.is_empty() { 1 } else { 2 }
         );
         let _ = writeln!(
             svg,
@@ -532,10 +614,17 @@ pub(crate) fn draw_svg(
             );
         }
         for outline in &sc.outlines {
+            let (fill, stroke) = if panel.colliding.contains(&outline.name) {
+                ("#f1948a", "#b03a2e")
+            } else if outline.obstacle {
+                ("#c9b79c", "#7a6446")
+            } else {
+                ("#a9c1dc", "#3d5f86")
+            };
             let _ = writeln!(
                 svg,
-                r##"<polygon points="{}" fill="#a9c1dc" fill-opacity="0.55" stroke="#3d5f86" stroke-width="1"/>"##,
-                polyline(outline, &map)
+                r##"<polygon points="{}" fill="{fill}" fill-opacity="0.55" stroke="{stroke}" stroke-width="1"/>"##,
+                polyline(&outline.points, &map)
             );
         }
         let _ = writeln!(

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{ArgGroup, Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
+use modik_collision::{CollisionOptions, Contact, Obstacles, SelfCollision};
 use modik_kinematics::nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use modik_kinematics::{Chain, JointKind};
 use modik_solver::{Mode, Problem, SolutionSet, SolveOptions};
@@ -73,10 +74,10 @@ pub(crate) struct SolveArgs {
     #[arg(long = "lock", value_name = "JOINT=VALUE", allow_hyphen_values = true)]
     pub(crate) locks: Vec<String>,
     /// A solution is global when E_P ≤ this (m; default 1e-6).
-    #[arg(long, value_name = "M", value_parser = parse_tolerance)]
+    #[arg(long, value_name = "M", value_parser = parse_tolerance, allow_hyphen_values = true)]
     pub(crate) position_tol: Option<f64>,
     /// ... and E_O ≤ this (rad; default 1e-6).
-    #[arg(long, value_name = "RAD", value_parser = parse_tolerance)]
+    #[arg(long, value_name = "RAD", value_parser = parse_tolerance, allow_hyphen_values = true)]
     pub(crate) orientation_tol: Option<f64>,
     /// Output format on stdout (default: table on a terminal, JSON otherwise).
     #[arg(long, value_enum)]
@@ -97,6 +98,20 @@ pub(crate) struct SolveArgs {
     /// Which pose of a targets file the picture shows (0-based).
     #[arg(long, value_name = "INDEX", default_value_t = 0, requires = "picture")]
     pub(crate) picture_pose: usize,
+    /// Check every solution for self-collision with the URDF collision geometry: JSON gets
+    /// `collision_free`, the table and picture the first colliding pair.
+    #[arg(long)]
+    pub(crate) collision: bool,
+    /// Keep only the collision-free solutions (implies --collision).
+    #[arg(long)]
+    pub(crate) collision_free_only: bool,
+    /// Static obstacles in the base frame (RON, see modik-collision's `Obstacles`), checked
+    /// too (implies --collision).
+    #[arg(long, value_name = "FILE.ron")]
+    pub(crate) obstacles: Option<PathBuf>,
+    /// Shapes closer than this collide (m; default 0; implies --collision).
+    #[arg(long, value_name = "M", value_parser = parse_margin, allow_hyphen_values = true)]
+    pub(crate) safety_margin: Option<f64>,
 }
 
 /// `--mode` values.
@@ -137,6 +152,14 @@ fn parse_threads(s: &str) -> Result<usize, String> {
         return Err("must be at least 1".into());
     }
     Ok(n)
+}
+
+fn parse_margin(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if !v.is_finite() || v < 0.0 {
+        return Err(format!("`{s}` must be a finite number >= 0"));
+    }
+    Ok(v)
 }
 
 fn parse_tolerance(s: &str) -> Result<f64, String> {
@@ -256,6 +279,7 @@ pub(crate) fn run(args: &SolveArgs) -> Result<ExitCode> {
         }
         None => None,
     };
+    let collision = collision_checker(args, &robot)?;
     let stdout_terminal = std::io::stdout().is_terminal();
     let format = args.format.unwrap_or(if stdout_terminal {
         SolveFormat::Table
@@ -267,9 +291,15 @@ pub(crate) fn run(args: &SolveArgs) -> Result<ExitCode> {
         .build()
         .context("cannot start the worker threads")?;
 
-    let sets = pool.install(|| solve_all(&problems, &options))?;
+    let checker = collision.as_ref().map(|(c, _)| c);
+    let mut solved = pool.install(|| solve_all(&problems, &options, checker))?;
+    if args.collision_free_only {
+        for s in &mut solved {
+            s.keep_collision_free();
+        }
+    }
 
-    let results = results(chain, &options, &jobs, &sets);
+    let results = results(chain, &options, &jobs, &solved);
     let json = serde_json::to_string_pretty(&results)? + "\n";
     if let Some(out) = &out {
         out.write(json.as_bytes())?;
@@ -277,7 +307,11 @@ pub(crate) fn run(args: &SolveArgs) -> Result<ExitCode> {
     }
     if let Some((file, format)) = &picture {
         let k = args.picture_pose;
-        let svg = picture_svg(&robot, &options, &jobs[k], k, &sets[k])?;
+        let obstacles = collision
+            .as_ref()
+            .map(|(_, o)| o.clone())
+            .unwrap_or_default();
+        let svg = picture_svg(&robot, &options, &jobs[k], k, &solved[k], &obstacles)?;
         let bytes = match format {
             PictureFormat::Svg => svg.into_bytes(),
             PictureFormat::Png => picture::svg_to_png(&svg)?,
@@ -288,7 +322,19 @@ pub(crate) fn run(args: &SolveArgs) -> Result<ExitCode> {
     // with --out the JSON is in the file; stdout repeats it only when asked to
     let print_json = format == SolveFormat::Json && (out.is_none() || args.format.is_some());
     if format == SolveFormat::Table {
-        print!("{}", table(chain, &options, &jobs, &results, args.radians));
+        let check = collision.as_ref().map(|(c, o)| (c, o.obstacles.len()));
+        print!(
+            "{}",
+            table(
+                chain,
+                &options,
+                check,
+                &jobs,
+                &results,
+                &solved,
+                args.radians
+            )
+        );
     } else if print_json {
         print!("{json}");
     }
@@ -385,8 +431,75 @@ fn problem<'a>(chain: &'a Chain, spec: &TargetSpec) -> Result<Problem<'a>> {
     Ok(p)
 }
 
-/// Solves every problem on the current rayon pool, in input order, each with its own seed.
-fn solve_all(problems: &[Problem<'_>], options: &SolveOptions) -> Result<Vec<SolutionSet>> {
+/// A solved pose: the solver's set and, when collision checking ran, the first contact of
+/// each solution (`None`: collision free), aligned with `set.solutions`.
+#[derive(Debug)]
+struct Solved {
+    set: SolutionSet,
+    contacts: Option<Vec<Option<Contact>>>,
+    /// Colliding solutions removed by --collision-free-only.
+    dropped: usize,
+}
+
+impl Solved {
+    fn keep_collision_free(&mut self) {
+        let Some(contacts) = self.contacts.take() else {
+            return;
+        };
+        let before = contacts.len();
+        let (kept, free): (Vec<_>, Vec<_>) = std::mem::take(&mut self.set.solutions)
+            .into_iter()
+            .zip(contacts)
+            .filter(|(_, c)| c.is_none())
+            .unzip();
+        self.dropped = before - kept.len();
+        self.set.solutions = kept;
+        self.contacts = Some(free);
+    }
+}
+
+/// The self-collision checker (and the obstacles it knows) when any collision option is
+/// given; built before solving so a bad obstacle file or mesh stops the run early.
+fn collision_checker(
+    args: &SolveArgs,
+    robot: &LoadedRobot,
+) -> Result<Option<(SelfCollision, Obstacles)>> {
+    let wanted = args.collision
+        || args.collision_free_only
+        || args.obstacles.is_some()
+        || args.safety_margin.is_some();
+    if !wanted {
+        return Ok(None);
+    }
+    let obstacles = match &args.obstacles {
+        Some(p) => Obstacles::from_ron_file(p).context("--obstacles")?,
+        None => Obstacles::default(),
+    };
+    let urdf_dir = match robot.path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let options = CollisionOptions {
+        urdf_dir,
+        safety_margin: args.safety_margin.unwrap_or(0.0),
+        // a pair that collided in none of the sampled configurations can still collide at
+        // an IK solution; a false "collision free" costs more than checking the pair
+        disable_never_colliding: false,
+        obstacles: obstacles.clone(),
+        ..CollisionOptions::default()
+    };
+    let checker = SelfCollision::new(&robot.urdf, &robot.chain, &options)
+        .with_context(|| format!("collision geometry of {}", robot.path.display()))?;
+    Ok(Some((checker, obstacles)))
+}
+
+/// Solves every problem on the current rayon pool, in input order, each with its own seed,
+/// and checks the solutions for collisions when a checker is given.
+fn solve_all(
+    problems: &[Problem<'_>],
+    options: &SolveOptions,
+    checker: Option<&SelfCollision>,
+) -> Result<Vec<Solved>> {
     let bar = if problems.len() > 1 && std::io::stderr().is_terminal() {
         ProgressBar::new(problems.len() as u64).with_style(
             ProgressStyle::with_template("{bar:40} {pos}/{len} poses, {elapsed} (eta {eta})")
@@ -395,7 +508,7 @@ fn solve_all(problems: &[Problem<'_>], options: &SolveOptions) -> Result<Vec<Sol
     } else {
         ProgressBar::hidden()
     };
-    let sets = problems
+    let solved = problems
         .par_iter()
         .enumerate()
         .map(|(i, p)| {
@@ -403,20 +516,33 @@ fn solve_all(problems: &[Problem<'_>], options: &SolveOptions) -> Result<Vec<Sol
                 seed: pose_seed(options.seed, i),
                 ..options.clone()
             };
-            let set = modik_solver::solve(p, &opts).with_context(|| format!("pose {i}"));
+            let set = modik_solver::solve(p, &opts).with_context(|| format!("pose {i}"))?;
+            let contacts = checker
+                .map(|c| {
+                    set.solutions
+                        .iter()
+                        .map(|s| c.first_contact(&s.q))
+                        .collect::<Result<Vec<_>, _>>()
+                })
+                .transpose()
+                .with_context(|| format!("collision check of pose {i}"))?;
             bar.inc(1);
-            set
+            Ok(Solved {
+                set,
+                contacts,
+                dropped: 0,
+            })
         })
         .collect::<Result<Vec<_>>>();
     bar.finish_and_clear();
-    sets
+    solved
 }
 
 fn results(
     chain: &Chain,
     options: &SolveOptions,
     jobs: &[TargetSpec],
-    sets: &[SolutionSet],
+    solved: &[Solved],
 ) -> Results {
     Results {
         robot: chain.name().to_string(),
@@ -427,19 +553,42 @@ fn results(
         seed: options.seed,
         poses: jobs
             .iter()
-            .zip(sets)
+            .zip(solved)
             .enumerate()
-            .map(|(index, (job, set))| PoseResult {
-                index,
-                seconds: set.stats.seconds,
-                solutions: set.solutions.iter().map(SolutionRecord::from).collect(),
-                local_optima: set.local_optima.iter().map(SolutionRecord::from).collect(),
-                continuum: set.continuum,
-                note: reach_note(chain, job, set),
-                stats: StatsRecord::from(&set.stats),
+            .map(|(index, (job, solved))| {
+                let set = &solved.set;
+                let mut solutions: Vec<SolutionRecord> =
+                    set.solutions.iter().map(SolutionRecord::from).collect();
+                if let Some(contacts) = &solved.contacts {
+                    for (s, c) in solutions.iter_mut().zip(contacts) {
+                        s.collision_free = Some(c.is_none());
+                    }
+                }
+                PoseResult {
+                    index,
+                    seconds: set.stats.seconds,
+                    solutions,
+                    local_optima: set.local_optima.iter().map(SolutionRecord::from).collect(),
+                    continuum: set.continuum,
+                    note: pose_note(chain, job, solved),
+                    stats: StatsRecord::from(&set.stats),
+                }
             })
             .collect(),
     }
+}
+
+/// What needs saying about a pose: every solution collides, or it looks out of reach.
+fn pose_note(chain: &Chain, spec: &TargetSpec, solved: &Solved) -> Option<String> {
+    if solved.dropped > 0 {
+        let kept = solved.set.solutions.len();
+        return Some(format!(
+            "{} of {} solutions collide and were left out (--collision-free-only)",
+            solved.dropped,
+            solved.dropped + kept
+        ));
+    }
+    reach_note(chain, spec, &solved.set)
 }
 
 /// A note for a pose without solutions: it looks out of reach, with the evidence.
@@ -514,11 +663,22 @@ fn describe_target(spec: &TargetSpec) -> String {
     }
 }
 
+/// The collision column of one solution: `free`, or the first colliding pair.
+fn contact_cell(c: Option<&Contact>) -> String {
+    match c {
+        None => "free".into(),
+        Some(c) if c.obstacle => format!("{} x obstacle {}", c.a, c.b),
+        Some(c) => format!("{} x {}", c.a, c.b),
+    }
+}
+
 fn table(
     chain: &Chain,
     options: &SolveOptions,
+    collision: Option<(&SelfCollision, usize)>,
     jobs: &[TargetSpec],
     results: &Results,
+    solved: &[Solved],
     radians: bool,
 ) -> String {
     let mut s = String::new();
@@ -549,6 +709,15 @@ fn table(
         options.refine.position_tol,
         options.refine.orientation_tol
     );
+    if let Some((checker, obstacles)) = collision {
+        let _ = writeln!(
+            s,
+            "collision checking: {} link pairs, {obstacles} obstacle{}, safety margin {} m",
+            checker.checked_pairs().len(),
+            if obstacles == 1 { "" } else { "s" },
+            checker.safety_margin()
+        );
+    }
     let header = {
         let mut h = format!("  {:>4}", "#");
         for i in 0..joints.len() {
@@ -556,6 +725,11 @@ fn table(
         }
         let _ = write!(h, "  {:>9}  {:>9}", "E_P (m)", "E_O (rad)");
         h
+    };
+    let solution_header = if collision.is_some() {
+        format!("{header}  first collision")
+    } else {
+        header.clone()
     };
     let row = |label: &str, r: &SolutionRecord| {
         let mut line = format!("  {label:>4}");
@@ -570,7 +744,7 @@ fn table(
         );
         line
     };
-    for (job, pose) in jobs.iter().zip(&results.poses) {
+    for ((job, pose), solved) in jobs.iter().zip(&results.poses).zip(solved) {
         let _ = writeln!(s, "\npose {}: {}", pose.index, describe_target(job));
         if !job.locks.is_empty() {
             let locks: Vec<String> = job
@@ -599,9 +773,13 @@ fn table(
             }
         );
         if n > 0 {
-            let _ = writeln!(s, "{header}");
+            let _ = writeln!(s, "{solution_header}");
             for (k, r) in pose.solutions.iter().enumerate() {
-                let _ = writeln!(s, "{}", row(&(k + 1).to_string(), r));
+                let mut line = row(&(k + 1).to_string(), r);
+                if let Some(contacts) = &solved.contacts {
+                    let _ = write!(line, "  {}", contact_cell(contacts[k].as_ref()));
+                }
+                let _ = writeln!(s, "{line}");
             }
         }
         if !pose.local_optima.is_empty() {
@@ -651,10 +829,13 @@ fn picture_svg(
     options: &SolveOptions,
     spec: &TargetSpec,
     index: usize,
-    set: &SolutionSet,
+    solved: &Solved,
+    obstacles: &Obstacles,
 ) -> Result<String> {
     let chain = &robot.chain;
-    let (list, kind) = if set.solutions.is_empty() {
+    let set = &solved.set;
+    // local optima stand in when nothing was found, not when collisions removed everything
+    let (list, kind) = if set.solutions.is_empty() && solved.dropped == 0 {
         (&set.local_optima, "local optimum")
     } else {
         (&set.solutions, "solution")
@@ -675,15 +856,29 @@ fn picture_svg(
                         }
                     })
                     .collect();
+            // contacts are aligned with the solutions, not with the local optima
+            let contact = solved
+                .contacts
+                .as_ref()
+                .filter(|_| kind == "solution")
+                .and_then(|c| c.get(k));
+            let mut detail = format!(
+                "E_P {} m, E_O {} rad",
+                small(s.error.position, 1),
+                small(s.error.orientation, 1)
+            );
+            if let Some(c) = contact {
+                let _ = write!(detail, " · collision: {}", contact_cell(c.as_ref()));
+            }
             Panel {
                 title: format!("{kind} {} of {}", k + 1, list.len()),
                 values,
-                detail: format!(
-                    "E_P {} m, E_O {} rad",
-                    small(s.error.position, 1),
-                    small(s.error.orientation, 1)
-                ),
+                detail,
                 q: s.q.clone(),
+                colliding: contact
+                    .and_then(|c| c.as_ref())
+                    .map(|c| vec![c.a.clone(), c.b.clone()])
+                    .unwrap_or_default(),
             }
         })
         .collect();
@@ -696,7 +891,12 @@ fn picture_svg(
             chain.tip_link()
         ),
         describe_target(spec),
-        if count == 0 {
+        if count == 0 && solved.dropped > 0 {
+            format!(
+                "all {} solutions collide (--collision-free-only): nothing to draw",
+                solved.dropped
+            )
+        } else if count == 0 {
             "no solution: the pose looks out of reach; the closest local optima are drawn".into()
         } else {
             format!(
@@ -707,7 +907,7 @@ fn picture_svg(
             )
         },
     ];
-    picture::draw_svg(robot, &spec.target, &header, &panels)
+    picture::draw_svg(robot, &spec.target, &header, &panels, obstacles)
 }
 
 #[cfg(test)]
