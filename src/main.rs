@@ -23,6 +23,8 @@ enum Command {
     Fk(cli::fk::FkArgs),
     /// Every IK solution of a target pose (or of a targets file), as a table, JSON or picture.
     Solve(cli::solve::SolveArgs),
+    /// Self-collision (and obstacle) check of one configuration, with the allowed-collision matrix.
+    Collide(cli::collide::CollideArgs),
     /// Benchmark the solve modes against the ground-truth cases (recall, precision, speed).
     Bench(cli::bench::BenchArgs),
     /// Export a module assembly (RON) to URDF.
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
         Command::Info(a) => cli::info::run(&a),
         Command::Fk(a) => cli::fk::run(&a),
         Command::Solve(a) => cli::solve::run(&a),
+        Command::Collide(a) => cli::collide::run(&a),
         Command::Bench(a) => cli::bench::run(&a),
         Command::Assemble(a) => cli::assemble::run(&a),
         Command::Enumerate(a) => cli::enumerate::run(&a),

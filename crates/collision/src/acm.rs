@@ -122,13 +122,13 @@ impl AllowedPairs {
     /// RON text: `(robot: "…", samples: 10000, seed: 0, safety_margin: 0.0, pairs: [(a: "…",
     /// b: "…", reason: Adjacent), …])`.
     pub fn to_ron_string(&self) -> Result<String> {
-        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default()).map_err(|e| {
-            Error::Ron {
+        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default().depth_limit(2)).map_err(
+            |e| Error::Ron {
                 path: Default::default(),
                 what: "allowed-collision matrix",
                 message: e.to_string(),
-            }
-        })
+            },
+        )
     }
 
     /// Reads a RON file; errors name it.

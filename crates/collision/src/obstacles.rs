@@ -124,13 +124,13 @@ impl Obstacles {
 
     /// The list as RON text that [`Obstacles::from_ron_str`] reads back.
     pub fn to_ron_string(&self) -> Result<String> {
-        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default()).map_err(|e| {
-            Error::Ron {
+        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default().depth_limit(2)).map_err(
+            |e| Error::Ron {
                 path: Default::default(),
                 what: "obstacles",
                 message: e.to_string(),
-            }
-        })
+            },
+        )
     }
 
     /// True when there are no obstacles.

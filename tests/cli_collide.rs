@@ -1,0 +1,206 @@
+//! `modik collide` end to end: JSON shape, the never-colliding switch, files, errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn case(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/cases/{name}/robot.urdf"))
+}
+
+fn modik(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_modik"))
+        .args(args)
+        .env_remove("ROS_PACKAGE_PATH")
+        .output()
+        .expect("modik runs")
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = modik(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON on stdout")
+}
+
+fn allowed(v: &serde_json::Value) -> Vec<(String, String)> {
+    v["allowed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            (
+                p[0].as_str().unwrap().to_string(),
+                p[1].as_str().unwrap().to_string(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn folded_ur5_reports_the_base_pair_in_the_issue_json_shape() {
+    let ur5 = case("ur5");
+    let v = json(&[
+        "collide",
+        ur5.to_str().unwrap(),
+        "--q",
+        "0,90,0,0,0,0",
+        "--degrees",
+        "--format",
+        "json",
+    ]);
+    let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    assert_eq!(keys.len(), 3);
+    for k in ["collision_free", "pairs", "allowed"] {
+        assert!(keys.contains(&k), "{keys:?}");
+    }
+    assert_eq!(v["collision_free"], false);
+    let first = &v["pairs"][0];
+    assert_eq!(first["a"], "base_link");
+    assert_eq!(first["b"], "upper_arm_link");
+    assert!(first["depth"].as_f64().unwrap() > 0.0);
+    assert_eq!(first.as_object().unwrap().len(), 3);
+    assert!(allowed(&v).contains(&("base_link".into(), "shoulder_link".into())));
+
+    let v = json(&[
+        "collide",
+        ur5.to_str().unwrap(),
+        "--q",
+        "0,0,0,0,0,0",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(v["collision_free"], true);
+    assert_eq!(v["pairs"].as_array().unwrap().len(), 0);
+}
+
+#[test]
+fn never_colliding_pairs_are_checked_unless_asked() {
+    let puma = case("puma560");
+    let base = ["collide", puma.to_str().unwrap(), "--q", "0,0,0,0,0,0"];
+    let strict = json(&[&base[..], &["--format", "json"]].concat());
+    let moveit = json(
+        &[
+            &base[..],
+            &["--format", "json", "--disable-never-colliding"],
+        ]
+        .concat(),
+    );
+    let never = ("base_link".to_string(), "link2".to_string());
+    assert!(!allowed(&strict).contains(&never));
+    assert!(allowed(&moveit).contains(&never));
+    assert!(allowed(&moveit).len() > allowed(&strict).len());
+
+    let text = String::from_utf8(modik(&base).stdout).unwrap();
+    assert!(text.contains("collision free"), "{text}");
+    assert!(
+        text.contains("never collided in the samples are still checked"),
+        "{text}"
+    );
+    let out = modik(&[&base[..], &["--disable-never-colliding"]].concat());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("never in collision: base_link–link2"),
+        "{text}"
+    );
+    assert!(text.contains("can still make them collide"), "{text}");
+}
+
+#[test]
+fn matrix_files_round_trip_and_obstacles_apply() {
+    let dir = tempfile::tempdir().unwrap();
+    let acm = dir.path().join("ur5.ron");
+    let srdf = dir.path().join("ur5.srdf");
+    let ur5 = case("ur5");
+    let ur5 = ur5.to_str().unwrap();
+    let q = ["--q", "0,0,0,0,0,0", "--format", "json"];
+    let first = json(
+        &[
+            &["collide", ur5][..],
+            &q,
+            &[
+                "--save-acm",
+                acm.to_str().unwrap(),
+                "--srdf",
+                srdf.to_str().unwrap(),
+            ],
+        ]
+        .concat(),
+    );
+    let srdf_text = std::fs::read_to_string(&srdf).unwrap();
+    assert_eq!(
+        srdf_text.matches("<disable_collisions").count(),
+        allowed(&first).len()
+    );
+    let again = json(
+        &[
+            &["collide", ur5][..],
+            &q,
+            &["--acm", acm.to_str().unwrap(), "--samples", "0"],
+        ]
+        .concat(),
+    );
+    assert_eq!(allowed(&again), allowed(&first));
+
+    let obstacles = dir.path().join("table.ron");
+    std::fs::write(
+        &obstacles,
+        r#"(obstacles: [(name: "table", shape: Box(size: (1.0, 1.0, 0.04)), xyz: (0.3, 0.0, -0.11))])"#,
+    )
+    .unwrap();
+    let v = json(
+        &[
+            &["collide", ur5][..],
+            &q,
+            &["--obstacles", obstacles.to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    assert_eq!(v["collision_free"], false);
+    assert_eq!(v["pairs"][0]["a"], "base_link");
+    assert_eq!(v["pairs"][0]["b"], "table");
+}
+
+#[test]
+fn errors_are_messages_not_panics() {
+    let ur5 = case("ur5");
+    let out = modik(&["collide", ur5.to_str().unwrap(), "--q", "0,0,0"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.starts_with("error:") && err.contains("expected 6 joint values, got 3"),
+        "{err}"
+    );
+
+    let out = modik(&[
+        "collide",
+        ur5.to_str().unwrap(),
+        "--q",
+        "0,0,0,0,0,0",
+        "--safety-margin",
+        "-1",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--safety-margin"));
+
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("r.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="r"><link name="a"/>
+           <link name="b"><collision><geometry><mesh filename="meshes/b.stl"/></geometry></collision></link>
+           <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+           <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#,
+    )
+    .unwrap();
+    let out = modik(&["collide", urdf.to_str().unwrap(), "--q", "0"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("meshes/b.stl") && err.contains("link `b`"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
