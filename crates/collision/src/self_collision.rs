@@ -510,6 +510,11 @@ impl SelfCollision {
     fn pair_distance(&self, placed: &Placed<'_>, a: usize, b: Other) -> Result<Option<Real>> {
         let mut best: Option<Real> = None;
         for (x, y) in self.pair_shapes(placed, a, b) {
+            // the capsules bound the signed distance from below: a shape pair whose bound is
+            // not below the best so far cannot improve it, so its depth query is skipped
+            if best.is_some_and(|m| !capsules_within(x, y, m)) {
+                continue;
+            }
             let d = signed_distance_within(x, y, self.margin)
                 .map_err(|()| self.unsupported(a, self.other_name(b)))?;
             if let Some(d) = d {
@@ -650,16 +655,18 @@ impl SelfCollision {
 /// frame, and the shape.
 type PlacedShape<'a> = (&'a Pose, &'a [Vector; 2], &'a Element);
 
-/// Whether the enclosing capsules are within `margin` of each other: if not, the shapes
-/// cannot be either.
+/// Whether the enclosing capsules are within `margin` of each other (signed: a negative
+/// margin asks for capsules penetrating at least that deep): if not, the shapes cannot be
+/// either, since each capsule contains its shape.
 #[inline]
 fn capsules_within(
     (_, s1, e1): PlacedShape<'_>,
     (_, s2, e2): PlacedShape<'_>,
     margin: Real,
 ) -> bool {
+    // margin may be negative (a penetration bound); then reach may be too
     let reach = e1.bound.radius + e2.bound.radius + margin;
-    segment_distance_squared(s1[0], s1[1], s2[0], s2[1]) <= reach * reach
+    reach >= 0.0 && segment_distance_squared(s1[0], s1[1], s2[0], s2[1]) <= reach * reach
 }
 
 /// Signed distance of two placed shapes if it is at most `prediction`. `Err(())` when parry
