@@ -70,6 +70,17 @@ pub(crate) fn read_urdf(path: &Path) -> Result<modik_kinematics::urdf_rs::Robot>
         .map_err(|e| anyhow::anyhow!("{}: not a valid URDF: {e}", path.display()))
 }
 
+/// Writes `text` to stdout. A closed pipe (`modik info … | head -1`) ends the output quietly;
+/// `println!` would panic there.
+pub(crate) fn print_stdout(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.context("cannot write to stdout"),
+    }
+}
+
 /// Parses `a,b,c` into finite numbers; `what` names the option in errors.
 pub(crate) fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
     text.split(',')

@@ -1,23 +1,25 @@
 //! `modik fk`: the tip pose of a joint vector.
 
+use std::fmt::Write as _;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use modik_kinematics::nalgebra::Isometry3;
+use modik_kinematics::nalgebra::{Isometry3, Quaternion};
 use serde_json::json;
 
-use super::common::{ChainArgs, Format, load_robot, parse_list};
+use super::common::{ChainArgs, Format, load_robot, parse_list, print_stdout};
 
 /// Arguments of `modik fk`.
 #[derive(Debug, Args)]
 pub(crate) struct FkArgs {
     #[command(flatten)]
     pub(crate) chain: ChainArgs,
-    /// Joint values q1,q2,… in chain order (radians and metres; see --degrees).
+    /// Joint values q1,q2,… in chain order (see `modik info`): radians for revolute and
+    /// continuous joints, metres for prismatic ones.
     #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
     pub(crate) q: String,
-    /// Read revolute joint values in degrees.
+    /// Read revolute and continuous joint values in degrees (prismatic values stay metres).
     #[arg(long)]
     pub(crate) degrees: bool,
     /// Output format.
@@ -25,16 +27,74 @@ pub(crate) struct FkArgs {
     pub(crate) format: Format,
 }
 
-/// The JSON object of a pose, as DESIGN.md fixes it.
+/// The pose's quaternion with w ≥ 0 (q and −q are the same rotation; one sign makes the
+/// output comparable).
+fn canonical_quaternion(t: &Isometry3<f64>) -> Quaternion<f64> {
+    let q = *t.rotation.quaternion();
+    if q.w < 0.0 { -q } else { q }
+}
+
+/// The JSON object of a pose, as DESIGN.md fixes it: `matrix` (4×4, row-major), `position`
+/// (m), `quaternion` (w, x, y, z; w ≥ 0) and `rpy` (rad, URDF convention).
 pub(crate) fn pose_json(t: &Isometry3<f64>) -> serde_json::Value {
     let m = t.to_homogeneous();
     let rows: Vec<Vec<f64>> = (0..4)
         .map(|r| (0..4).map(|c| m[(r, c)]).collect())
         .collect();
-    let q = t.rotation.quaternion();
+    let q = canonical_quaternion(t);
     let (r, p, y) = t.rotation.euler_angles();
     json!({"matrix": rows, "position": [t.translation.x, t.translation.y, t.translation.z],
            "quaternion": [q.w, q.i, q.j, q.k], "rpy": [r, p, y]})
+}
+
+/// Rounding noise below the 6 printed decimals would show as `-0.000000`.
+fn tidy(x: f64) -> f64 {
+    if x.abs() < 5e-7 { 0.0 } else { x }
+}
+
+/// The pose as text: the matrix, then xyz, quaternion and rpy (radians and degrees).
+fn pose_text(t: &Isometry3<f64>, tip: &str, base: &str) -> String {
+    let mut s = String::new();
+    let m = t.to_homogeneous().map(tidy);
+    // writing to a String cannot fail
+    let _ = writeln!(s, "{tip} pose in {base}:");
+    for r in 0..4 {
+        let _ = writeln!(
+            s,
+            "  [{:>10.6} {:>10.6} {:>10.6} {:>10.6}]",
+            m[(r, 0)],
+            m[(r, 1)],
+            m[(r, 2)],
+            m[(r, 3)]
+        );
+    }
+    let q = canonical_quaternion(t);
+    let (qw, qx, qy, qz) = (tidy(q.w), tidy(q.i), tidy(q.j), tidy(q.k));
+    let (r, p, y) = t.rotation.euler_angles();
+    let (r, p, y) = (tidy(r), tidy(p), tidy(y));
+    let _ = writeln!(
+        s,
+        "  xyz  {:.6} {:.6} {:.6} m",
+        m[(0, 3)],
+        m[(1, 3)],
+        m[(2, 3)]
+    );
+    let _ = writeln!(
+        s,
+        "  quat {:.6} {:.6} {:.6} {:.6} (w x y z)",
+        qw, qx, qy, qz
+    );
+    let _ = writeln!(
+        s,
+        "  rpy  {:.6} {:.6} {:.6} rad  ({:.3}° {:.3}° {:.3}°)",
+        r,
+        p,
+        y,
+        r.to_degrees(),
+        p.to_degrees(),
+        y.to_degrees()
+    );
+    s
 }
 
 pub(crate) fn run(args: &FkArgs) -> Result<ExitCode> {
@@ -51,40 +111,10 @@ pub(crate) fn run(args: &FkArgs) -> Result<ExitCode> {
     let t = chain
         .fk(&q)
         .with_context(|| format!("--q for {}", robot.path.display()))?;
-    match args.format {
-        Format::Json => println!("{}", serde_json::to_string_pretty(&pose_json(&t))?),
-        Format::Text => {
-            let m = t.to_homogeneous();
-            println!("{} pose in {}:", chain.tip_link(), chain.base_link());
-            for r in 0..4 {
-                println!(
-                    "  [{:>10.6} {:>10.6} {:>10.6} {:>10.6}]",
-                    m[(r, 0)],
-                    m[(r, 1)],
-                    m[(r, 2)],
-                    m[(r, 3)]
-                );
-            }
-            let qt = t.rotation.quaternion();
-            let (r, p, y) = t.rotation.euler_angles();
-            println!(
-                "  xyz  {:.6} {:.6} {:.6} m",
-                t.translation.x, t.translation.y, t.translation.z
-            );
-            println!(
-                "  quat {:.6} {:.6} {:.6} {:.6} (w x y z)",
-                qt.w, qt.i, qt.j, qt.k
-            );
-            println!(
-                "  rpy  {:.6} {:.6} {:.6} rad  ({:.3}° {:.3}° {:.3}°)",
-                r,
-                p,
-                y,
-                r.to_degrees(),
-                p.to_degrees(),
-                y.to_degrees()
-            );
-        }
-    }
+    let out = match args.format {
+        Format::Json => serde_json::to_string_pretty(&pose_json(&t))? + "\n",
+        Format::Text => pose_text(&t, chain.tip_link(), chain.base_link()),
+    };
+    print_stdout(&out)?;
     Ok(ExitCode::SUCCESS)
 }
