@@ -58,6 +58,8 @@ pub struct Refined {
     pub converged: bool,
     /// Abandoned because it was converging to this one of the known solutions.
     pub duplicate_of: Option<usize>,
+    /// Given up by the stall rule before reaching a stationary point.
+    pub abandoned: bool,
     /// FK (+Jacobian) evaluations spent.
     pub fk_evals: u64,
 }
@@ -125,6 +127,25 @@ impl Refiner {
         params: &RefineParams,
         known: &[Vec<Real>],
     ) -> Refined {
+        self.run(problem, x0, params, known, params.max_iters, true)
+    }
+
+    /// Refinement without the stall abort and with 4× the iterations: drives an abandoned
+    /// start down to the local optimum it was creeping towards, so the reported local
+    /// optima of an unreachable target are stationary points, not arbitrary iterates.
+    pub fn polish(&mut self, problem: &Problem<'_>, x0: &[Real], params: &RefineParams) -> Refined {
+        self.run(problem, x0, params, &[], 4 * params.max_iters, false)
+    }
+
+    fn run(
+        &mut self,
+        problem: &Problem<'_>,
+        x0: &[Real],
+        params: &RefineParams,
+        known: &[Vec<Real>],
+        max_iters: usize,
+        may_abandon: bool,
+    ) -> Refined {
         let m = problem.dim();
         let chain = problem.chain();
         let free = problem.free_joints();
@@ -141,7 +162,8 @@ impl Refiner {
         let mut r = Self::residual(problem, &pose);
         let mut cost = sq(&r[..rows]);
         let mut history = [Real::INFINITY; STALL_WINDOW];
-        for iter in 0..params.max_iters {
+        let mut abandoned = false;
+        for iter in 0..max_iters {
             let e = error_of(problem, &pose);
             if e.position <= tight_p && e.orientation <= tight_o {
                 break;
@@ -150,7 +172,12 @@ impl Refiner {
             // all its iterations: give up once the cost has not halved in STALL_WINDOW
             // accepted steps while still far from any solution
             let slot = iter % STALL_WINDOW;
-            if iter >= STALL_WINDOW && cost > STALL_RATIO * history[slot] && cost > STALL_FLOOR {
+            if may_abandon
+                && iter >= STALL_WINDOW
+                && cost > STALL_RATIO * history[slot]
+                && cost > STALL_FLOOR
+            {
+                abandoned = true;
                 break;
             }
             history[slot] = cost;
@@ -162,6 +189,7 @@ impl Refiner {
                         error: error_of(problem, &pose),
                         converged: false,
                         duplicate_of: Some(i),
+                        abandoned: false,
                         fk_evals: evals,
                     };
                 }
@@ -216,6 +244,7 @@ impl Refiner {
                 && error.orientation <= params.orientation_tol,
             error,
             duplicate_of: None,
+            abandoned,
             fk_evals: evals,
         }
     }

@@ -171,10 +171,8 @@ fn run_fast(problem: &Problem<'_>, params: GaParams, opts: &SolveOptions, out: &
         let mut full = problem.full_buffer();
         for &k in &order {
             let x = &ga.businessmen()[k * m..(k + 1) * m];
-            let e = problem.error_at(x, &mut full);
-            out.stats.ga_position_error = out.stats.ga_position_error.min(e.position);
-            out.stats.ga_orientation_error = out.stats.ga_orientation_error.min(e.orientation);
-            seq.start(&mut refiner, problem, x, opts, out);
+            let before = problem.error_at(x, &mut full);
+            seq.start(&mut refiner, problem, x, Some(before), opts, out);
         }
     }
 
@@ -193,7 +191,7 @@ fn run_fast(problem: &Problem<'_>, params: GaParams, opts: &SolveOptions, out: &
         for k in 0..m {
             x[k] = rng.random_range(lo[k]..=hi[k]);
         }
-        seq.start(&mut refiner, problem, &x, opts, out);
+        seq.start(&mut refiner, problem, &x, None, opts, out);
         completion += 1;
     }
 }
@@ -207,17 +205,23 @@ struct StartSequence {
 }
 
 impl StartSequence {
+    /// One refinement start; `centre` is the start's error when it is a GA niche centre.
     fn start(
         &mut self,
         refiner: &mut Refiner,
         problem: &Problem<'_>,
         x: &[Real],
+        centre: Option<PoseError>,
         opts: &SolveOptions,
         out: &mut Collector<'_>,
     ) {
         let r = refiner.refine_avoiding(problem, x, &opts.refine, out.known());
         self.starts += 1;
-        if out.add(&r) {
+        let new = match centre {
+            Some(before) => out.add_centre(x, before, &r),
+            None => out.add(&r),
+        };
+        if new {
             self.since_new = 0;
             self.last_new = self.starts;
         } else {
@@ -312,10 +316,14 @@ struct Collector<'a> {
     params: &'a RefineParams,
     solutions: Vec<Solution>,
     local: Vec<Solution>,
+    /// Per entry of `local`: reached by abandoned starts only (not a stationary point).
+    local_abandoned: Vec<bool>,
     known: Vec<Vec<Real>>,
     /// How many starts reached each known solution.
     hits: Vec<usize>,
     stats: RunStats,
+    /// Sum and count of E^J over converged centres.
+    correction: (Real, usize),
     full: Vec<Real>,
 }
 
@@ -326,6 +334,7 @@ impl<'a> Collector<'a> {
             params,
             solutions: Vec::new(),
             local: Vec::new(),
+            local_abandoned: Vec::new(),
             known: Vec::new(),
             hits: Vec::new(),
             stats: RunStats {
@@ -333,6 +342,7 @@ impl<'a> Collector<'a> {
                 ga_orientation_error: Real::INFINITY,
                 ..RunStats::default()
             },
+            correction: (0.0, 0),
             full: problem.full_buffer(),
         }
     }
@@ -355,22 +365,23 @@ impl<'a> Collector<'a> {
             )
             .collect();
         self.stats.niches_ga = results.len();
-        let mut correction = (0.0, 0usize);
         for ((before, r), x) in results.iter().zip(centres.chunks(m)) {
             self.stats.fk_evaluations += 1;
-            self.stats.ga_position_error = self.stats.ga_position_error.min(before.position);
-            self.stats.ga_orientation_error =
-                self.stats.ga_orientation_error.min(before.orientation);
-            if r.converged {
-                let d: Real = r.x.iter().zip(x).map(|(a, b)| wrap_pi(a - b).abs()).sum();
-                correction.0 += d / m as Real;
-                correction.1 += 1;
-            }
-            self.add(r);
+            self.add_centre(x, *before, r);
         }
-        if correction.1 > 0 {
-            self.stats.joint_correction = correction.0 / correction.1 as Real;
+    }
+
+    /// [`Collector::add`] for a start at a GA niche centre: also records the paper's
+    /// before-refinement errors E_GA and the joint correction E^J.
+    fn add_centre(&mut self, x0: &[Real], before: PoseError, r: &Refined) -> bool {
+        self.stats.ga_position_error = self.stats.ga_position_error.min(before.position);
+        self.stats.ga_orientation_error = self.stats.ga_orientation_error.min(before.orientation);
+        if r.converged {
+            let d: Real = r.x.iter().zip(x0).map(|(a, b)| wrap_pi(a - b).abs()).sum();
+            self.correction.0 += d / x0.len() as Real;
+            self.correction.1 += 1;
         }
+        self.add(r)
     }
 
     /// Good–Turing estimate of the chance that one more start finds a new solution: the
@@ -426,26 +437,51 @@ impl<'a> Collector<'a> {
                 }
             }
         } else {
-            insert_distinct(self.problem, &mut self.local, sol, SAME_LOCAL, SAME_LOCAL);
+            match insert_distinct(self.problem, &mut self.local, sol, SAME_LOCAL, SAME_LOCAL) {
+                None => self.local_abandoned.push(r.abandoned),
+                Some(i) => self.local_abandoned[i] &= r.abandoned,
+            }
             false
         }
     }
 
     fn finish(mut self) -> SolutionSet {
         let objective = *self.problem.objective();
+        let score = |s: &Solution| objective.eval(&s.error);
+        if self.solutions.is_empty() {
+            // nothing reached the target: polish the best candidates into true local optima
+            let mut order: Vec<usize> = (0..self.local.len()).collect();
+            order.sort_by(|&a, &b| score(&self.local[a]).total_cmp(&score(&self.local[b])));
+            let candidates: Vec<Vec<Real>> = order
+                .iter()
+                .take(2 * MAX_LOCAL_OPTIMA)
+                .map(|&i| self.problem.gather(&self.local[i].q))
+                .collect();
+            self.local.clear();
+            self.local_abandoned.clear();
+            let mut refiner = Refiner::new(self.problem);
+            for x in candidates {
+                let r = refiner.polish(self.problem, &x, self.params);
+                self.add(&r);
+            }
+        } else {
+            // beside real solutions, only stationary points count as local optima
+            let keep = std::mem::take(&mut self.local_abandoned);
+            let mut k = keep.iter();
+            self.local.retain(|_| !*k.next().unwrap_or(&true));
+        }
         self.solutions
             .sort_by(|a, b| a.q.partial_cmp(&b.q).unwrap_or(std::cmp::Ordering::Equal));
-        self.local.sort_by(|a, b| {
-            objective
-                .eval(&a.error)
-                .total_cmp(&objective.eval(&b.error))
-        });
+        self.local.sort_by(|a, b| score(a).total_cmp(&score(b)));
         self.local.truncate(MAX_LOCAL_OPTIMA);
         if !self.stats.ga_position_error.is_finite() {
             self.stats.ga_position_error = 0.0;
             self.stats.ga_orientation_error = 0.0;
         }
         self.stats.niches_nm = self.solutions.len();
+        if self.correction.1 > 0 {
+            self.stats.joint_correction = self.correction.0 / self.correction.1 as Real;
+        }
         SolutionSet {
             continuum: self.problem.is_redundant(),
             solutions: self.solutions,
