@@ -32,9 +32,10 @@ pub(crate) struct BenchArgs {
     /// Also print the paper's Tables VI–IX layout (5 runs × 2 task points) for these robots.
     #[arg(long, value_delimiter = ',', default_value = "arm4,puma560")]
     pub(crate) paper_tables: Vec<String>,
-    /// Extra URDF chains (e.g. the 7-DOF assembly) to time in paper and fast mode on poses
-    /// made by FK of random joint vectors; reported with the solutions found (no ground truth).
-    #[arg(long)]
+    /// Extra URDF chains to time in fast and paper mode on poses made by FK of random joint
+    /// vectors (no ground truth: the table gives the solutions found, each FK-checked).
+    /// Default: the paper's 7-DOF KC, unlocked and with its first joint locked.
+    #[arg(long, default_value = "assemblies/canadarm2_like.urdf")]
     pub(crate) extra: Vec<PathBuf>,
 }
 
@@ -247,7 +248,8 @@ fn paper_tables(name: &str, cases: &CaseSet, chain: &Chain) -> Result<()> {
     Ok(())
 }
 
-/// Times a chain without ground truth (e.g. the 7-DOF assembly) on FK-generated poses.
+/// Times a chain without ground truth (e.g. the 7-DOF assembly) on FK-generated poses;
+/// a redundant chain also runs with its first joint locked at the generating value.
 fn extra_chain(path: &PathBuf) -> Result<()> {
     use rand::{RngExt, SeedableRng};
     let text =
@@ -260,8 +262,8 @@ fn extra_chain(path: &PathBuf) -> Result<()> {
         chain.dof()
     );
     println!(
-        "{:>4} {:<6} {:>10} {:>10} {:>8} {:>10} {:>10}",
-        "pose", "mode", "solutions", "continuum", "gens", "FK evals", "t (s)"
+        "{:>4} {:<6} {:<12} {:>10} {:>10} {:>6} {:>10} {:>8}",
+        "pose", "mode", "lock", "solutions", "continuum", "gens", "FK evals", "t (s)"
     );
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     for i in 0..2 {
@@ -271,23 +273,39 @@ fn extra_chain(path: &PathBuf) -> Result<()> {
             .map(|j| rng.random_range(j.lower..=j.upper))
             .collect();
         let target = chain.fk(&q)?;
-        let problem = Problem::new(&chain, target)?;
-        for mode in [Mode::Fast, Mode::Paper] {
-            let opts = SolveOptions {
-                mode,
-                ..SolveOptions::default()
-            };
-            let set = solve(&problem, &opts)?;
-            println!(
-                "{:>4} {:<6} {:>10} {:>10} {:>8} {:>10} {:>10.3}",
-                i,
-                mode.as_str(),
-                set.solutions.len(),
-                set.continuum,
-                set.stats.generations,
-                set.stats.fk_evaluations,
-                set.stats.seconds
-            );
+        let free = Problem::new(&chain, target)?;
+        let mut problems = vec![("none".to_string(), free.clone())];
+        if chain.dof() > 6 {
+            // the usual reduction of a redundant arm: hold one joint (EAIK, IKFast)
+            let name = &chain.joints()[0].name;
+            problems.push((format!("{name}={:.3}", q[0]), free.with_lock(name, q[0])?));
+        }
+        for (lock, problem) in &problems {
+            for mode in [Mode::Fast, Mode::Paper] {
+                let opts = SolveOptions {
+                    mode,
+                    ..SolveOptions::default()
+                };
+                let set = solve(problem, &opts)?;
+                let verified = set.solutions.iter().all(|s| {
+                    chain.fk(&s.q).is_ok_and(|t| {
+                        let e = modik_kinematics::pose_error(&target, &t);
+                        e.position <= 1e-6 && e.orientation <= 1e-6
+                    })
+                });
+                anyhow::ensure!(verified, "{}: a solution fails FK", path.display());
+                println!(
+                    "{:>4} {:<6} {:<12} {:>10} {:>10} {:>6} {:>10} {:>8.3}",
+                    i,
+                    mode.as_str(),
+                    lock,
+                    set.solutions.len(),
+                    set.continuum,
+                    set.stats.generations,
+                    set.stats.fk_evaluations,
+                    set.stats.seconds
+                );
+            }
         }
     }
     Ok(())
