@@ -118,6 +118,15 @@ fn enumerate_writes_urdfs_and_an_index() {
         let dof: u64 = row.split(',').nth(1).unwrap().parse().unwrap();
         assert_eq!(v["dof"], dof, "{row}");
     }
+    let o = modik(&[
+        "enumerate",
+        "modules/wmrr.ron",
+        "--inventory",
+        path_str(&inv),
+        "--count-only",
+    ]);
+    assert!(o.status.success());
+    assert_eq!(text(&o.stdout).trim(), expected.to_string());
     // --list puts the same rows (without file names) on stdout, the summary on stderr
     let o = modik(&[
         "enumerate",

@@ -47,6 +47,9 @@ pub(crate) struct EnumerateArgs {
     /// Print the index (CSV) on stdout.
     #[arg(long)]
     pub(crate) list: bool,
+    /// Only count the assemblies (no signatures, URDFs or index).
+    #[arg(long, conflicts_with_all = ["out", "list", "limit"])]
+    pub(crate) count_only: bool,
 }
 
 const HEADER: &str = "id,dof,modules,clockings,class,signature,urdf";
@@ -82,6 +85,10 @@ pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
     if args.limit == Some(0) {
         bail!("--limit must be at least 1");
     }
+    if args.count_only {
+        println!("{}", walk.count());
+        return Ok(ExitCode::SUCCESS);
+    }
     let mut index = match &args.out {
         Some(dir) => {
             std::fs::create_dir_all(dir)
@@ -116,8 +123,9 @@ pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
         writeln!(out, "{HEADER}")?;
     }
     let mut by_dof: BTreeMap<usize, u64> = BTreeMap::new();
-    // grows with the number of kinematic classes, not with the number of assemblies
-    let mut by_class: HashMap<String, (u64, String)> = HashMap::new();
+    // class hash → (count, first assembly): grows with the number of kinematic classes
+    // (a few bytes each), not with the number of assemblies
+    let mut by_class: HashMap<u64, (u64, u64)> = HashMap::new();
     let mut total = 0u64;
     let mut stopped = false;
     for cand in walk {
@@ -162,10 +170,7 @@ pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
             writeln!(out, "{row}")?;
         }
         *by_dof.entry(cand.dof).or_default() += 1;
-        by_class
-            .entry(class)
-            .or_insert_with(|| (0, sig.to_string()))
-            .0 += 1;
+        by_class.entry(sig.class_hash()).or_insert((0, cand.id)).0 += 1;
         progress.inc(1);
     }
     progress.finish_and_clear();
@@ -192,10 +197,16 @@ pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
         "{total} distinct assemblies{limited} ({dofs}); {} kinematic classes",
         by_class.len()
     )?;
-    let mut largest: Vec<(&String, &(u64, String))> = by_class.iter().collect();
-    largest.sort_by(|a, b| b.1.0.cmp(&a.1.0).then_with(|| a.0.cmp(b.0)));
-    for (class, (n, sig)) in largest.iter().take(5) {
-        writeln!(report, "  {class}: {n} assemblies, {sig}")?;
+    let mut largest: Vec<(u64, u64, u64)> = by_class
+        .iter()
+        .map(|(h, (n, first))| (*h, *n, *first))
+        .collect();
+    largest.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.2.cmp(&b.2)));
+    for (hash, n, first) in largest.into_iter().take(5) {
+        writeln!(
+            report,
+            "  kc-{hash:012x}: {n} assemblies (first: a{first:06})"
+        )?;
     }
     Ok(ExitCode::SUCCESS)
 }

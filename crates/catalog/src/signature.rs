@@ -151,10 +151,10 @@ impl KinematicSignature {
         (self.tool_d, self.tool_theta)
     }
 
-    /// A short stable label of the class: `kc-` and 12 hex digits of a hash of the rounded
-    /// parameters. Equal signatures have equal labels.
+    /// A stable 48-bit hash of the class (FNV-1a of the joint types and rounded
+    /// parameters): equal signatures have equal hashes, across runs and platforms.
     #[must_use]
-    pub fn class_id(&self) -> String {
+    pub fn class_hash(&self) -> u64 {
         // FNV-1a: stable across runs and platforms, unlike std's randomised hasher
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         let mut eat = |bytes: &[u8]| {
@@ -169,7 +169,14 @@ impl KinematicSignature {
         for v in &self.quantized {
             eat(&v.to_le_bytes());
         }
-        format!("kc-{:012x}", h >> 16)
+        h >> 16
+    }
+
+    /// A short stable label of the class: `kc-` and the 12 hex digits of
+    /// [`KinematicSignature::class_hash`].
+    #[must_use]
+    pub fn class_id(&self) -> String {
+        format!("kc-{:012x}", self.class_hash())
     }
 }
 
