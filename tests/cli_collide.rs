@@ -204,3 +204,29 @@ fn errors_are_messages_not_panics() {
     );
     assert!(!err.contains("panicked"), "{err}");
 }
+
+#[test]
+fn zero_pose_of_every_shipped_assembly_is_free() {
+    // the module assemblies, exported to URDF in memory (the case robots are covered by
+    // modik-collision's own tests)
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assemblies");
+    let mut assemblies: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map(|entries| {
+            entries
+                .flatten()
+                .map(|e| e.path())
+                .filter(|p| p.extension().is_some_and(|x| x == "ron" || x == "urdf"))
+                .collect()
+        })
+        .unwrap_or_default();
+    assemblies.sort();
+    for path in &assemblies {
+        let path = path.to_str().unwrap();
+        let dof = json(&["info", path, "--format", "json"])["dof"]
+            .as_u64()
+            .unwrap() as usize;
+        let zeros = vec!["0"; dof].join(",");
+        let v = json(&["collide", path, "--q", &zeros, "--format", "json"]);
+        assert_eq!(v["collision_free"], true, "{path}: {}", v["pairs"]);
+    }
+}
