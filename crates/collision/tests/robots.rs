@@ -458,3 +458,50 @@ fn wrong_joint_count_is_a_typed_error() {
     );
     assert!(sc.is_collision_free(&[0.0, 0.0, f64::NAN, 0.0]).is_err());
 }
+
+#[test]
+fn long_chains_beyond_the_stack_buffers_work() {
+    // 40 links of two spheres each (more links and shapes than the stack buffers hold), in a
+    // line along x; folding joint 20 by 180° lays the second half back onto the first
+    let n = 40;
+    let mut urdf = String::from(r#"<robot name="snake">"#);
+    for i in 0..n {
+        urdf += &format!(
+            r#"<link name="l{i}"><collision><geometry><sphere radius="0.03"/></geometry></collision>
+               <collision><origin xyz="0.05 0 0" rpy="0 0 0"/><geometry><sphere radius="0.01"/></geometry></collision></link>"#
+        );
+        if i > 0 {
+            urdf += &format!(
+                r#"<joint name="j{i}" type="revolute"><parent link="l{}"/><child link="l{i}"/>
+                   <origin xyz="0.1 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+                   <limit lower="-3.2" upper="3.2" effort="1" velocity="1"/></joint>"#,
+                i - 1
+            );
+        }
+    }
+    urdf += "</robot>";
+    let robot = urdf_rs::read_from_string(&urdf).unwrap();
+    let chain = modik_kinematics::Chain::from_urdf(&robot, None, None).unwrap();
+    let options = CollisionOptions {
+        acm_samples: 0,
+        ..Default::default()
+    };
+    let sc = SelfCollision::new(&robot, &chain, &options).unwrap();
+    assert_eq!(sc.shape_count(), 2 * n);
+    let mut q = vec![0.0; n - 1];
+    assert!(sc.check(&q).unwrap().is_collision_free());
+    q[19] = std::f64::consts::PI;
+    let report = sc.check(&q).unwrap();
+    // q[19] turns l20 about its own origin, so l21 lands on l19, l22 on l18, …: coincident
+    // spheres, 0.06 deep
+    for (a, b) in [("l19", "l21"), ("l18", "l22"), ("l1", "l39")] {
+        let c = report
+            .contacts
+            .iter()
+            .find(|c| c.a == a && c.b == b)
+            .unwrap_or_else(|| panic!("{a}–{b} missing: {report:?}"));
+        assert!((c.depth - 0.06).abs() < 1e-9, "{c:?}");
+    }
+    assert!(!sc.is_collision_free(&q).unwrap());
+    assert_eq!(sc.first_contact(&q).unwrap().as_ref(), report.first());
+}
