@@ -622,3 +622,23 @@ fn collision_checking_marks_filters_and_names_obstacles() {
         assert!(stderr(&out).contains(wanted), "{}", stderr(&out));
     }
 }
+
+#[test]
+fn a_closed_stdout_pipe_ends_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    let poses: Vec<Value> = cases("puma560")["poses"].as_array().unwrap()[..4].to_vec();
+    let file = targets_file(dir.path(), &poses);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_modik"))
+        .args(["solve", puma().to_str().unwrap(), "--targets"])
+        .arg(&file)
+        .args(["--format", "table"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // like `modik solve … | head -0`: the reader is gone before anything is written
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("panicked"), "{}", stderr(&out));
+}

@@ -323,22 +323,31 @@ pub(crate) fn run(args: &SolveArgs) -> Result<ExitCode> {
     let print_json = format == SolveFormat::Json && (out.is_none() || args.format.is_some());
     if format == SolveFormat::Table {
         let check = collision.as_ref().map(|(c, o)| (c, o.obstacles.len()));
-        print!(
-            "{}",
-            table(
-                chain,
-                &options,
-                check,
-                &jobs,
-                &results,
-                &solved,
-                args.radians
-            )
+        let text = table(
+            chain,
+            &options,
+            check,
+            &jobs,
+            &results,
+            &solved,
+            args.radians,
         );
+        write_stdout(&text)?;
     } else if print_json {
-        print!("{json}");
+        write_stdout(&json)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Writes to stdout; a closed pipe (`modik solve … | head`) ends the output quietly where
+/// `print!` would panic.
+fn write_stdout(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.context("cannot write to stdout"),
+    }
 }
 
 /// The targets with --lock merged in (a pose's own lock wins).
