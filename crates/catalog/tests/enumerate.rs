@@ -490,3 +490,22 @@ fn modules_mounted_either_way_round_export_correctly() {
         32
     );
 }
+
+/// The shipped example inventory loads and its counts follow the closed form.
+#[test]
+fn shipped_example_inventory() {
+    let catalog = wmrr();
+    let inv = Inventory::from_file(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../modules/wmrr_inventory.ron"),
+    )
+    .unwrap();
+    let pairs: Vec<(&str, u32)> = inv.counts.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+    let rules = Rules {
+        max_dof: Some(2),
+        ..Rules::default()
+    };
+    let n = Enumeration::new(&catalog, &inv, rules.clone())
+        .unwrap()
+        .count() as u64;
+    assert_eq!(n, closed_form(&pairs, &rules, false));
+}
