@@ -171,7 +171,11 @@ impl Assembly {
             }
             let nconn = catalog.modules()[module].connectors.len();
             if i == 0 {
-                if p.parent.is_some() || p.at.is_some() || p.via.is_some() {
+                if p.parent.is_some()
+                    || p.at.is_some()
+                    || p.via.is_some()
+                    || p.turn != Turn::Step(0)
+                {
                     return Err(Error::RootWithParent { part: name });
                 }
                 parts.push(PlacedPart {

@@ -95,7 +95,7 @@ impl Inventory {
     }
 }
 
-/// Which assemblies an enumeration keeps. Serde names match the CLI options.
+/// Which assemblies an enumeration keeps (serde derives let RON files set them).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Rules {

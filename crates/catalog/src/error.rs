@@ -135,8 +135,10 @@ pub enum Error {
         /// The repeated part name.
         part: String,
     },
-    /// The first part of an assembly names a parent or connectors.
-    #[error("part `{part}` is the first part (the root): it cannot have a parent, `at` or `via`")]
+    /// The first part of an assembly names a parent, connectors or a turn.
+    #[error(
+        "part `{part}` is the first part (the root): it cannot have a parent, `at`, `via` or `turn`"
+    )]
     RootWithParent {
         /// The root part.
         part: String,
