@@ -470,8 +470,11 @@ impl<'a> Collector<'a> {
             let mut k = keep.iter();
             self.local.retain(|_| !*k.next().unwrap_or(&true));
         }
-        self.solutions
-            .sort_by(|a, b| a.q.partial_cmp(&b.q).unwrap_or(std::cmp::Ordering::Equal));
+        // sort on values rounded to 1e-6: equal joints that differ by refinement noise
+        // must not decide the order
+        let key =
+            |s: &Solution| -> Vec<i64> { s.q.iter().map(|v| (v * 1e6).round() as i64).collect() };
+        self.solutions.sort_by_cached_key(key);
         self.local.sort_by(|a, b| score(a).total_cmp(&score(b)));
         self.local.truncate(MAX_LOCAL_OPTIMA);
         if !self.stats.ga_position_error.is_finite() {
