@@ -32,6 +32,10 @@ pub(crate) struct BenchArgs {
     /// Also print the paper's Tables VI–IX layout (5 runs × 2 task points) for these robots.
     #[arg(long, value_delimiter = ',', default_value = "arm4,puma560")]
     pub(crate) paper_tables: Vec<String>,
+    /// FK-evaluation budgets at which fast and multistart mode are compared head to head
+    /// (both stopped at the budget), to show what the GA's starts buy.
+    #[arg(long, value_delimiter = ',', default_value = "300,600,1200")]
+    pub(crate) budgets: Vec<u64>,
     /// Extra URDF chains to time in fast and paper mode on poses made by FK of random joint
     /// vectors (no ground truth: the table gives the solutions found, each FK-checked).
     /// Default: the paper's 7-DOF KC, unlocked and with its first joint locked.
@@ -180,6 +184,7 @@ pub(crate) fn run(args: &BenchArgs) -> Result<ExitCode> {
                 );
             }
         }
+        budget_table(&loaded, &args.budgets, args.runs, args.poses)?;
         for (name, cases, chain) in loaded.iter().filter(|(n, ..)| args.paper_tables.contains(n)) {
             paper_tables(name, cases, chain)?;
         }
@@ -189,6 +194,59 @@ pub(crate) fn run(args: &BenchArgs) -> Result<ExitCode> {
         Ok(())
     })?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Recall of fast vs multistart mode when both stop at the same FK budget.
+fn budget_table(
+    loaded: &[(String, CaseSet, Chain)],
+    budgets: &[u64],
+    runs: u64,
+    max_poses: Option<usize>,
+) -> Result<()> {
+    if budgets.is_empty() {
+        return Ok(());
+    }
+    println!("\nrecall at an equal FK budget (both modes stopped at the budget)");
+    print!("{:<9} {:<10}", "robot", "mode");
+    for b in budgets {
+        print!(" {:>9}", format!("{b} FK"));
+    }
+    println!();
+    for (name, cases, chain) in loaded {
+        let poses: Vec<_> = cases
+            .poses
+            .iter()
+            .filter(|p| p.reachable)
+            .take(max_poses.unwrap_or(usize::MAX))
+            .collect();
+        for mode in [Mode::Fast, Mode::Multistart] {
+            print!("{:<9} {:<10}", name, mode.as_str());
+            for &budget in budgets {
+                let (mut hit, mut total) = (0, 0);
+                for pose in &poses {
+                    let problem = Problem::new(chain, pose.target())?;
+                    for run in 0..runs {
+                        let mut opts = SolveOptions {
+                            mode,
+                            seed: 1 + run,
+                            multistart_fk_budget: Some(budget),
+                            ..SolveOptions::default()
+                        };
+                        opts.fast.max_fk_evaluations = Some(budget);
+                        let set = solve(&problem, &opts)?;
+                        let found: Vec<Vec<f64>> =
+                            set.solutions.iter().map(|s| s.q.clone()).collect();
+                        let m = compare(&pose.solutions, &found);
+                        hit += m.matched;
+                        total += m.truth;
+                    }
+                }
+                print!(" {:>9.4}", hit as f64 / total.max(1) as f64);
+            }
+            println!();
+        }
+    }
+    Ok(())
 }
 
 /// The paper's Tables VI–IX: 5 runs (seeds) for each of 2 task points, paper mode.

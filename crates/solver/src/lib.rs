@@ -1,8 +1,9 @@
 //! All inverse-kinematics solutions of a target pose for any serial [`Chain`]: the adaptive
 //! niching GA via coevolutionary sharing of Tabandeh, Clark & Melek (section 5 of the
 //! reference paper), its post-processing (section 6: filtering, subtractive clustering in
-//! [-π, π] then [0, 2π), refinement, global/local classification), a faster mode that hands
-//! over to refinement early, and a multistart baseline.
+//! [-π, π] then [0, 2π), refinement, global/local classification), a `fast` mode tuned
+//! against ground truth (refinement restarts with a completion rule), and a multistart
+//! baseline.
 //!
 //! ```
 //! use modik_kinematics::Chain;

@@ -153,16 +153,19 @@ impl Default for RefineParams {
 
 /// Parameters of the default `fast` mode (see [`crate::solve`]).
 ///
-/// Tuned against the ground-truth cases with `modik bench` (20 seeds × every reachable
-/// pose): on the general 6R, a longer GA (8 generations at 1/8 of Table V) found no more
-/// solutions than 2 generations at 1/16 and cost 50 % more FK evaluations, and patience
-/// 48 instead of 96 missed 7× more solutions. Refinement from a start costs ~16 FK
-/// evaluations, so random restarts are the cheap part; the GA's businessmen, spread d_min
-/// apart over low-error regions, are the first starts.
+/// Tuned against the ground-truth cases with `modik bench` (10–20 seeds × every reachable
+/// pose), not on single poses. A refinement start costs ~16 FK evaluations and reaches
+/// each PUMA solution with probability ≈ 1/8 (the general 6R's rarest basins: ≈ 0.05), so
+/// what decides recall is *when to stop*. Seeding refinement with a small niching GA's
+/// businessmen did not find more solutions per FK evaluation than uniform random starts
+/// (at a budget of 600 FK evaluations: 0.81 vs 0.99 recall on the PUMA, because the GA
+/// spends its budget before the first start; at the full run both reach 100 %), so the
+/// default runs no GA generation; `generations > 0` puts the GA's businessmen first.
+/// Patience 48 instead of 96 missed 7× more solutions on the general 6R.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct FastParams {
-    /// GA generations before hand-over to refinement (default: 2).
+    /// GA generations before hand-over to refinement; 0 skips the GA (default: 0).
     pub generations: usize,
     /// Population scale against Table V: b and c are multiplied by this (default: 0.0625,
     /// i.e. b = 12, c = 144 for 6 DOF).
@@ -178,17 +181,22 @@ pub struct FastParams {
     pub min_starts: usize,
     /// Never more refinement starts than this in the completion phase (default: 600).
     pub max_starts: usize,
+    /// Hard cap on FK evaluations (GA and refinement); the run stops at the first start
+    /// that reaches it. For time-bounded solves and the benchmark's equal-budget
+    /// comparison (default: None).
+    pub max_fk_evaluations: Option<u64>,
 }
 
 impl Default for FastParams {
     fn default() -> Self {
         FastParams {
-            generations: 2,
+            generations: 0,
             population_scale: 0.0625,
             patience: 96,
             unseen_mass: 0.0,
             min_starts: 64,
             max_starts: 600,
+            max_fk_evaluations: None,
         }
     }
 }
@@ -199,8 +207,9 @@ impl Default for FastParams {
 pub enum Mode {
     /// The paper's algorithm with Table V parameters, to the letter.
     Paper,
-    /// A small GA, early hand-over to refinement, and refinement restarts until no new
-    /// solution has appeared for a while (default).
+    /// Refinement restarts (optionally after a small GA) with a completion rule: stop once
+    /// no new solution has appeared for a while; starts that reach a known solution's
+    /// basin stop early (default).
     #[default]
     Fast,
     /// Refinement from uniformly random starts only: the baseline.

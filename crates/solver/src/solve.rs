@@ -87,9 +87,10 @@ const SAME_LOCAL: Real = 1e-2;
 ///
 /// * [`Mode::Paper`]: Table V GA to termination (eq. 16), filter by ε, cluster in [-π, π]
 ///   then [0, 2π), refine every centre.
-/// * [`Mode::Fast`]: a GA with a fraction of Table V's populations for a few generations,
-///   clustering and refinement of its centres, then refinement from random starts until no
-///   new solution has appeared in `patience` consecutive starts.
+/// * [`Mode::Fast`]: optionally a GA at a fraction of Table V's populations for a few
+///   generations whose businessmen are the first starts (off by default, see
+///   [`FastParams`](crate::FastParams)), then refinement from random starts until no new
+///   solution has appeared for `patience` starts and as many again as the last one took.
 /// * [`Mode::Multistart`]: refinement from uniformly random starts only, within an FK budget.
 ///
 /// The same problem, options and seed give the same result on any number of threads.
@@ -169,7 +170,11 @@ fn run_fast(problem: &Problem<'_>, params: GaParams, opts: &SolveOptions, out: &
         order.sort_by(|&i, &j| f[i].total_cmp(&f[j]));
         out.stats.niches_ga = b;
         let mut full = problem.full_buffer();
+        let budget = fast.max_fk_evaluations.unwrap_or(u64::MAX);
         for &k in &order {
+            if out.stats.fk_evaluations >= budget {
+                break;
+            }
             let x = &ga.businessmen()[k * m..(k + 1) * m];
             let before = problem.error_at(x, &mut full);
             seq.start(&mut refiner, problem, x, Some(before), opts, out);
@@ -183,7 +188,9 @@ fn run_fast(problem: &Problem<'_>, params: GaParams, opts: &SolveOptions, out: &
     let (lo, hi) = limits(problem);
     let mut x = vec![0.0; m];
     let mut completion = 0usize;
+    let budget = fast.max_fk_evaluations.unwrap_or(u64::MAX);
     while completion < fast.max_starts
+        && out.stats.fk_evaluations < budget
         && (completion < fast.min_starts
             || seq.since_new < fast.patience.max(seq.last_new)
             || out.unseen_mass(seq.starts) > fast.unseen_mass)
