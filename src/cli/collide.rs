@@ -11,7 +11,7 @@ use modik_collision::{
 };
 use serde::Serialize;
 
-use super::common::{ChainArgs, Format, load_robot, parse_list, print_stdout};
+use super::common::{ChainArgs, Format, JointValues, load_robot, print_stdout};
 
 /// Mesh collision elements as convex hulls or triangle meshes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -27,13 +27,8 @@ pub(crate) enum MeshArg {
 pub(crate) struct CollideArgs {
     #[command(flatten)]
     pub(crate) chain: ChainArgs,
-    /// Joint values q1,q2,… in chain order (see `modik info`): radians for revolute and
-    /// continuous joints, metres for prismatic ones.
-    #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
-    pub(crate) q: String,
-    /// Read revolute and continuous joint values in degrees (prismatic values stay metres).
-    #[arg(long)]
-    pub(crate) degrees: bool,
+    #[command(flatten)]
+    pub(crate) q: JointValues,
     /// Output format. JSON: {"collision_free", "pairs": [{"a", "b", "depth"}], "allowed"}.
     #[arg(long, value_enum, default_value = "text")]
     pub(crate) format: Format,
@@ -204,17 +199,7 @@ pub(crate) fn run(args: &CollideArgs) -> Result<ExitCode> {
     // every cheap check before the sampling, which is the slow step
     let robot = load_robot(&args.chain)?;
     let chain = &robot.chain;
-    let mut q = parse_list(&args.q, "--q")?;
-    if args.degrees {
-        for (v, j) in q.iter_mut().zip(chain.joints()) {
-            if j.kind.is_rotational() {
-                *v = v.to_radians();
-            }
-        }
-    }
-    chain
-        .fk(&q)
-        .with_context(|| format!("--q for {}", robot.path.display()))?;
+    let q = args.q.resolve(&robot)?;
     if !(args.safety_margin.is_finite() && args.safety_margin >= 0.0) {
         bail!(
             "--safety-margin must be a finite number ≥ 0, got {}",

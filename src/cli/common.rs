@@ -81,6 +81,73 @@ pub(crate) fn print_stdout(text: &str) -> Result<()> {
     }
 }
 
+/// One joint vector on the command line (`modik fk`, `modik collide`): `--q` and `--degrees`.
+#[derive(Debug, Clone, Args)]
+pub(crate) struct JointValues {
+    /// Joint values q1,q2,… in chain order (see `modik info`): radians for revolute and
+    /// continuous joints, metres for prismatic ones.
+    #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
+    pub(crate) q: String,
+    /// Read revolute and continuous joint values in degrees (prismatic values stay metres).
+    #[arg(long)]
+    pub(crate) degrees: bool,
+}
+
+impl JointValues {
+    /// The joint vector in radians and metres, checked against the chain (count, finite
+    /// values). A value outside its joint's limits is no error — FK is defined there — but the
+    /// robot cannot take it, so it is reported on stderr.
+    pub(crate) fn resolve(&self, robot: &LoadedRobot) -> Result<Vec<f64>> {
+        let chain = &robot.chain;
+        let given = parse_list(&self.q, "--q")?;
+        // the length first: converting a too-short list would hide which joints it missed
+        if given.len() != chain.dof() {
+            bail!(
+                "--q for {}: expected {} joint values, got {} (joints: {})",
+                robot.path.display(),
+                chain.dof(),
+                given.len(),
+                chain.joint_names().join(", ")
+            );
+        }
+        let q: Vec<f64> = given
+            .iter()
+            .zip(chain.joints())
+            .map(|(&v, j)| {
+                if self.degrees && j.kind.is_rotational() {
+                    v.to_radians()
+                } else {
+                    v
+                }
+            })
+            .collect();
+        chain
+            .fk(&q)
+            .with_context(|| format!("--q for {}", robot.path.display()))?;
+        for ((&v, &shown), j) in q.iter().zip(&given).zip(chain.joints()) {
+            // continuous joints wrap; their ±π are a search range, not a stop
+            let limited = j.kind != modik_kinematics::JointKind::Continuous;
+            // printed limits are rounded: a value equal to a limit as printed is inside
+            let tol = 1e-9 * (1.0 + j.lower.abs().max(j.upper.abs()));
+            if limited && (v < j.lower - tol || v > j.upper + tol) {
+                let (lower, upper, unit) = if !j.kind.is_rotational() {
+                    (j.lower, j.upper, "m")
+                } else if self.degrees {
+                    (j.lower.to_degrees(), j.upper.to_degrees(), "°")
+                } else {
+                    (j.lower, j.upper, "rad")
+                };
+                eprintln!(
+                    "warning: --q: joint `{}` = {shown} {unit} is outside its limits \
+                     [{lower:.4}, {upper:.4}] {unit}",
+                    j.name
+                );
+            }
+        }
+        Ok(q)
+    }
+}
+
 /// Parses `a,b,c` into finite numbers; `what` names the option in errors.
 pub(crate) fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
     text.split(',')

@@ -8,20 +8,15 @@ use clap::Args;
 use modik_kinematics::nalgebra::{Isometry3, Quaternion};
 use serde_json::json;
 
-use super::common::{ChainArgs, Format, load_robot, parse_list, print_stdout};
+use super::common::{ChainArgs, Format, JointValues, load_robot, print_stdout};
 
 /// Arguments of `modik fk`.
 #[derive(Debug, Args)]
 pub(crate) struct FkArgs {
     #[command(flatten)]
     pub(crate) chain: ChainArgs,
-    /// Joint values q1,q2,… in chain order (see `modik info`): radians for revolute and
-    /// continuous joints, metres for prismatic ones.
-    #[arg(long, value_name = "Q1,Q2,...", allow_hyphen_values = true)]
-    pub(crate) q: String,
-    /// Read revolute and continuous joint values in degrees (prismatic values stay metres).
-    #[arg(long)]
-    pub(crate) degrees: bool,
+    #[command(flatten)]
+    pub(crate) q: JointValues,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     pub(crate) format: Format,
@@ -100,14 +95,7 @@ fn pose_text(t: &Isometry3<f64>, tip: &str, base: &str) -> String {
 pub(crate) fn run(args: &FkArgs) -> Result<ExitCode> {
     let robot = load_robot(&args.chain)?;
     let chain = &robot.chain;
-    let mut q = parse_list(&args.q, "--q")?;
-    if args.degrees {
-        for (v, j) in q.iter_mut().zip(chain.joints()) {
-            if j.kind.is_rotational() {
-                *v = v.to_radians();
-            }
-        }
-    }
+    let q = args.q.resolve(&robot)?;
     let t = chain
         .fk(&q)
         .with_context(|| format!("--q for {}", robot.path.display()))?;
