@@ -107,7 +107,7 @@ impl<'p, 'c> Niching<'p, 'c> {
             pool: Vec::with_capacity(c),
             next: Vec::with_capacity(c * m),
         };
-        ga.bus_f = evaluate(problem, &ga.businessmen, m);
+        evaluate(problem, &ga.businessmen, m, &mut ga.bus_f);
         ga.fk_evals += b as u64;
         ga.evaluate_customers();
         ga
@@ -116,7 +116,8 @@ impl<'p, 'c> Niching<'p, 'c> {
     /// Step 2: raw fitness of the customers, assignment to the nearest businessman and the
     /// counts m_b that give the shared fitness f'(c) = f(c)·m_b (eq. 14).
     fn evaluate_customers(&mut self) {
-        self.cust_f = evaluate(self.problem, &self.customers, self.m);
+        self.cust_f.resize(self.customers.len() / self.m, 0.0);
+        evaluate(self.problem, &self.customers, self.m, &mut self.cust_f);
         self.fk_evals += self.cust_f.len() as u64;
         self.assign_customers();
     }
@@ -338,20 +339,23 @@ impl<'p, 'c> Niching<'p, 'c> {
     }
 }
 
-/// Fitness of every row of `xs`.
-fn evaluate(problem: &Problem<'_>, xs: &[Real], m: usize) -> Vec<Real> {
-    let eval_chunk = |chunk: &[Real]| -> Vec<Real> {
+/// Fitness of every row of `xs`, written into `out` (one value per row). Rows are taken
+/// in fixed-size blocks, so the work split, and every value, is independent of the thread
+/// count; each block reuses one joint-vector buffer.
+fn evaluate(problem: &Problem<'_>, xs: &[Real], m: usize, out: &mut [Real]) {
+    const BLOCK: usize = 256;
+    let eval_block = |(x, f): (&[Real], &mut [Real])| {
         let mut full = problem.full_buffer();
-        chunk
-            .chunks(m)
-            .map(|x| problem.fitness_at(x, &mut full))
-            .collect()
+        for (row, v) in x.chunks_exact(m).zip(f.iter_mut()) {
+            *v = problem.fitness_at(row, &mut full);
+        }
     };
-    if xs.len() / m >= PAR_THRESHOLD {
-        // fixed-size chunks: the split, and so every value, is independent of the thread count
-        xs.par_chunks(256 * m).flat_map_iter(eval_chunk).collect()
+    if out.len() >= PAR_THRESHOLD {
+        xs.par_chunks(BLOCK * m)
+            .zip(out.par_chunks_mut(BLOCK))
+            .for_each(eval_block);
     } else {
-        eval_chunk(xs)
+        eval_block((xs, out));
     }
 }
 
