@@ -110,6 +110,31 @@ pub enum Error {
         /// Which field (`origin xyz`, `axis`, `limit`, ...).
         field: &'static str,
     },
+    /// A URDF that defines no link at all (e.g. an XML file that is no robot).
+    #[error("the URDF defines no links")]
+    NoLinks,
+    /// Two links or two joints share a name: names are how a URDF connects its parts.
+    #[error("two {kind}s are named `{name}`: URDF {kind} names must be unique")]
+    DuplicateName {
+        /// `"link"` or `"joint"`.
+        kind: &'static str,
+        /// The repeated name.
+        name: String,
+    },
+    /// A length or limit beyond [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE): no robot is that
+    /// large, and squared errors of such numbers overflow.
+    #[error(
+        "joint `{joint}` has {field} {value:e}, beyond ±{max:e} (metres or radians): a typo or wrong units?",
+        max = crate::MAX_MAGNITUDE
+    )]
+    TooLarge {
+        /// Joint name.
+        joint: String,
+        /// Which field (`origin xyz`, `limit`).
+        field: &'static str,
+        /// The offending value.
+        value: f64,
+    },
     /// The chain from base to tip has no movable joint.
     #[error("the chain from `{base}` to `{tip}` has no movable joint")]
     NoJoints {

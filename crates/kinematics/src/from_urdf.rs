@@ -4,9 +4,9 @@ use std::collections::HashMap;
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::Real;
 use crate::chain::{Chain, Joint, JointKind, LinkFrame};
 use crate::error::{Error, Result};
+use crate::{MAX_MAGNITUDE, Real};
 
 /// Converts a URDF `<origin xyz rpy>` to an isometry.
 ///
@@ -46,6 +46,26 @@ impl Chain {
         tip: Option<&str>,
     ) -> Result<Chain> {
         let link_names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+        if link_names.is_empty() {
+            return Err(Error::NoLinks);
+        }
+        // a repeated name would make the tree ambiguous (which `a` is the parent?) and a lock
+        // or lookup by name pick one of two joints silently
+        for (kind, names) in [
+            ("link", link_names.clone()),
+            (
+                "joint",
+                robot.joints.iter().map(|j| j.name.as_str()).collect(),
+            ),
+        ] {
+            let mut seen = std::collections::HashSet::new();
+            if let Some(name) = names.into_iter().find(|n| !seen.insert(*n)) {
+                return Err(Error::DuplicateName {
+                    kind,
+                    name: name.to_string(),
+                });
+            }
+        }
         let known = || link_names.join(", ");
         let has_link = |n: &str| link_names.contains(&n);
 
@@ -262,6 +282,13 @@ fn checked_origin(uj: &urdf_rs::Joint) -> Result<Isometry3<Real>> {
     if !all_finite(&uj.origin.rpy.0) {
         return Err(non_finite(uj, "origin rpy"));
     }
+    if let Some(&value) = uj.origin.xyz.0.iter().find(|v| v.abs() > MAX_MAGNITUDE) {
+        return Err(Error::TooLarge {
+            joint: uj.name.clone(),
+            field: "origin xyz",
+            value,
+        });
+    }
     Ok(isometry_from_urdf_pose(&uj.origin))
 }
 
@@ -275,8 +302,14 @@ fn checked_joint(uj: &urdf_rs::Joint, kind: JointKind, origin: Isometry3<Real>) 
     if !all_finite(&uj.axis.xyz.0) {
         return Err(non_finite(uj, "axis"));
     }
-    let axis =
-        Unit::try_new(Vector3::from(uj.axis.xyz.0), 1e-9).ok_or_else(|| Error::ZeroAxis {
+    // scaled to its largest component first: the norm of (1e308, 1e308, 0) overflows, and
+    // dividing by an infinite norm would give a zero axis
+    let raw = Vector3::from(uj.axis.xyz.0);
+    let scale = raw.amax();
+    let axis = (scale > 0.0)
+        .then(|| Unit::try_new(raw / scale, 1e-9))
+        .flatten()
+        .ok_or_else(|| Error::ZeroAxis {
             joint: uj.name.clone(),
         })?;
     let lim = &uj.limit;
@@ -296,6 +329,13 @@ fn checked_joint(uj: &urdf_rs::Joint, kind: JointKind, origin: Isometry3<Real>) 
         }
         _ => (kind, lim.lower, lim.upper),
     };
+    if let Some(value) = [lower, upper].into_iter().find(|v| v.abs() > MAX_MAGNITUDE) {
+        return Err(Error::TooLarge {
+            joint: uj.name.clone(),
+            field: "limit",
+            value,
+        });
+    }
     if lower > upper {
         return Err(Error::InvertedLimits {
             joint: uj.name.clone(),

@@ -36,6 +36,12 @@ pub use pose_error::{Objective, PoseError, pose_error, rotation_angle};
 /// The one scalar type of modik.
 pub type Real = f64;
 
+/// The largest magnitude a URDF length (m) or joint limit (m or rad) may have.
+///
+/// A thousand kilometres is far beyond any robot, yet small enough that squared pose errors
+/// (the solver's objective) stay finite and f64 keeps micrometre resolution.
+pub const MAX_MAGNITUDE: Real = 1e6;
+
 /// Re-export so downstream crates use the same nalgebra version.
 pub use nalgebra;
 /// Re-export so downstream crates use the same urdf-rs version.
