@@ -44,6 +44,7 @@ impl Reason {
 
 /// One disabled pair. `a` precedes `b` in the chain's link order.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AllowedPair {
     /// First link.
     pub a: String,
@@ -58,7 +59,9 @@ pub struct AllowedPair {
 /// Built by [`SelfCollision::new`](crate::SelfCollision::new) as MoveIt's setup assistant
 /// does (adjacent links, links without geometry, pairs in collision in every or in none of
 /// `samples` seeded random configurations), saved and loaded as RON, exported as SRDF.
+// unknown fields are errors: a misspelt `pairs` would check every pair silently
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AllowedPairs {
     /// Robot name, written into the SRDF.
     pub robot: String,
@@ -110,13 +113,31 @@ impl AllowedPairs {
         out
     }
 
-    /// Parses the RON form written by [`AllowedPairs::to_ron_string`].
+    /// Parses the RON form written by [`AllowedPairs::to_ron_string`]; a pair of one link
+    /// with itself, an empty link name or a safety margin that is not a finite number ≥ 0
+    /// is an error too.
     pub fn from_ron_str(text: &str) -> Result<AllowedPairs> {
-        ron::from_str(text).map_err(|e| Error::Ron {
+        let invalid = |message: String| Error::Ron {
             path: Default::default(),
             what: "allowed-collision matrix",
-            message: e.to_string(),
-        })
+            message,
+        };
+        let acm: AllowedPairs = ron::from_str(text).map_err(|e| invalid(e.to_string()))?;
+        if !(acm.safety_margin.is_finite() && acm.safety_margin >= 0.0) {
+            return Err(invalid(format!(
+                "safety_margin {} is not a finite number ≥ 0",
+                acm.safety_margin
+            )));
+        }
+        for p in &acm.pairs {
+            if p.a.is_empty() || p.b.is_empty() || p.a == p.b {
+                return Err(invalid(format!(
+                    "pair (a: {:?}, b: {:?}) must name two different links",
+                    p.a, p.b
+                )));
+            }
+        }
+        Ok(acm)
     }
 
     /// RON text: `(robot: "…", samples: 10000, seed: 0, safety_margin: 0.0, pairs: [(a: "…",

@@ -68,7 +68,7 @@ pub enum Error {
         what: String,
     },
     /// A collision element with a non-positive or non-finite dimension.
-    #[error("link `{link}`: invalid {shape} collision geometry: {field} = {value}")]
+    #[error("link `{link}`: invalid {shape} collision geometry: {field} = {value:?}")]
     InvalidGeometry {
         /// The link.
         link: String,
@@ -114,6 +114,14 @@ pub enum Error {
         what: &'static str,
         /// What the parser said, with line and column.
         message: String,
+    },
+    /// An invalid entry of an obstacles or allowed-collision matrix file, with the file.
+    #[error("{}: {error}", path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong in it.
+        error: Box<Error>,
     },
     /// Options that make no sense (negative safety margin, …).
     #[error("invalid collision option {field}: {what}")]

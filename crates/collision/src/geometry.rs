@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-use modik_kinematics::{isometry_from_urdf_pose, urdf_rs};
+use modik_kinematics::{MAX_MAGNITUDE, isometry_from_urdf_pose, urdf_rs};
 use nalgebra::Isometry3;
 use parry3d_f64::math::{Pose, Vector};
 
@@ -84,7 +84,8 @@ impl Primitive {
 
     /// The first invalid dimension as `(field, value)`.
     fn invalid_field(self) -> Option<(&'static str, Real)> {
-        let bad = |v: Real| !(v.is_finite() && v > 0.0);
+        // beyond MAX_MAGNITUDE a size is a unit or typing error, and its depths overflow
+        let bad = |v: Real| !(v.is_finite() && v > 0.0 && v <= MAX_MAGNITUDE);
         match self {
             Primitive::Box(s) => s.into_iter().find(|&v| bad(v)).map(|v| ("size", v)),
             Primitive::Sphere(r) => bad(r).then_some(("radius", r)),
@@ -100,7 +101,8 @@ impl Primitive {
                     Some(("radius", r))
                 } else {
                     // a zero-length capsule is a sphere, which is fine
-                    (!(l.is_finite() && l >= 0.0)).then_some(("length", l))
+                    (!(l.is_finite() && (0.0..=MAX_MAGNITUDE).contains(&l)))
+                        .then_some(("length", l))
                 }
             }
         }
@@ -120,7 +122,8 @@ impl Primitive {
                 Error::InvalidObstacle {
                     name: owner.to_string(),
                     what: format!(
-                        "{} {field} must be positive and finite, got {value}",
+                        "{} {field} must be positive, finite and at most {MAX_MAGNITUDE:e} m, \
+                         got {value:?}",
                         self.name()
                     ),
                 }
@@ -171,24 +174,17 @@ pub(crate) fn link_elements(
 ) -> Result<Vec<Element>> {
     let mut out = Vec::with_capacity(link.collision.len());
     for c in &link.collision {
-        if !c
+        let bad_origin = c
             .origin
             .xyz
             .iter()
-            .chain(c.origin.rpy.iter())
-            .all(|v| v.is_finite())
-        {
-            let value = c
-                .origin
-                .xyz
-                .iter()
-                .chain(c.origin.rpy.iter())
-                .copied()
-                .find(|v| !v.is_finite())
-                .unwrap_or(f64::NAN);
+            .map(|v| (v, MAX_MAGNITUDE))
+            .chain(c.origin.rpy.iter().map(|v| (v, Real::INFINITY)))
+            .find(|(v, max)| !(v.is_finite() && v.abs() <= *max));
+        if let Some((&value, _)) = bad_origin {
             return Err(Error::InvalidGeometry {
                 link: link.name.clone(),
-                shape: "collision",
+                shape: "placement of the",
                 field: "origin",
                 value,
             });
@@ -222,7 +218,10 @@ fn mesh_element(
     source: &GeometrySource<'_>,
     cache: &mut MeshCache,
 ) -> Result<Element> {
-    if let Some(&value) = scale.iter().find(|v| !v.is_finite() || **v == 0.0) {
+    if let Some(&value) = scale
+        .iter()
+        .find(|v| !v.is_finite() || **v == 0.0 || v.abs() > MAX_MAGNITUDE)
+    {
         return Err(Error::InvalidGeometry {
             link: link.to_string(),
             shape: "mesh",

@@ -58,7 +58,9 @@ pub use acm::{AllowedPair, AllowedPairs, Reason};
 pub use error::{Error, Result};
 pub use geometry::MeshMode;
 pub use obstacles::{Obstacle, ObstacleShape, Obstacles};
-pub use self_collision::{CollisionOptions, CollisionReport, Contact, SelfCollision};
+pub use self_collision::{
+    CollisionOptions, CollisionReport, Contact, MAX_ACM_SAMPLES, SelfCollision,
+};
 
 /// The one scalar type of modik.
 pub type Real = f64;

@@ -34,7 +34,13 @@ pub(crate) fn resolve_mesh_path(
     if let Some(rest) = filename.strip_prefix("package://") {
         let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
         let mut roots: Vec<PathBuf> = package_paths.to_vec();
-        roots.extend(urdf_dir.ancestors().map(Path::to_path_buf));
+        // the last ancestor of a relative folder is "", the current folder again
+        roots.extend(
+            urdf_dir
+                .ancestors()
+                .filter(|a| !a.as_os_str().is_empty())
+                .map(Path::to_path_buf),
+        );
         let mut package_dirs = Vec::new();
         for root in &roots {
             if root.file_name().is_some_and(|n| n == package) && root.is_dir() {
@@ -67,6 +73,11 @@ pub(crate) fn resolve_mesh_path(
     };
     if path.is_file() {
         Ok(path)
+    } else if path.is_dir() {
+        Err(Error::MeshRead {
+            path,
+            message: format!("it is a folder, not a mesh file (link `{link}`)"),
+        })
     } else {
         Err(not_found(vec![path]))
     }
@@ -85,8 +96,17 @@ pub(crate) fn read_mesh(path: &Path) -> Result<MeshData> {
     let mesh = match extension.as_str() {
         "stl" => {
             let file = File::open(path).map_err(|e| read_error(e.to_string()))?;
-            let mesh = stl_io::read_stl(&mut BufReader::new(file))
-                .map_err(|e| read_error(e.to_string()))?;
+            if file.metadata().is_ok_and(|m| m.len() == 0) {
+                return Err(read_error("the file is empty".to_string()));
+            }
+            let mesh = stl_io::read_stl(&mut BufReader::new(file)).map_err(|e| {
+                // stl_io says only "failed to fill whole buffer"
+                if e.kind() == std::io::ErrorKind::UnexpectedEof {
+                    read_error(format!("truncated or not an STL file ({e})"))
+                } else {
+                    read_error(e.to_string())
+                }
+            })?;
             let vertices = mesh.vertices.iter().map(|v| v.0.map(f64::from)).collect();
             if u32::try_from(mesh.vertices.len()).is_err() {
                 return Err(read_error("too many vertices".to_string()));

@@ -5,12 +5,15 @@ use std::path::Path;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
+use modik_kinematics::MAX_MAGNITUDE;
+
 use crate::Real;
 use crate::error::{Error, Result};
 use crate::geometry::{Element, Primitive};
 
 /// The shape of an obstacle, in the obstacle's frame, with URDF conventions.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum ObstacleShape {
     /// A box centred on the frame origin with these full side lengths (m).
     Box {
@@ -32,7 +35,9 @@ pub enum ObstacleShape {
 }
 
 /// One obstacle: a named shape at a pose in the chain's base frame.
+// unknown fields are errors: a misspelt `xyz` would put the obstacle at the origin
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Obstacle {
     /// Name reported in contacts; must differ from every link name and other obstacle.
     pub name: String,
@@ -69,6 +74,12 @@ impl Obstacle {
                 what: format!("non-finite pose value {v}"),
             });
         }
+        if let Some(v) = self.xyz.iter().find(|v| v.abs() > MAX_MAGNITUDE) {
+            return Err(Error::InvalidObstacle {
+                name: self.name.clone(),
+                what: format!("position {v:?} m is beyond ±{MAX_MAGNITUDE:e} m"),
+            });
+        }
         let primitive = match self.shape {
             ObstacleShape::Box { size } => Primitive::Box(size),
             ObstacleShape::Sphere { radius } => Primitive::Sphere(radius),
@@ -90,13 +101,15 @@ impl Obstacle {
 /// ])
 /// ```
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Obstacles {
     /// The obstacles, in the order contacts are reported for equal depths.
     pub obstacles: Vec<Obstacle>,
 }
 
 impl Obstacles {
-    /// Parses RON text (see the type's documentation for the format).
+    /// Parses RON text (see the type's documentation for the format); unknown fields are
+    /// errors. [`SelfCollision::new`](crate::SelfCollision::new) checks the obstacles.
     pub fn from_ron_str(text: &str) -> Result<Obstacles> {
         ron::from_str(text).map_err(|e| Error::Ron {
             path: Default::default(),
@@ -105,21 +118,49 @@ impl Obstacles {
         })
     }
 
-    /// Reads a RON obstacles file; errors name the file.
+    /// Checks what can be checked without the robot: names non-empty and distinct, shapes
+    /// with positive finite sizes, finite poses. (Clashes with link names and unknown
+    /// `ignore_links` are found by [`SelfCollision::new`](crate::SelfCollision::new).)
+    pub fn validate(&self) -> Result<()> {
+        for (i, o) in self.obstacles.iter().enumerate() {
+            if o.name.trim().is_empty() {
+                return Err(Error::InvalidObstacle {
+                    name: o.name.clone(),
+                    what: format!("obstacle {i} has an empty name"),
+                });
+            }
+            if self.obstacles[..i].iter().any(|p| p.name == o.name) {
+                return Err(Error::InvalidObstacle {
+                    name: o.name.clone(),
+                    what: "two obstacles have this name".to_string(),
+                });
+            }
+            o.element()?;
+        }
+        Ok(())
+    }
+
+    /// Reads a RON obstacles file and [validates](Obstacles::validate) it; errors name the
+    /// file.
     pub fn from_ron_file(path: impl AsRef<Path>) -> Result<Obstacles> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
-        Obstacles::from_ron_str(&text).map_err(|e| match e {
-            Error::Ron { what, message, .. } => Error::Ron {
-                path: path.to_path_buf(),
-                what,
-                message,
-            },
-            other => other,
-        })
+        Obstacles::from_ron_str(&text)
+            .and_then(|o| o.validate().map(|()| o))
+            .map_err(|e| match e {
+                Error::Ron { what, message, .. } => Error::Ron {
+                    path: path.to_path_buf(),
+                    what,
+                    message,
+                },
+                other => Error::InFile {
+                    path: path.to_path_buf(),
+                    error: Box::new(other),
+                },
+            })
     }
 
     /// The list as RON text that [`Obstacles::from_ron_str`] reads back.

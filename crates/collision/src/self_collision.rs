@@ -3,7 +3,7 @@
 use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
 
-use modik_kinematics::{Chain, urdf_rs};
+use modik_kinematics::{Chain, MAX_MAGNITUDE, urdf_rs};
 use nalgebra::Isometry3;
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query;
@@ -146,6 +146,15 @@ pub struct SelfCollision {
     margin: Real,
 }
 
+/// The most random configurations [`SelfCollision::new`] samples for the allowed-collision
+/// matrix: a thousand times MoveIt's 10 000, about half a minute for a 6-DOF arm. More is
+/// an input error (a typo, or `usize::MAX`), not a longer run.
+pub const MAX_ACM_SAMPLES: usize = 10_000_000;
+
+/// Configurations drawn at a time when sampling: memory stays bounded however many samples
+/// are asked for.
+const SAMPLE_BLOCK: usize = 1 << 16;
+
 /// Link poses and element poses up to these counts live on the stack.
 const STACK_LINKS: usize = 32;
 const STACK_ELEMENTS: usize = 64;
@@ -176,10 +185,24 @@ impl SelfCollision {
         chain: &Chain,
         options: &CollisionOptions,
     ) -> Result<SelfCollision> {
-        if !(options.safety_margin.is_finite() && options.safety_margin >= 0.0) {
+        if !(options.safety_margin.is_finite()
+            && (0.0..=MAX_MAGNITUDE).contains(&options.safety_margin))
+        {
             return Err(Error::InvalidOption {
                 field: "safety_margin",
-                what: format!("must be ≥ 0 and finite, got {}", options.safety_margin),
+                what: format!(
+                    "must be ≥ 0, finite and at most {MAX_MAGNITUDE:e} m, got {}",
+                    options.safety_margin
+                ),
+            });
+        }
+        if options.acm_samples > MAX_ACM_SAMPLES {
+            return Err(Error::InvalidOption {
+                field: "acm_samples",
+                what: format!(
+                    "{} is more than {MAX_ACM_SAMPLES} (MoveIt samples 10 000)",
+                    options.acm_samples
+                ),
             });
         }
         let links: Vec<String> = chain.links().iter().map(|l| l.name.clone()).collect();
@@ -373,46 +396,58 @@ impl SelfCollision {
         let candidates = self.candidate_pairs();
         let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
         let joints = self.chain.joints();
-        let samples: Vec<Vec<Real>> = (0..options.acm_samples)
-            .map(|_| {
-                joints
-                    .iter()
-                    .map(|j| {
-                        if j.upper > j.lower {
-                            rng.random_range(j.lower..=j.upper)
-                        } else {
-                            j.lower
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
-        // Counts are sums over samples, so the result does not depend on the thread count.
-        let counts = samples
-            .par_chunks(256)
-            .map(|chunk| -> Result<Vec<usize>> {
-                let mut counts = vec![0usize; candidates.len()];
-                for q in chunk {
-                    self.place(q, |placed| -> Result<()> {
-                        for (k, &(a, b)) in candidates.iter().enumerate() {
-                            if self.pair_hits(placed, a, Other::Link(b))? {
-                                counts[k] += 1;
+        let n_samples = options.acm_samples;
+        let mut counts = vec![0usize; candidates.len()];
+        let mut drawn = 0;
+        // drawn block by block from one RNG stream: the same samples as drawing all at once
+        while drawn < n_samples {
+            let block = SAMPLE_BLOCK.min(n_samples - drawn);
+            drawn += block;
+            let samples: Vec<Vec<Real>> = (0..block)
+                .map(|_| {
+                    joints
+                        .iter()
+                        .map(|j| {
+                            if j.upper > j.lower {
+                                rng.random_range(j.lower..=j.upper)
+                            } else {
+                                j.lower
                             }
-                        }
-                        Ok(())
-                    })??;
-                }
-                Ok(counts)
-            })
-            .try_reduce(
-                || vec![0usize; candidates.len()],
-                |mut x, y| {
-                    x.iter_mut().zip(y).for_each(|(a, b)| *a += b);
-                    Ok(x)
-                },
-            )?;
+                        })
+                        .collect()
+                })
+                .collect();
+            // Counts are sums over samples, so the result does not depend on the thread count.
+            let block_counts = samples
+                .par_chunks(256)
+                .map(|chunk| -> Result<Vec<usize>> {
+                    let mut counts = vec![0usize; candidates.len()];
+                    for q in chunk {
+                        self.place(q, |placed| -> Result<()> {
+                            for (k, &(a, b)) in candidates.iter().enumerate() {
+                                if self.pair_hits(placed, a, Other::Link(b))? {
+                                    counts[k] += 1;
+                                }
+                            }
+                            Ok(())
+                        })??;
+                    }
+                    Ok(counts)
+                })
+                .try_reduce(
+                    || vec![0usize; candidates.len()],
+                    |mut x, y| {
+                        x.iter_mut().zip(y).for_each(|(a, b)| *a += b);
+                        Ok(x)
+                    },
+                )?;
+            counts
+                .iter_mut()
+                .zip(block_counts)
+                .for_each(|(a, b)| *a += b);
+        }
         for (&(a, b), &c) in candidates.iter().zip(&counts) {
-            let reason = if c == samples.len() {
+            let reason = if c == n_samples {
                 Reason::Always
             } else if c == 0 && options.disable_never_colliding {
                 Reason::Never
@@ -422,7 +457,7 @@ impl SelfCollision {
             let (a, b) = (self.links[a].clone(), self.links[b].clone());
             self.allowed.insert(&a, &b, reason);
         }
-        self.allowed.samples = samples.len();
+        self.allowed.samples = n_samples;
         self.allowed.seed = options.seed;
         self.allowed.safety_margin = options.safety_margin;
         Ok(())

@@ -1,0 +1,208 @@
+//! Inputs found by the bad-input audit: each test is named after the defect it pins down.
+
+mod common;
+
+use common::{case, load};
+use modik_collision::{
+    AllowedPairs, CollisionOptions, Error, MAX_ACM_SAMPLES, Obstacles, SelfCollision,
+};
+use modik_kinematics::{Chain, urdf_rs};
+
+fn write(dir: &tempfile::TempDir, name: &str, text: &[u8]) -> std::path::PathBuf {
+    let p = dir.path().join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn misspelt_obstacle_fields_are_errors_not_defaults() {
+    // `pos` instead of `xyz` put the obstacle at the origin without a word
+    let e = Obstacles::from_ron_str(
+        r#"(obstacles: [(name: "post", shape: Sphere(radius: 0.1), pos: (3, 0, 0))])"#,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("pos"), "{e}");
+    let e = Obstacles::from_ron_str(r#"(obstacles: [], extra: 1)"#).unwrap_err();
+    assert!(e.to_string().contains("extra"), "{e}");
+    let e = Obstacles::from_ron_str(
+        r#"(obstacles: [(name: "b", shape: Sphere(radius: 0.1, length: 2))])"#,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("length"), "{e}");
+}
+
+#[test]
+fn invalid_obstacles_are_reported_with_their_file() {
+    // the error named the URDF ("collision geometry of robot.urdf: obstacle `t`: ...")
+    let dir = tempfile::tempdir().unwrap();
+    for (body, needle) in [
+        (r#"(name: "t", shape: Box(size: (NaN, 1, 1)))"#, "NaN"),
+        (r#"(name: "t", shape: Sphere(radius: 1e308))"#, "1e308"),
+        (
+            r#"(name: "t", shape: Sphere(radius: 0.1), xyz: (1e300, 0, 0))"#,
+            "1e300",
+        ),
+        (r#"(name: "", shape: Sphere(radius: 0.1))"#, "empty name"),
+        (
+            r#"(name: "t", shape: Sphere(radius: 0.1)), (name: "t", shape: Sphere(radius: 0.2))"#,
+            "two obstacles",
+        ),
+    ] {
+        let p = write(
+            &dir,
+            "obst.ron",
+            format!("(obstacles: [{body}])").as_bytes(),
+        );
+        let e = Obstacles::from_ron_file(&p).unwrap_err();
+        assert!(matches!(e, Error::InFile { .. }), "{e:?}");
+        let msg = e.to_string();
+        assert!(msg.contains("obst.ron") && msg.contains(needle), "{msg}");
+    }
+}
+
+#[test]
+fn acm_files_with_unknown_fields_or_nonsense_values_are_rejected() {
+    let good = r#"(robot: "r", samples: 0, seed: 0, safety_margin: 0.0, pairs: [(a: "l1", b: "l3", reason: User)])"#;
+    assert_eq!(AllowedPairs::from_ron_str(good).unwrap().pairs.len(), 1);
+    for (text, needle) in [
+        // `pears`: every pair was checked, silently
+        (good.replace("pairs:", "pears:"), "pears"),
+        (good.replace("0.0", "NaN"), "safety_margin"),
+        (good.replace("l3", "l1"), "two different links"),
+        (good.replace("User", "User, note: 1"), "note"),
+    ] {
+        let e = AllowedPairs::from_ron_str(&text).unwrap_err();
+        assert!(e.to_string().contains(needle), "{text}: {e}");
+    }
+}
+
+#[test]
+fn absurd_sample_counts_are_an_error_not_a_capacity_overflow() {
+    // acm_samples = usize::MAX panicked with "capacity overflow"
+    let (robot, chain) = load(&case("puma560"));
+    for n in [usize::MAX, MAX_ACM_SAMPLES + 1] {
+        let options = CollisionOptions {
+            acm_samples: n,
+            ..Default::default()
+        };
+        let e = SelfCollision::new(&robot, &chain, &options).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::InvalidOption {
+                    field: "acm_samples",
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+    }
+}
+
+#[test]
+fn sampling_in_blocks_gives_the_same_matrix_as_before() {
+    // more samples than one block (65 536): the counts add up across blocks, so the pairs
+    // found "always" in collision are those of every sample
+    let (robot, chain) = load(&case("puma560"));
+    let options = |n| CollisionOptions {
+        acm_samples: n,
+        seed: 3,
+        ..Default::default()
+    };
+    let big = SelfCollision::new(&robot, &chain, &options(70_000)).unwrap();
+    assert_eq!(big.allowed().samples, 70_000);
+    let small = SelfCollision::new(&robot, &chain, &options(1_000)).unwrap();
+    let always = |sc: &SelfCollision| -> Vec<(String, String)> {
+        sc.allowed()
+            .pairs
+            .iter()
+            .filter(|p| p.reason == modik_collision::Reason::Always)
+            .map(|p| (p.a.clone(), p.b.clone()))
+            .collect()
+    };
+    // the PUMA's wrist housings overlap in every configuration: counts that did not add up
+    // across blocks would lose these pairs
+    assert!(!always(&big).is_empty());
+    assert_eq!(always(&big), always(&small));
+}
+
+fn one_link_robot(dir: &tempfile::TempDir, collision: &str) -> (urdf_rs::Robot, Chain) {
+    let text = format!(
+        r#"<robot name="r"><link name="a">{collision}</link><link name="b"/>
+        <joint name="j" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 1"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#
+    );
+    let p = write(dir, "r.urdf", text.as_bytes());
+    load(&p)
+}
+
+fn geometry_error(dir: &tempfile::TempDir, collision: &str) -> String {
+    let (robot, chain) = one_link_robot(dir, collision);
+    let options = CollisionOptions {
+        urdf_dir: dir.path().to_path_buf(),
+        acm_samples: 0,
+        ..Default::default()
+    };
+    SelfCollision::new(&robot, &chain, &options)
+        .unwrap_err()
+        .to_string()
+}
+
+#[test]
+fn empty_or_truncated_stl_says_so() {
+    // the message was stl_io's "failed to fill whole buffer"
+    let dir = tempfile::tempdir().unwrap();
+    write(&dir, "empty.stl", b"");
+    write(&dir, "cut.stl", &[7u8; 100]);
+    let mesh =
+        |f: &str| format!(r#"<collision><geometry><mesh filename="{f}"/></geometry></collision>"#);
+    let e = geometry_error(&dir, &mesh("empty.stl"));
+    assert!(
+        e.contains("empty.stl") && e.contains("the file is empty"),
+        "{e}"
+    );
+    let e = geometry_error(&dir, &mesh("cut.stl"));
+    assert!(
+        e.contains("cut.stl") && e.contains("truncated or not an STL file"),
+        "{e}"
+    );
+    std::fs::create_dir(dir.path().join("folder.stl")).unwrap();
+    let e = geometry_error(&dir, &mesh("folder.stl"));
+    assert!(e.contains("folder.stl") && e.contains("is a folder"), "{e}");
+}
+
+#[test]
+fn bad_collision_origin_reads_as_one_sentence() {
+    // "invalid collision collision geometry: origin = NaN"
+    let dir = tempfile::tempdir().unwrap();
+    let e = geometry_error(
+        &dir,
+        r#"<collision><origin xyz="nan 0 0"/><geometry><sphere radius="0.1"/></geometry></collision>"#,
+    );
+    assert!(!e.contains("collision collision"), "{e}");
+    assert!(e.contains("link `a`") && e.contains("origin = NaN"), "{e}");
+    let e = geometry_error(
+        &dir,
+        r#"<collision><geometry><box size="1 1e300 1"/></geometry></collision>"#,
+    );
+    assert!(e.contains("size = 1e300"), "{e}");
+}
+
+#[test]
+fn unknown_package_lists_no_empty_search_path() {
+    // the searched folders were shown as "(., )" for a URDF in the current folder
+    let dir = tempfile::tempdir().unwrap();
+    let (robot, chain) = one_link_robot(
+        &dir,
+        r#"<collision><geometry><mesh filename="package://nopkg/m.stl"/></geometry></collision>"#,
+    );
+    let options = CollisionOptions {
+        urdf_dir: std::path::PathBuf::from("."),
+        acm_samples: 0,
+        ..Default::default()
+    };
+    let e = SelfCollision::new(&robot, &chain, &options)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("nopkg") && e.ends_with("(.)"), "{e}");
+}
