@@ -45,7 +45,11 @@ use serde::{Deserialize, Serialize};
 use crate::Real;
 use crate::assembly::{AssembledRobot, Assembly, Mount, Part, PlacedPart, Turn};
 use crate::error::{Error, Result};
-use crate::module::{Catalog, Clocking, Role};
+use crate::module::{Catalog, Clocking, MAX_CLOCKING_STEPS, Role};
+
+/// The most parts an enumerated assembly may have (root included), counted from the
+/// inventory and the maximum DOF before the walk starts.
+pub const MAX_PARTS: usize = 100;
 
 /// How many modules of each kind are available: a RON map `{ "rot": 3, "link_200": 2 }`.
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -285,7 +289,41 @@ impl<'c> Enumeration<'c> {
                 reason: "continuous clockings need at least 1 step".into(),
             });
         }
+        if rules.continuous_steps > MAX_CLOCKING_STEPS {
+            return Err(Error::InvalidRules {
+                reason: format!(
+                    "{} steps for continuous clockings is more than {MAX_CLOCKING_STEPS}",
+                    rules.continuous_steps
+                ),
+            });
+        }
         let modules = catalog.modules();
+        // the walk keeps one stack frame per part and goes depth first: an inventory of a
+        // billion modules would grow the stack for ever before the first assembly. Bases
+        // are only roots, and a module with one connector only ends an assembly, so the
+        // longest assembly is a root, the modules that can pass the chain on, and one end.
+        let count = |joint: bool| -> usize {
+            modules
+                .iter()
+                .zip(&remaining)
+                .filter(|(m, _)| {
+                    m.role != Role::Base && m.connectors.len() > 1 && m.joint.is_some() == joint
+                })
+                .map(|(_, &n)| n as usize)
+                .sum()
+        };
+        let joints = count(true).min(rules.max_dof.unwrap_or(usize::MAX));
+        let others = count(false);
+        let longest = 2usize.saturating_add(others).saturating_add(joints);
+        if longest > MAX_PARTS {
+            return Err(Error::InvalidRules {
+                reason: format!(
+                    "the inventory allows assemblies of up to {longest} parts (a root, \
+                     {joints} joint modules, {others} other modules and an end); at most \
+                     {MAX_PARTS} are supported: lower the counts or set a maximum DOF"
+                ),
+            });
+        }
         let steps_of = |c: Clocking| c.steps().unwrap_or(rules.continuous_steps);
         let mating = (0..modules.len())
             .map(|pm| {

@@ -13,7 +13,8 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum Error {
     /// A file could not be read.
-    #[error("cannot read {}: {source}", path.display())]
+    // the OS message is the error's source: printed once by whoever prints the chain
+    #[error("cannot read {}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
@@ -33,6 +34,14 @@ pub enum Error {
         column: usize,
         /// The parser's message.
         message: String,
+    },
+    /// A catalog file whose content is invalid (the file, and what is wrong in it).
+    #[error("{}: {error}", path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong in it.
+        error: Box<Error>,
     },
     /// A module name that the catalog does not contain.
     #[error("unknown module `{name}` in catalog `{catalog}` (modules: {known})")]

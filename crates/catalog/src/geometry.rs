@@ -3,7 +3,7 @@
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::Real;
+use crate::{MAX_MAGNITUDE, Real};
 
 /// A rigid transform as written in RON: translation `xyz` (m) and URDF-style roll-pitch-yaw
 /// (extrinsic X-Y-Z), given either in radians (`rpy`) or in degrees (`rpy_deg`), not both.
@@ -45,13 +45,18 @@ impl Pose {
     /// Checks that the numbers are finite and at most one rotation is given.
     pub(crate) fn check(&self) -> Result<(), String> {
         let rpy = self.rpy_radians()?;
-        if self.xyz.iter().chain(&rpy).all(|v| v.is_finite()) {
-            Ok(())
-        } else {
+        if !self.xyz.iter().chain(&rpy).all(|v| v.is_finite()) {
             Err(format!(
                 "pose has a non-finite number (xyz {:?}, rpy {:?})",
                 self.xyz, rpy
             ))
+        } else if self.xyz.iter().any(|v| v.abs() > MAX_MAGNITUDE) {
+            Err(format!(
+                "pose xyz {:?} is beyond ±{MAX_MAGNITUDE:e} m",
+                self.xyz
+            ))
+        } else {
+            Ok(())
         }
     }
 
@@ -118,12 +123,16 @@ impl Shape {
                 scale.to_vec()
             }
         };
-        if dims.iter().all(|v| v.is_finite() && *v > 0.0) {
-            Ok(())
-        } else {
+        if !dims.iter().all(|v| v.is_finite() && *v > 0.0) {
             Err(format!(
                 "shape {self:?} has a size that is not finite and positive"
             ))
+        } else if dims.iter().any(|v| *v > MAX_MAGNITUDE) {
+            Err(format!(
+                "shape {self:?} has a size beyond {MAX_MAGNITUDE:e} m"
+            ))
+        } else {
+            Ok(())
         }
     }
 

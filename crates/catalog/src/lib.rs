@@ -39,14 +39,19 @@ pub use enumerate::{Candidate, Enumeration, Inventory, Rules, SerialPart};
 pub use error::{Error, MatingMismatch, Result};
 pub use geometry::{Geometry, Pose, Shape, mating_transform};
 pub use module::{
-    Body, BodyFrame, Catalog, Clocking, Connector, Inertia, Interface, JointType, Module,
-    ModuleJoint, Polarity, Role,
+    Body, BodyFrame, Catalog, Clocking, Connector, Inertia, Interface, JointType,
+    MAX_CLOCKING_STEPS, Module, ModuleJoint, Polarity, Role,
 };
 pub use signature::{KinematicSignature, LinkParameters, SIGNATURE_TOLERANCE};
 pub use urdf::UrdfLink;
 
 /// The one scalar type (as in the kinematics crate).
 pub type Real = f64;
+
+/// The largest length (m) or joint limit (m or rad) a module may give: the exported URDF
+/// must load, and `modik_kinematics::MAX_MAGNITUDE` is this bound (this crate does not
+/// depend on the kinematics crate; a test checks that the two agree).
+pub const MAX_MAGNITUDE: Real = 1e6;
 
 /// Re-export so users build on the same nalgebra.
 pub use nalgebra;

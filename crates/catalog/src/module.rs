@@ -6,9 +6,13 @@ use std::path::Path;
 use nalgebra::{Isometry3, Matrix3, Point3, Unit, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::Real;
 use crate::error::{Error, Result};
 use crate::geometry::{Geometry, Pose, isometries_close};
+use crate::{MAX_MAGNITUDE, Real};
+
+/// The most orientations a `Discrete(n)` clocking may have: 0.1° steps. The enumeration
+/// tries every step of every connection.
+pub const MAX_CLOCKING_STEPS: u32 = 3600;
 
 /// Numerical tolerance for symmetry checks (m, and rotation-matrix entries).
 const SYM_TOL: Real = 1e-9;
@@ -429,7 +433,13 @@ impl Catalog {
             path: path.to_path_buf(),
             source,
         })?;
-        Catalog::from_ron_str(&text, path)
+        Catalog::from_ron_str(&text, path).map_err(|e| match e {
+            e @ (Error::Ron { .. } | Error::Io { .. }) => e,
+            other => Error::InFile {
+                path: path.to_path_buf(),
+                error: Box::new(other),
+            },
+        })
     }
 
     /// Parses and validates catalog RON text; `origin` names it in errors.
@@ -640,8 +650,10 @@ fn validate_module(m: &Module) -> Result<ModuleData> {
                 .check()
                 .map_err(|r| invalid(m, format!("joint origin: {r}")))?;
             let axis = Vector3::from(j.axis);
-            let axis = if axis.iter().all(|v| v.is_finite()) {
-                Unit::try_new(axis, 1e-9)
+            // scaled first: the norm of (1e308, 1e308, 0) overflows and would zero the axis
+            let scale = axis.amax();
+            let axis = if axis.iter().all(|v| v.is_finite()) && scale > 0.0 {
+                Unit::try_new(axis / scale, 1e-9)
             } else {
                 None
             }
@@ -654,6 +666,15 @@ fn validate_module(m: &Module) -> Result<ModuleData> {
                 return Err(invalid(
                     m,
                     format!("joint limits [{lower}, {upper}] are not finite and ordered"),
+                ));
+            }
+            if lower.abs().max(upper.abs()) > MAX_MAGNITUDE {
+                return Err(invalid(
+                    m,
+                    format!(
+                        "joint limits [{lower:e}, {upper:e}] are beyond ±{MAX_MAGNITUDE:e} \
+                         (m or rad)"
+                    ),
                 ));
             }
             if !(j.effort.is_finite()
@@ -694,6 +715,19 @@ fn validate_module(m: &Module) -> Result<ModuleData> {
             return Err(invalid(
                 m,
                 format!("connector `{}`: Discrete(0) clocking", c.name),
+            ));
+        }
+        if let Clocking::Discrete(n) = c.clocking
+            && n > MAX_CLOCKING_STEPS
+        {
+            // the enumeration tries every step: billions of them never finish
+            return Err(invalid(
+                m,
+                format!(
+                    "connector `{}`: Discrete({n}) clocking has more than {MAX_CLOCKING_STEPS} \
+                     orientations",
+                    c.name
+                ),
             ));
         }
         c.frame
