@@ -8,22 +8,33 @@ use clap::Args;
 use modik_catalog::{KinematicSignature, SIGNATURE_TOLERANCE};
 use modik_kinematics::Chain;
 
+use super::common::{load_assembly, print_stdout};
+use super::write::OutputFile;
+
 /// Arguments of `modik assemble`.
 #[derive(Debug, Args)]
 pub(crate) struct AssembleArgs {
     /// Assembly file (RON): the catalog, the parts and the clocking at each connection.
     pub(crate) assembly: PathBuf,
-    /// Write the URDF here (default: stdout).
+    /// Write the URDF here (default: stdout); never over an existing file without --force.
     #[arg(short, long, value_name = "FILE")]
     pub(crate) output: Option<PathBuf>,
+    /// Allow --output to replace an existing file.
+    #[arg(long, requires = "output")]
+    pub(crate) force: bool,
     /// Module catalog to use instead of the one the assembly names.
     #[arg(long, value_name = "FILE")]
     pub(crate) catalog: Option<PathBuf>,
 }
 
 pub(crate) fn run(args: &AssembleArgs) -> Result<ExitCode> {
-    let (assembly, catalog) =
-        modik_catalog::load_assembly(&args.assembly, args.catalog.as_deref())?;
+    // checked first: `-o` must not replace the assembly, its catalog or any other file
+    let output = args
+        .output
+        .as_deref()
+        .map(|p| OutputFile::check(p, args.force, "--output"))
+        .transpose()?;
+    let (assembly, catalog) = load_assembly(&args.assembly, args.catalog.as_deref())?;
     let robot = assembly
         .assemble(&catalog)
         .with_context(|| format!("{}", args.assembly.display()))?;
@@ -48,14 +59,13 @@ pub(crate) fn run(args: &AssembleArgs) -> Result<ExitCode> {
             robot.leaves().len()
         )
     };
-    match &args.output {
-        Some(path) => {
-            std::fs::write(path, &urdf)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            eprintln!("wrote {}: {summary}", path.display());
+    match &output {
+        Some(file) => {
+            file.write(urdf.as_bytes())?;
+            eprintln!("wrote {}: {summary}", file.path().display());
         }
         None => {
-            print!("{urdf}");
+            print_stdout(&urdf)?;
             eprintln!("{}: {summary}", assembly.name);
         }
     }

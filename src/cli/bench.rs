@@ -1,6 +1,7 @@
 //! `modik bench`: recall, precision and speed of the solve modes on the ground-truth cases,
 //! and the paper's Tables VI–IX layout. A benchmark that prints a table, not a test.
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -10,6 +11,21 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use modik_solver::ground_truth::{CaseSet, Match, compare};
 use modik_solver::{Chain, Mode, Problem, SolutionSet, SolveOptions, solve};
+
+/// `println!` that returns the write error instead of panicking: `modik bench | head` ends
+/// quietly (see `common::is_closed_stdout`), a full disk is an error.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        writeln!(std::io::stdout(), $($arg)*).context("cannot write to stdout")?
+    };
+}
+
+/// `print!` likewise.
+macro_rules! out_inline {
+    ($($arg:tt)*) => {
+        write!(std::io::stdout(), $($arg)*).context("cannot write to stdout")?
+    };
+}
 
 /// Arguments of `modik bench`.
 #[derive(Debug, Args)]
@@ -27,7 +43,7 @@ pub(crate) struct BenchArgs {
     #[arg(long)]
     pub(crate) poses: Option<usize>,
     /// Runs (seeds) per pose.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     pub(crate) runs: u64,
     /// Also print the paper's Tables VI–IX layout (5 runs × 2 task points) for these robots.
     #[arg(long, value_delimiter = ',', default_value = "arm4,puma560")]
@@ -103,11 +119,11 @@ pub(crate) fn run(args: &BenchArgs) -> Result<ExitCode> {
             .with_context(|| format!("--robots {r} (in {})", args.cases.display()))?;
         loaded.push((r.clone(), cases, chain));
     }
-    println!(
+    out!(
         "modik bench: single thread, {} run(s) per pose\n",
         args.runs
     );
-    println!(
+    out!(
         "{:<9} {:<10} {:>5} {:>9} {:>9} {:>5} {:>5} {:>9} {:>9} {:>10} {:>8}",
         "robot",
         "mode",
@@ -168,7 +184,7 @@ pub(crate) fn run(args: &BenchArgs) -> Result<ExitCode> {
                 let found = row.m.matched + row.m.extra + row.m.duplicates;
                 let precision = if found == 0 { 1.0 } else { row.m.matched as f64 / found as f64 };
                 let fk_mean = row.fk.iter().sum::<f64>() / row.fk.len().max(1) as f64;
-                println!(
+                out!(
                     "{:<9} {:<10} {:>5} {:>9.4} {:>9.4} {:>5} {:>5} {:>9.2} {:>9.2} {:>10.0} {:>7.1}%",
                     name,
                     mode.as_str(),
@@ -206,12 +222,12 @@ fn budget_table(
     if budgets.is_empty() {
         return Ok(());
     }
-    println!("\nrecall at an equal FK budget (both modes stopped at the budget)");
-    print!("{:<9} {:<10}", "robot", "mode");
+    out!("\nrecall at an equal FK budget (both modes stopped at the budget)");
+    out_inline!("{:<9} {:<10}", "robot", "mode");
     for b in budgets {
-        print!(" {:>9}", format!("{b} FK"));
+        out_inline!(" {:>9}", format!("{b} FK"));
     }
-    println!();
+    out!();
     for (name, cases, chain) in loaded {
         let poses: Vec<_> = cases
             .poses
@@ -220,7 +236,7 @@ fn budget_table(
             .take(max_poses.unwrap_or(usize::MAX))
             .collect();
         for mode in [Mode::Fast, Mode::Multistart] {
-            print!("{:<9} {:<10}", name, mode.as_str());
+            out_inline!("{:<9} {:<10}", name, mode.as_str());
             for &budget in budgets {
                 let (mut hit, mut total) = (0, 0);
                 for pose in &poses {
@@ -241,9 +257,9 @@ fn budget_table(
                         total += m.truth;
                     }
                 }
-                print!(" {:>9.4}", hit as f64 / total.max(1) as f64);
+                out_inline!(" {:>9.4}", hit as f64 / total.max(1) as f64);
             }
-            println!();
+            out!();
         }
     }
     Ok(())
@@ -252,11 +268,11 @@ fn budget_table(
 /// The paper's Tables VI–IX: 5 runs (seeds) for each of 2 task points, paper mode.
 fn paper_tables(name: &str, cases: &CaseSet, chain: &Chain) -> Result<()> {
     for pose in cases.poses.iter().filter(|p| p.reachable).take(2) {
-        println!(
+        out!(
             "\n{name}, task point {} (paper mode, Table V parameters; errors in cm and degrees as in the paper)",
             pose.index
         );
-        println!(
+        out!(
             "{:>4} {:>6} {:>6} {:>10} {:>10} {:>10} {:>10} {:>8} {:>6} {:>9} {:>8}",
             "run",
             "N_GA",
@@ -286,7 +302,7 @@ fn paper_tables(name: &str, cases: &CaseSet, chain: &Chain) -> Result<()> {
             let e_nm_o = best(|x| x.error.orientation);
             let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
             let m = compare(&pose.solutions, &found);
-            println!(
+            out!(
                 "{:>4} {:>6} {:>3}/{:<2} {:>10.4} {:>10.2e} {:>10.4} {:>10.2e} {:>8.4} {:>6} {:>9} {:>8.3}",
                 run,
                 s.niches_ga,
@@ -314,14 +330,21 @@ fn extra_chain(path: &PathBuf) -> Result<()> {
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let chain =
         Chain::from_urdf_str(&text, None, None).with_context(|| path.display().to_string())?;
-    println!(
+    out!(
         "\n{} ({} DOF), poses from FK of random joint vectors",
         path.display(),
         chain.dof()
     );
-    println!(
+    out!(
         "{:>4} {:<6} {:<12} {:>10} {:>10} {:>6} {:>10} {:>8}",
-        "pose", "mode", "lock", "solutions", "continuum", "gens", "FK evals", "t (s)"
+        "pose",
+        "mode",
+        "lock",
+        "solutions",
+        "continuum",
+        "gens",
+        "FK evals",
+        "t (s)"
     );
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     for i in 0..2 {
@@ -352,7 +375,7 @@ fn extra_chain(path: &PathBuf) -> Result<()> {
                     })
                 });
                 anyhow::ensure!(verified, "{}: a solution fails FK", path.display());
-                println!(
+                out!(
                     "{:>4} {:<6} {:<12} {:>10} {:>10} {:>6} {:>10} {:>8.3}",
                     i,
                     mode.as_str(),

@@ -7,11 +7,13 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use modik_collision::{
-    AllowedPairs, CollisionOptions, CollisionReport, MeshMode, Obstacles, Reason, SelfCollision,
+    AllowedPairs, CollisionOptions, CollisionReport, MAX_ACM_SAMPLES, MeshMode, Obstacles, Reason,
+    SelfCollision,
 };
 use serde::Serialize;
 
-use super::common::{ChainArgs, Format, JointValues, load_robot, print_stdout};
+use super::common::{ChainArgs, Format, JointValues, collision_context, load_robot, print_stdout};
+use super::write::OutputFile;
 
 /// Mesh collision elements as convex hulls or triangle meshes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -53,8 +55,8 @@ pub(crate) struct CollideArgs {
     /// Use this allowed-collision matrix (RON, from --save-acm) instead of sampling one.
     #[arg(long, value_name = "FILE.ron")]
     pub(crate) acm: Option<PathBuf>,
-    /// Random configurations sampled for the allowed-collision matrix.
-    #[arg(long, value_name = "N", default_value_t = 10_000)]
+    /// Random configurations sampled for the allowed-collision matrix (0: none).
+    #[arg(long, value_name = "N", default_value_t = 10_000, value_parser = parse_samples)]
     pub(crate) samples: usize,
     /// Seed of those samples.
     #[arg(long, default_value_t = 0)]
@@ -70,6 +72,21 @@ pub(crate) struct CollideArgs {
     /// Write the allowed-collision matrix as SRDF `<disable_collisions>` entries for MoveIt.
     #[arg(long, value_name = "FILE.srdf")]
     pub(crate) srdf: Option<PathBuf>,
+    /// Allow --save-acm and --srdf to replace existing files.
+    #[arg(long)]
+    pub(crate) force: bool,
+}
+
+fn parse_samples(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number"))?;
+    if n > MAX_ACM_SAMPLES {
+        return Err(format!(
+            "{n} is more than {MAX_ACM_SAMPLES} (MoveIt samples 10000)"
+        ));
+    }
+    Ok(n)
 }
 
 /// The JSON answer: exactly the keys issue 6 fixes, in its order.
@@ -200,11 +217,34 @@ pub(crate) fn run(args: &CollideArgs) -> Result<ExitCode> {
     let robot = load_robot(&args.chain)?;
     let chain = &robot.chain;
     let q = args.q.resolve(&robot)?;
-    if !(args.safety_margin.is_finite() && args.safety_margin >= 0.0) {
+    let max_margin = modik_kinematics::MAX_MAGNITUDE;
+    if !(args.safety_margin.is_finite() && (0.0..=max_margin).contains(&args.safety_margin)) {
         bail!(
-            "--safety-margin must be a finite number ≥ 0, got {}",
+            "--safety-margin must be a finite number from 0 to {max_margin:e} (m), got {}",
             args.safety_margin
         );
+    }
+    // output files are checked before the sampling, and never replace a file silently
+    // (the URDF itself was one `--srdf robot.urdf` away)
+    if let (Some(a), Some(b)) = (&args.save_acm, &args.srdf)
+        && a == b
+    {
+        bail!("--save-acm and --srdf name the same file {}", a.display());
+    }
+    let save_acm = args
+        .save_acm
+        .as_deref()
+        .map(|p| OutputFile::check(p, args.force, "--save-acm"))
+        .transpose()?;
+    let srdf = args
+        .srdf
+        .as_deref()
+        .map(|p| OutputFile::check(p, args.force, "--srdf"))
+        .transpose()?;
+    for dir in &args.package_path {
+        if !dir.is_dir() {
+            bail!("--package-path {}: not a folder", dir.display());
+        }
     }
     let obstacles = match &args.obstacles {
         Some(p) => Obstacles::from_ron_file(p).context("--obstacles")?,
@@ -238,13 +278,12 @@ pub(crate) fn run(args: &CollideArgs) -> Result<ExitCode> {
         obstacles,
     };
     let sc = SelfCollision::new(&robot.urdf, chain, &options)
-        .with_context(|| format!("collision geometry of {}", robot.path.display()))?;
-    if let Some(p) = &args.save_acm {
-        sc.allowed().save_ron(p).context("--save-acm")?;
+        .with_context(|| collision_context(&robot.path, args.obstacles.as_deref()))?;
+    if let Some(file) = &save_acm {
+        file.write(sc.allowed().to_ron_string()?.as_bytes())?;
     }
-    if let Some(p) = &args.srdf {
-        std::fs::write(p, sc.allowed().to_srdf())
-            .with_context(|| format!("--srdf: cannot write {}", p.display()))?;
+    if let Some(file) = &srdf {
+        file.write(sc.allowed().to_srdf().as_bytes())?;
     }
     let report = sc.check(&q)?;
     let out = match args.format {

@@ -53,9 +53,30 @@ pub(crate) fn load_robot(args: &ChainArgs) -> Result<LoadedRobot> {
     })
 }
 
+/// Reads an assembly file and its catalog (`catalog`, or the one the assembly names); a
+/// catalog that fails to load is named together with the assembly that points to it.
+pub(crate) fn load_assembly(
+    path: &Path,
+    catalog: Option<&Path>,
+) -> Result<(modik_catalog::Assembly, modik_catalog::Catalog)> {
+    let assembly = modik_catalog::Assembly::from_file(path)?;
+    if let Some(c) = catalog {
+        return Ok((assembly, modik_catalog::Catalog::from_file(c)?));
+    }
+    let c = assembly.catalog_path(path).ok_or_else(|| {
+        anyhow::anyhow!(
+            "{}: the assembly names no catalog: add `catalog: \"FILE.ron\"` or give --catalog",
+            path.display()
+        )
+    })?;
+    let catalog = modik_catalog::Catalog::from_file(&c)
+        .with_context(|| format!("catalog of {}", path.display()))?;
+    Ok((assembly, catalog))
+}
+
 /// Exports a module assembly file to URDF in memory (its catalog is the one it names).
 pub(crate) fn assembly_urdf(path: &Path) -> Result<modik_kinematics::urdf_rs::Robot> {
-    let (assembly, catalog) = modik_catalog::load_assembly(path, None)?;
+    let (assembly, catalog) = load_assembly(path, None)?;
     let robot = assembly
         .assemble(&catalog)
         .with_context(|| format!("{}", path.display()))?;
@@ -146,6 +167,40 @@ impl JointValues {
         }
         Ok(q)
     }
+}
+
+/// `--safety-margin`: a distance in metres, 0 to [`MAX_MAGNITUDE`](modik_kinematics::MAX_MAGNITUDE).
+pub(crate) fn parse_margin(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    let max = modik_kinematics::MAX_MAGNITUDE;
+    if !(v.is_finite() && (0.0..=max).contains(&v)) {
+        return Err(format!(
+            "`{s}` must be a finite number from 0 to {max:e} (m)"
+        ));
+    }
+    Ok(v)
+}
+
+/// What a collision-checker error is about: the robot, and the obstacles file if any (an
+/// obstacle named like a link is wrong in either).
+pub(crate) fn collision_context(robot: &Path, obstacles: Option<&Path>) -> String {
+    match obstacles {
+        Some(o) => format!(
+            "collision geometry of {} with obstacles {}",
+            robot.display(),
+            o.display()
+        ),
+        None => format!("collision geometry of {}", robot.display()),
+    }
+}
+
+/// Whether `e` comes from writing to a stdout its reader has closed (`modik … | head -1`):
+/// the output was cut short on purpose, so the command ends quietly instead of failing.
+pub(crate) fn is_closed_stdout(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 /// Parses `a,b,c` into finite numbers; `what` names the option in errors.

@@ -2,7 +2,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
@@ -11,6 +11,8 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use modik_catalog::{
     Catalog, Enumeration, Inventory, KinematicSignature, Rules, SIGNATURE_TOLERANCE,
 };
+
+use super::common::print_stdout;
 
 /// Arguments of `modik enumerate`.
 #[derive(Debug, Args)]
@@ -38,9 +40,13 @@ pub(crate) struct EnumerateArgs {
     /// Orientations tried for continuous clockings (2π/N apart).
     #[arg(long, value_name = "N", default_value_t = 4)]
     pub(crate) continuous_steps: u32,
-    /// Write one URDF per assembly and index.csv into this folder.
+    /// Write one URDF per assembly and index.csv into this folder (created when missing;
+    /// it must be empty unless --force). index.csv appears only when the run is complete.
     #[arg(long, value_name = "DIR")]
     pub(crate) out: Option<PathBuf>,
+    /// Let --out write into a folder that already has files (same-named ones are replaced).
+    #[arg(long, requires = "out")]
+    pub(crate) force: bool,
     /// Stop after this many assemblies.
     #[arg(long, value_name = "N")]
     pub(crate) limit: Option<u64>,
@@ -86,36 +92,31 @@ pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
         bail!("--limit must be at least 1");
     }
     if args.count_only {
-        println!("{}", walk.count());
+        print_stdout(&format!("{}\n", walk.count()))?;
         return Ok(ExitCode::SUCCESS);
+    }
+    if let Some(dir) = &args.out {
+        check_out_folder(dir, args.force)?;
     }
     let mut index = match &args.out {
         Some(dir) => {
             std::fs::create_dir_all(dir)
-                .with_context(|| format!("cannot create {}", dir.display()))?;
-            let path = dir.join("index.csv");
-            let file = std::fs::File::create(&path)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-            let mut w = std::io::BufWriter::new(file);
+                .with_context(|| format!("--out: cannot create {}", dir.display()))?;
+            // rows go to a temporary file that becomes index.csv when the walk is complete:
+            // an interrupted run leaves no index that looks whole
+            let tmp = tempfile::Builder::new()
+                .prefix(".index.csv.")
+                .suffix(".tmp")
+                .tempfile_in(dir)
+                .with_context(|| format!("--out: cannot write in {}", dir.display()))?;
+            let mut w = std::io::BufWriter::new(tmp);
             writeln!(w, "{HEADER}")?;
-            Some((path, w))
+            Some((dir.join("index.csv"), w))
         }
         None => None,
     };
 
-    let progress = if std::io::stderr().is_terminal() {
-        // a counting pass first, so the bar knows its length
-        let total = walk.clone().count() as u64;
-        let total = args.limit.map_or(total, |l| l.min(total));
-        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-        bar.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} assemblies ({per_sec}, eta {eta})")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        bar
-    } else {
-        ProgressBar::hidden()
-    };
+    let progress = progress_bar(args.limit, std::io::stderr().is_terminal());
 
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
@@ -181,10 +182,23 @@ pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
     } else {
         Box::new(std::io::stdout())
     };
-    if let Some((path, mut w)) = index {
-        w.flush()
+    if let Some((path, w)) = index {
+        let tmp = w
+            .into_inner()
+            .map_err(|e| e.into_error())
             .with_context(|| format!("cannot write {}", path.display()))?;
-        writeln!(report, "index: {}", path.display())?;
+        #[cfg(unix)]
+        {
+            // tempfile creates 0600 files; the index is an ordinary file others read
+            use std::os::unix::fs::PermissionsExt;
+            let _ = tmp
+                .as_file()
+                .set_permissions(std::fs::Permissions::from_mode(0o644));
+        }
+        tmp.persist(&path)
+            .map_err(|e| e.error)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        writeln!(report, "index: {}", path.display()).context("cannot write to stdout")?;
     }
     let dofs = by_dof
         .iter()
@@ -196,7 +210,8 @@ pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
         report,
         "{total} distinct assemblies{limited} ({dofs}); {} kinematic classes",
         by_class.len()
-    )?;
+    )
+    .context("cannot write to stdout")?;
     let mut largest: Vec<(u64, u64, u64)> = by_class
         .iter()
         .map(|(h, (n, first))| (*h, *n, *first))
@@ -206,7 +221,52 @@ pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
         writeln!(
             report,
             "  kc-{hash:012x}: {n} assemblies (first: a{first:06})"
-        )?;
+        )
+        .context("cannot write to stdout")?;
     }
+    report.flush().context("cannot write to stdout")?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--out` must be a folder that is missing or empty (or `--force`): the URDFs of a new
+/// run must not silently replace, or mix with, the files of an earlier one.
+fn check_out_folder(dir: &Path, force: bool) -> Result<()> {
+    if !dir.exists() {
+        return Ok(());
+    }
+    if !dir.is_dir() {
+        bail!("--out {}: is a file, not a folder", dir.display());
+    }
+    let entries = std::fs::read_dir(dir)
+        .with_context(|| format!("--out: cannot read {}", dir.display()))?
+        .count();
+    if entries > 0 && !force {
+        bail!(
+            "--out {}: folder is not empty ({entries} entries; use --force to write into it)",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// A bar of `limit` assemblies, or a counter when there is no limit, on a terminal only.
+/// No counting pass first: it would walk every assembly once before the first is written.
+fn progress_bar(limit: Option<u64>, terminal: bool) -> ProgressBar {
+    if !terminal {
+        return ProgressBar::hidden();
+    }
+    let (bar, template) = match limit {
+        Some(l) => (
+            ProgressBar::with_draw_target(Some(l), ProgressDrawTarget::stderr()),
+            "{bar:40} {pos}/{len} assemblies ({per_sec}, eta {eta})",
+        ),
+        None => (
+            ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr()),
+            "{spinner} {pos} assemblies ({per_sec}, {elapsed})",
+        ),
+    };
+    bar.set_style(
+        ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
 }

@@ -15,11 +15,13 @@ use modik_kinematics::{Chain, JointKind};
 use modik_solver::{Mode, Problem, SolutionSet, SolveOptions};
 use rayon::prelude::*;
 
-use super::common::{ChainArgs, LoadedRobot, load_robot, parse_fixed};
+use super::common::{
+    ChainArgs, LoadedRobot, collision_context, load_robot, parse_fixed, parse_margin,
+};
 use super::picture::{self, Panel, PictureFormat};
 use super::targets::{
-    PoseResult, Results, SolutionRecord, StatsRecord, Target, TargetSpec, pose_seed,
-    quaternion_from_wxyz, read_targets,
+    PoseResult, Results, SolutionRecord, StatsRecord, Target, TargetSpec, check_position,
+    pose_seed, quaternion_from_wxyz, read_targets,
 };
 use super::write::OutputFile;
 
@@ -144,6 +146,10 @@ pub(crate) enum SolveFormat {
     Json,
 }
 
+/// More worker threads than this is a typo: starting 100 000 threads took minutes before
+/// the first solve.
+const MAX_THREADS: usize = 1024;
+
 fn parse_threads(s: &str) -> Result<usize, String> {
     let n: usize = s
         .parse()
@@ -151,15 +157,87 @@ fn parse_threads(s: &str) -> Result<usize, String> {
     if n == 0 {
         return Err("must be at least 1".into());
     }
+    if n > MAX_THREADS {
+        return Err(format!("{n} is more than {MAX_THREADS}"));
+    }
     Ok(n)
 }
 
-fn parse_margin(s: &str) -> Result<f64, String> {
-    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
-    if !v.is_finite() || v < 0.0 {
-        return Err(format!("`{s}` must be a finite number >= 0"));
+/// The largest count `--params` accepts (population sizes, generations, iterations,
+/// starts): far above Table V (b = 448, c = 6272 at 7 DOF), far below what exhausts memory
+/// or never ends (`businessmen: usize::MAX` was a capacity-overflow panic).
+const MAX_PARAM_COUNT: usize = 1_000_000;
+/// The largest FK-evaluation budget `--params` accepts: about an hour of FK evaluations.
+const MAX_FK_BUDGET: u64 = 10_000_000_000;
+
+/// Ranges of the `--params` fields the solver's own validation leaves open.
+fn check_params(opts: &SolveOptions) -> Result<()> {
+    let count = |field: &str, v: usize, min: usize| -> Result<()> {
+        if !(min..=MAX_PARAM_COUNT).contains(&v) {
+            bail!("`{field}` must be from {min} to {MAX_PARAM_COUNT}, got {v}");
+        }
+        Ok(())
+    };
+    if let Some(ga) = &opts.ga {
+        ga.validate()?;
+        for (field, v) in [
+            ("ga.businessmen", ga.businessmen),
+            ("ga.customers", ga.customers),
+            ("ga.n_limit", ga.n_limit),
+            ("ga.tournament", ga.tournament),
+            ("ga.t_max", ga.t_max),
+        ] {
+            count(field, v, 1)?;
+        }
     }
-    Ok(v)
+    let r = &opts.refine;
+    for (field, v) in [
+        ("refine.position_tol", r.position_tol),
+        ("refine.orientation_tol", r.orientation_tol),
+        ("refine.same_angle", r.same_angle),
+        ("refine.same_distance", r.same_distance),
+    ] {
+        if !v.is_finite() || v <= 0.0 {
+            bail!("`{field}` must be a finite number > 0, got {v:?}");
+        }
+    }
+    // no refinement iteration, or no start, finds nothing and says nothing about why
+    count("refine.max_iters", r.max_iters, 1)?;
+    let f = &opts.fast;
+    count("fast.generations", f.generations, 0)?;
+    count("fast.patience", f.patience, 0)?;
+    count("fast.max_starts", f.max_starts, 1)?;
+    count("fast.min_starts", f.min_starts, 0)?;
+    if f.min_starts > f.max_starts {
+        bail!(
+            "`fast.min_starts` ({}) is above `fast.max_starts` ({})",
+            f.min_starts,
+            f.max_starts
+        );
+    }
+    if !(f.population_scale.is_finite() && f.population_scale > 0.0 && f.population_scale <= 1e3) {
+        bail!(
+            "`fast.population_scale` must be a finite number in (0, 1000], got {:?}",
+            f.population_scale
+        );
+    }
+    if !(f.unseen_mass.is_finite() && (0.0..=1.0).contains(&f.unseen_mass)) {
+        bail!(
+            "`fast.unseen_mass` must be a number in [0, 1], got {:?}",
+            f.unseen_mass
+        );
+    }
+    for (field, v) in [
+        ("fast.max_fk_evaluations", f.max_fk_evaluations),
+        ("multistart_fk_budget", opts.multistart_fk_budget),
+    ] {
+        if let Some(v) = v
+            && !(1..=MAX_FK_BUDGET).contains(&v)
+        {
+            bail!("`{field}` must be from 1 to {MAX_FK_BUDGET}, got {v}");
+        }
+    }
+    Ok(())
 }
 
 fn parse_tolerance(s: &str) -> Result<f64, String> {
@@ -209,20 +287,7 @@ fn parse_params(text: &str) -> Result<SolveOptions> {
         };
         bail!("unknown field `{}`{hint}", unknown.join("`, `"));
     }
-    if let Some(ga) = &opts.ga {
-        ga.validate()?;
-    }
-    let r = &opts.refine;
-    for (field, v) in [
-        ("refine.position_tol", r.position_tol),
-        ("refine.orientation_tol", r.orientation_tol),
-        ("refine.same_angle", r.same_angle),
-        ("refine.same_distance", r.same_distance),
-    ] {
-        if !v.is_finite() || v <= 0.0 {
-            bail!("`{field}` must be a finite number > 0, got {v}");
-        }
-    }
+    check_params(&opts)?;
     Ok(opts)
 }
 
@@ -251,12 +316,9 @@ pub(crate) fn run(args: &SolveArgs) -> Result<ExitCode> {
         .iter()
         .enumerate()
         .map(|(i, job)| {
-            problem(chain, job).with_context(|| {
-                if args.targets.is_some() {
-                    format!("pose {i}")
-                } else {
-                    "target".to_string()
-                }
+            problem(chain, job).with_context(|| match &args.targets {
+                Some(path) => format!("targets file {}: pose {i}", path.display()),
+                None => "target".to_string(),
             })
         })
         .collect::<Result<Vec<_>>>()?;
@@ -357,6 +419,12 @@ fn jobs(args: &SolveArgs, chain: &Chain) -> Result<Vec<TargetSpec>> {
         .iter()
         .map(|l| parse_lock(l, chain, args.degrees))
         .collect::<Result<Vec<_>>>()?;
+    // the solver keeps the last of two locks of one joint: say so instead of guessing
+    for (i, (name, v)) in cli_locks.iter().enumerate() {
+        if let Some((_, w)) = cli_locks[..i].iter().find(|(n, _)| n == name) {
+            bail!("--lock: joint `{name}` is locked twice (to {w} and to {v})");
+        }
+    }
     let specs = match (&args.xyz, &args.targets) {
         (Some(xyz), None) => vec![cli_target(args, xyz)?],
         (None, Some(path)) => read_targets(path)?,
@@ -379,6 +447,7 @@ fn jobs(args: &SolveArgs, chain: &Chain) -> Result<Vec<TargetSpec>> {
 
 fn cli_target(args: &SolveArgs, xyz: &str) -> Result<TargetSpec> {
     let p = Vector3::from(parse_fixed::<3>(xyz, "--xyz")?);
+    check_position(&p).context("--xyz")?;
     let rotation = if let Some(rpy) = &args.rpy {
         let mut a = parse_fixed::<3>(rpy, "--rpy")?;
         if args.degrees {
@@ -498,7 +567,7 @@ fn collision_checker(
         ..CollisionOptions::default()
     };
     let checker = SelfCollision::new(&robot.urdf, &robot.chain, &options)
-        .with_context(|| format!("collision geometry of {}", robot.path.display()))?;
+        .with_context(|| collision_context(&robot.path, args.obstacles.as_deref()))?;
     Ok(Some((checker, obstacles)))
 }
 

@@ -46,6 +46,18 @@ pub(crate) struct TargetSpec {
     pub(crate) locks: Vec<(String, f64)>,
 }
 
+/// A target position whose coordinates are within ±[`MAX_MAGNITUDE`] m: beyond, squared
+/// pose errors overflow (E_P was `inf`, `null` in the JSON) and no robot reaches there.
+///
+/// [`MAX_MAGNITUDE`]: modik_kinematics::MAX_MAGNITUDE
+pub(crate) fn check_position(p: &Vector3<f64>) -> Result<()> {
+    let max = modik_kinematics::MAX_MAGNITUDE;
+    if let Some(v) = p.iter().find(|v| v.abs() > max) {
+        bail!("coordinate {v:e} m is beyond ±{max:e} m");
+    }
+    Ok(())
+}
+
 /// A unit quaternion from `[w, x, y, z]`: near-unit ones are normalised, zero and other
 /// non-unit ones rejected.
 pub(crate) fn quaternion_from_wxyz(q: [f64; 4]) -> Result<UnitQuaternion<f64>> {
@@ -148,7 +160,9 @@ fn parse_pose(v: &Value) -> Result<TargetSpec> {
             bail!("give either `matrix` or `position` (+ `quaternion`), not both");
         }
         let m = matrix_field(m).context("field `matrix`")?;
-        Target::Pose(isometry_from_matrix(&m).context("field `matrix`")?)
+        let t = isometry_from_matrix(&m).context("field `matrix`")?;
+        check_position(&t.translation.vector).context("field `matrix`")?;
+        Target::Pose(t)
     } else {
         let Some(p) = obj.get("position") else {
             if obj.contains_key("quaternion") {
@@ -157,6 +171,7 @@ fn parse_pose(v: &Value) -> Result<TargetSpec> {
             bail!("missing field `position` or `matrix`");
         };
         let p = Vector3::from(numbers::<3>(p).context("field `position`")?);
+        check_position(&p).context("field `position`")?;
         match obj.get("quaternion") {
             None => Target::Position(p),
             Some(q) => {
