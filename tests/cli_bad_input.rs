@@ -607,3 +607,20 @@ fn info_on_xml_that_is_no_robot_says_so() {
         "{q:?}"
     );
 }
+
+#[test]
+fn empty_or_cut_off_urdf_says_so() {
+    // both gave only the parser's "No elements found"
+    let dir = tempfile::tempdir().unwrap();
+    let empty = file(dir.path(), "empty.urdf", "");
+    fails_with(
+        &["info", &empty],
+        &["empty.urdf", "not a valid URDF", "the file is empty"],
+    );
+    let whole = std::fs::read_to_string(puma()).unwrap();
+    let cut = file(dir.path(), "cut.urdf", &whole[..500]);
+    fails_with(
+        &["fk", &cut, "--q", "0"],
+        &["cut.urdf", "is the file cut off?"],
+    );
+}

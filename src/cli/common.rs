@@ -87,8 +87,17 @@ pub(crate) fn assembly_urdf(path: &Path) -> Result<modik_kinematics::urdf_rs::Ro
 pub(crate) fn read_urdf(path: &Path) -> Result<modik_kinematics::urdf_rs::Robot> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    modik_kinematics::urdf_rs::read_from_string(&text)
-        .map_err(|e| anyhow::anyhow!("{}: not a valid URDF: {e}", path.display()))
+    modik_kinematics::urdf_rs::read_from_string(&text).map_err(|e| {
+        // the parser says "No elements found" for an empty and for a cut-off file alike
+        let hint = if text.trim().is_empty() {
+            " (the file is empty)"
+        } else if !text.contains("</robot>") {
+            " (no closing </robot>: is the file cut off?)"
+        } else {
+            ""
+        };
+        anyhow::anyhow!("{}: not a valid URDF: {e}{hint}", path.display())
+    })
 }
 
 /// Writes `text` to stdout. A closed pipe (`modik info … | head -1`) ends the output quietly;
