@@ -55,7 +55,9 @@ pub(crate) struct SolveArgs {
     /// Read --rpy and revolute --lock values in degrees.
     #[arg(long)]
     pub(crate) degrees: bool,
-    /// Targets file (JSON, DESIGN.md schema): many poses, solved in parallel.
+    /// Targets file (JSON): many poses, solved in parallel. `{"poses": [{"position": [x, y,
+    /// z], "quaternion": [w, x, y, z]}, {"matrix": [[4 numbers] × 4 rows]}, …]}`; a pose
+    /// without orientation is position-only, and `"lock": {"JOINT": value}` holds joints.
     #[arg(long, value_name = "FILE.json", conflicts_with = "xyz")]
     pub(crate) targets: Option<PathBuf>,
     /// Algorithm (default: fast, or what --params sets).
@@ -142,7 +144,7 @@ impl From<ModeArg> for Mode {
 pub(crate) enum SolveFormat {
     /// One row per solution, degrees, then the run statistics.
     Table,
-    /// The results JSON (DESIGN.md), radians.
+    /// The results JSON: per pose its solutions, local optima and statistics (radians).
     Json,
 }
 
