@@ -121,7 +121,7 @@ pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.list {
-        writeln!(out, "{HEADER}")?;
+        writeln!(out, "{HEADER}").context("cannot write to stdout")?;
     }
     let mut by_dof: BTreeMap<usize, u64> = BTreeMap::new();
     // class hash → (count, first assembly): grows with the number of kinematic classes
@@ -164,11 +164,11 @@ pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
                 ""
             }
         );
-        if let Some((_, w)) = &mut index {
-            writeln!(w, "{row}")?;
+        if let Some((path, w)) = &mut index {
+            writeln!(w, "{row}").with_context(|| format!("cannot write {}", path.display()))?;
         }
         if args.list {
-            writeln!(out, "{row}")?;
+            writeln!(out, "{row}").context("cannot write to stdout")?;
         }
         *by_dof.entry(cand.dof).or_default() += 1;
         by_class.entry(sig.class_hash()).or_insert((0, cand.id)).0 += 1;
