@@ -515,6 +515,22 @@ fn solve_targets_beyond_a_million_metres_are_rejected() {
         &["solve", &p, "--xyz", "1e308,0,0"],
         &["--xyz", "1e308", "beyond"],
     );
+    // finite angles, but no digit of their remainder modulo 2π left
+    fails_with(
+        &["solve", &p, "--xyz", "0.3,0.2,0.5", "--rpy", "1e308,0,0"],
+        &["--rpy", "1e308", "beyond"],
+    );
+    fails_with(
+        &[
+            "solve",
+            &p,
+            "--xyz",
+            "0.3,0.2,0.5",
+            "--lock",
+            "joint1=1e300",
+        ],
+        &["--lock", "1e300", "beyond"],
+    );
     let dir = tempfile::tempdir().unwrap();
     let t = file(
         dir.path(),

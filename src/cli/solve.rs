@@ -20,8 +20,8 @@ use super::common::{
 };
 use super::picture::{self, Panel, PictureFormat};
 use super::targets::{
-    PoseResult, Results, SolutionRecord, StatsRecord, Target, TargetSpec, check_position,
-    pose_seed, quaternion_from_wxyz, read_targets,
+    PoseResult, Results, SolutionRecord, StatsRecord, Target, TargetSpec, check_magnitude,
+    check_position, pose_seed, quaternion_from_wxyz, read_targets,
 };
 use super::write::OutputFile;
 
@@ -452,6 +452,9 @@ fn cli_target(args: &SolveArgs, xyz: &str) -> Result<TargetSpec> {
     check_position(&p).context("--xyz")?;
     let rotation = if let Some(rpy) = &args.rpy {
         let mut a = parse_fixed::<3>(rpy, "--rpy")?;
+        for v in a {
+            check_magnitude(v, "angle", "rad").context("--rpy")?;
+        }
         if args.degrees {
             a = a.map(f64::to_radians);
         }
@@ -492,6 +495,7 @@ fn parse_lock(text: &str, chain: &Chain, degrees: bool) -> Result<(String, f64)>
         .ok()
         .filter(|v: &f64| v.is_finite())
         .ok_or_else(|| anyhow!("--lock `{text}`: `{}` is not a finite number", value.trim()))?;
+    check_magnitude(v, "value", "rad or m").with_context(|| format!("--lock `{text}`"))?;
     let v = if degrees && joint.kind.is_rotational() {
         v.to_radians()
     } else {

@@ -51,9 +51,16 @@ pub(crate) struct TargetSpec {
 ///
 /// [`MAX_MAGNITUDE`]: modik_kinematics::MAX_MAGNITUDE
 pub(crate) fn check_position(p: &Vector3<f64>) -> Result<()> {
+    p.iter()
+        .try_for_each(|&v| check_magnitude(v, "coordinate", "m"))
+}
+
+/// A length or angle within ±[`MAX_MAGNITUDE`](modik_kinematics::MAX_MAGNITUDE): an angle
+/// of 1e300 rad is finite, but no digit of its remainder modulo 2π is left.
+pub(crate) fn check_magnitude(v: f64, what: &str, unit: &str) -> Result<()> {
     let max = modik_kinematics::MAX_MAGNITUDE;
-    if let Some(v) = p.iter().find(|v| v.abs() > max) {
-        bail!("coordinate {v:e} m is beyond ±{max:e} m");
+    if v.abs() > max {
+        bail!("{what} {v:e} {unit} is beyond ±{max:e} {unit}");
     }
     Ok(())
 }
@@ -232,10 +239,10 @@ fn locks_field(v: &Value) -> Result<Vec<(String, f64)>> {
     };
     map.iter()
         .map(|(k, x)| {
-            Ok((
-                k.clone(),
-                number(x).with_context(|| format!("joint `{k}`"))?,
-            ))
+            let v = number(x)
+                .and_then(|v| check_magnitude(v, "value", "rad or m").map(|()| v))
+                .with_context(|| format!("joint `{k}`"))?;
+            Ok((k.clone(), v))
         })
         .collect()
 }
