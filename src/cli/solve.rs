@@ -165,83 +165,6 @@ fn parse_threads(s: &str) -> Result<usize, String> {
     Ok(n)
 }
 
-/// The largest count `--params` accepts (population sizes, generations, iterations,
-/// starts): far above Table V (b = 448, c = 6272 at 7 DOF), far below what exhausts memory
-/// or never ends (`businessmen: usize::MAX` was a capacity-overflow panic).
-const MAX_PARAM_COUNT: usize = 1_000_000;
-/// The largest FK-evaluation budget `--params` accepts: about an hour of FK evaluations.
-const MAX_FK_BUDGET: u64 = 10_000_000_000;
-
-/// Ranges of the `--params` fields the solver's own validation leaves open.
-fn check_params(opts: &SolveOptions) -> Result<()> {
-    let count = |field: &str, v: usize, min: usize| -> Result<()> {
-        if !(min..=MAX_PARAM_COUNT).contains(&v) {
-            bail!("`{field}` must be from {min} to {MAX_PARAM_COUNT}, got {v}");
-        }
-        Ok(())
-    };
-    if let Some(ga) = &opts.ga {
-        ga.validate()?;
-        for (field, v) in [
-            ("ga.businessmen", ga.businessmen),
-            ("ga.customers", ga.customers),
-            ("ga.n_limit", ga.n_limit),
-            ("ga.tournament", ga.tournament),
-            ("ga.t_max", ga.t_max),
-        ] {
-            count(field, v, 1)?;
-        }
-    }
-    let r = &opts.refine;
-    for (field, v) in [
-        ("refine.position_tol", r.position_tol),
-        ("refine.orientation_tol", r.orientation_tol),
-        ("refine.same_angle", r.same_angle),
-        ("refine.same_distance", r.same_distance),
-    ] {
-        if !v.is_finite() || v <= 0.0 {
-            bail!("`{field}` must be a finite number > 0, got {v:?}");
-        }
-    }
-    // no refinement iteration, or no start, finds nothing and says nothing about why
-    count("refine.max_iters", r.max_iters, 1)?;
-    let f = &opts.fast;
-    count("fast.generations", f.generations, 0)?;
-    count("fast.patience", f.patience, 0)?;
-    count("fast.max_starts", f.max_starts, 1)?;
-    count("fast.min_starts", f.min_starts, 0)?;
-    if f.min_starts > f.max_starts {
-        bail!(
-            "`fast.min_starts` ({}) is above `fast.max_starts` ({})",
-            f.min_starts,
-            f.max_starts
-        );
-    }
-    if !(f.population_scale.is_finite() && f.population_scale > 0.0 && f.population_scale <= 1e3) {
-        bail!(
-            "`fast.population_scale` must be a finite number in (0, 1000], got {:?}",
-            f.population_scale
-        );
-    }
-    if !(f.unseen_mass.is_finite() && (0.0..=1.0).contains(&f.unseen_mass)) {
-        bail!(
-            "`fast.unseen_mass` must be a number in [0, 1], got {:?}",
-            f.unseen_mass
-        );
-    }
-    for (field, v) in [
-        ("fast.max_fk_evaluations", f.max_fk_evaluations),
-        ("multistart_fk_budget", opts.multistart_fk_budget),
-    ] {
-        if let Some(v) = v
-            && !(1..=MAX_FK_BUDGET).contains(&v)
-        {
-            bail!("`{field}` must be from 1 to {MAX_FK_BUDGET}, got {v}");
-        }
-    }
-    Ok(())
-}
-
 fn parse_tolerance(s: &str) -> Result<f64, String> {
     let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
     if !v.is_finite() || v <= 0.0 {
@@ -289,7 +212,8 @@ fn parse_params(text: &str) -> Result<SolveOptions> {
         };
         bail!("unknown field `{}`{hint}", unknown.join("`, `"));
     }
-    check_params(&opts)?;
+    // every range is the solver's own check, so the library and the CLI agree
+    opts.validate()?;
     Ok(opts)
 }
 

@@ -10,6 +10,25 @@ pub enum Error {
     /// The target pose has NaN/inf entries or a non-unit rotation.
     #[error("target pose is not finite")]
     NonFiniteTarget,
+    /// The target position is farther than [`MAX_TARGET_DISTANCE`](crate::MAX_TARGET_DISTANCE)
+    /// from the base: a unit mistake, not a robot.
+    #[error("target position is {distance:e} m from the base (limit {limit:e} m)")]
+    TargetTooFar {
+        /// Its distance (m).
+        distance: f64,
+        /// The limit (m).
+        limit: f64,
+    },
+    /// The same joint locked twice.
+    #[error("joint `{joint}` is locked twice ({first} and {second})")]
+    LockedTwice {
+        /// Joint name.
+        joint: String,
+        /// First value.
+        first: f64,
+        /// Second value.
+        second: f64,
+    },
     /// A lock names a joint the chain does not have.
     #[error("cannot lock unknown joint `{joint}` (joints: {known})")]
     UnknownLockJoint {
@@ -39,8 +58,8 @@ pub enum Error {
     /// A parameter outside its valid range.
     #[error("invalid solver parameter `{field}`: {reason}")]
     InvalidParam {
-        /// Field name as in the RON/CLI.
-        field: &'static str,
+        /// Field path as in the RON options file (`ga.t_max`, `refine.max_iters`).
+        field: String,
         /// What is wrong.
         reason: String,
     },

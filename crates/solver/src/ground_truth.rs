@@ -63,7 +63,7 @@ pub struct CaseSet {
 #[non_exhaustive]
 pub enum CaseError {
     /// A file could not be read.
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {path}")]
     Io {
         /// The file.
         path: PathBuf,
@@ -71,7 +71,7 @@ pub enum CaseError {
         source: std::io::Error,
     },
     /// `cases.json` does not match the schema.
-    #[error("{path}: {source}")]
+    #[error("{path}: not a case file")]
     Json {
         /// The file.
         path: PathBuf,
@@ -79,7 +79,7 @@ pub enum CaseError {
         source: serde_json::Error,
     },
     /// The URDF does not give the chain.
-    #[error("{path}: {source}")]
+    #[error("{path}: no chain from base to tip")]
     Chain {
         /// The file.
         path: PathBuf,

@@ -41,8 +41,11 @@ mod solve;
 pub use cluster::{subtractive_clustering, wrap_2pi, wrap_pi};
 pub use error::{Error, Result};
 pub use niching::{Niching, Termination};
-pub use params::{FastParams, GaParams, Mode, RefineParams, SolveOptions};
-pub use problem::Problem;
+pub use params::{
+    FastParams, GaParams, MAX_COUNT, MAX_FK_BUDGET, MAX_GENERATIONS, Mode, RefineParams,
+    SolveOptions,
+};
+pub use problem::{MAX_TARGET_DISTANCE, Problem};
 pub use refine::{Refined, Refiner};
 pub use sbx::{sbx, sbx_pair};
 pub use solve::{RunStats, Solution, SolutionKind, SolutionSet, map_into_limits, solve};

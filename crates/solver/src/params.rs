@@ -6,6 +6,14 @@ use serde::{Deserialize, Serialize};
 use crate::Real;
 use crate::error::{Error, Result};
 
+/// Upper bound of every count parameter: larger values are input mistakes that would
+/// exhaust memory or never finish.
+pub const MAX_COUNT: usize = 1_000_000;
+/// Upper bound of `t_max`.
+pub const MAX_GENERATIONS: usize = 100_000;
+/// Upper bound of FK-evaluation budgets.
+pub const MAX_FK_BUDGET: u64 = 10_000_000_000;
+
 /// The niching GA's parameters (paper Table V). Every field can be overridden from RON.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -74,21 +82,23 @@ impl GaParams {
     pub fn validate(&self) -> Result<()> {
         let bad = |field: &'static str, reason: &str| {
             Err(Error::InvalidParam {
-                field,
+                field: format!("ga.{field}"),
                 reason: reason.to_string(),
             })
         };
-        if self.businessmen < 1 {
-            return bad("businessmen", "must be at least 1");
+        for (field, v, min) in [
+            ("businessmen", self.businessmen, 1),
+            ("customers", self.customers, 2),
+            ("tournament", self.tournament, 1),
+            ("n_limit", self.n_limit, 0),
+        ] {
+            if v < min || v > MAX_COUNT {
+                return bad(field, &format!("must lie in [{min}, {MAX_COUNT}]"));
+            }
         }
-        if self.customers < 2 {
-            return bad("customers", "must be at least 2");
-        }
-        if self.tournament < 1 {
-            return bad("tournament", "must be at least 1");
-        }
-        if self.t_max < 1 {
-            return bad("t_max", "must be at least 1");
+        // a run that never meets eq. 16 lasts t_max generations: keep that finite
+        if self.t_max < 1 || self.t_max > MAX_GENERATIONS {
+            return bad("t_max", &format!("must lie in [1, {MAX_GENERATIONS}]"));
         }
         for (field, v) in [
             ("kappa", self.kappa),
@@ -139,6 +149,33 @@ pub struct RefineParams {
     pub same_distance: Real,
 }
 
+impl RefineParams {
+    /// Checks ranges; names the field at fault.
+    pub fn validate(&self) -> Result<()> {
+        for (field, v) in [
+            ("refine.position_tol", self.position_tol),
+            ("refine.orientation_tol", self.orientation_tol),
+            ("refine.same_angle", self.same_angle),
+            ("refine.same_distance", self.same_distance),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return invalid(field, "must be a finite number > 0");
+            }
+        }
+        if self.max_iters < 1 || self.max_iters > MAX_COUNT {
+            return invalid("refine.max_iters", &format!("must lie in [1, {MAX_COUNT}]"));
+        }
+        Ok(())
+    }
+}
+
+fn invalid(field: &str, reason: &str) -> Result<()> {
+    Err(Error::InvalidParam {
+        field: field.to_string(),
+        reason: reason.to_string(),
+    })
+}
+
 impl Default for RefineParams {
     fn default() -> Self {
         RefineParams {
@@ -185,6 +222,46 @@ pub struct FastParams {
     /// that reaches it. For time-bounded solves and the benchmark's equal-budget
     /// comparison (default: None).
     pub max_fk_evaluations: Option<u64>,
+}
+
+impl FastParams {
+    /// Checks ranges; names the field at fault.
+    pub fn validate(&self) -> Result<()> {
+        for (field, v) in [
+            ("fast.generations", self.generations),
+            ("fast.patience", self.patience),
+            ("fast.min_starts", self.min_starts),
+            ("fast.max_starts", self.max_starts),
+        ] {
+            if v > MAX_COUNT {
+                return invalid(field, &format!("must be at most {MAX_COUNT}"));
+            }
+        }
+        if self.max_starts < 1 {
+            return invalid("fast.max_starts", "must be at least 1");
+        }
+        if self.min_starts > self.max_starts {
+            return invalid("fast.min_starts", "must not exceed fast.max_starts");
+        }
+        if !(self.population_scale.is_finite() && self.population_scale > 0.0)
+            || self.population_scale > 100.0
+        {
+            return invalid("fast.population_scale", "must lie in (0, 100]");
+        }
+        if !(0.0..=1.0).contains(&self.unseen_mass) {
+            return invalid("fast.unseen_mass", "must lie in [0, 1]");
+        }
+        if self
+            .max_fk_evaluations
+            .is_some_and(|b| !(1..=MAX_FK_BUDGET).contains(&b))
+        {
+            return invalid(
+                "fast.max_fk_evaluations",
+                &format!("must lie in [1, {MAX_FK_BUDGET}]"),
+            );
+        }
+        Ok(())
+    }
 }
 
 impl Default for FastParams {
@@ -244,6 +321,27 @@ pub struct SolveOptions {
     pub fast: FastParams,
     /// Multistart budget in FK evaluations; `None` means 200 starts (default: None).
     pub multistart_fk_budget: Option<u64>,
+}
+
+impl SolveOptions {
+    /// Checks every parameter; names the field at fault. [`crate::solve`] calls it.
+    pub fn validate(&self) -> Result<()> {
+        if let Some(ga) = &self.ga {
+            ga.validate()?;
+        }
+        self.refine.validate()?;
+        self.fast.validate()?;
+        if self
+            .multistart_fk_budget
+            .is_some_and(|b| !(1..=MAX_FK_BUDGET).contains(&b))
+        {
+            return invalid(
+                "multistart_fk_budget",
+                &format!("must lie in [1, {MAX_FK_BUDGET}]"),
+            );
+        }
+        Ok(())
+    }
 }
 
 impl Default for SolveOptions {

@@ -6,6 +6,10 @@ use modik_kinematics::{Chain, JointKind, Objective, PoseError, pose_error};
 use crate::Real;
 use crate::error::{Error, Result};
 
+/// Targets farther than this from the base (m) are rejected as input mistakes; the
+/// kinematics crate bounds link lengths by the same magnitude.
+pub const MAX_TARGET_DISTANCE: Real = 1e6;
+
 /// One IK problem. Borrows the chain, which stays shared and read-only.
 ///
 /// The search runs over the *free* joints (those not locked); every solution is still a
@@ -28,6 +32,13 @@ impl<'a> Problem<'a> {
             && target.rotation.coords.iter().all(|v| v.is_finite());
         if !finite {
             return Err(Error::NonFiniteTarget);
+        }
+        let distance = target.translation.vector.norm();
+        if distance > MAX_TARGET_DISTANCE {
+            return Err(Error::TargetTooFar {
+                distance,
+                limit: MAX_TARGET_DISTANCE,
+            });
         }
         Ok(Problem {
             chain,
@@ -59,6 +70,13 @@ impl<'a> Problem<'a> {
                 joint: joint.to_string(),
                 known: self.chain.joint_names().join(", "),
             })?;
+        if !self.free.contains(&i) {
+            return Err(Error::LockedTwice {
+                joint: joint.to_string(),
+                first: self.template[i],
+                second: value,
+            });
+        }
         let j = &self.chain.joints()[i];
         let in_limits = value.is_finite()
             && (j.kind == JointKind::Continuous || (value >= j.lower && value <= j.upper));

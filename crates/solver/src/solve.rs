@@ -100,6 +100,7 @@ pub fn solve(problem: &Problem<'_>, opts: &SolveOptions) -> Result<SolutionSet> 
         Some(p) => p.clone(),
         None => GaParams::for_dof(problem.dim()),
     };
+    opts.validate()?;
     ga_params.validate()?;
     let mut out = Collector::new(problem, &opts.refine);
     match opts.mode {

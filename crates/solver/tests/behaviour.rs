@@ -262,3 +262,58 @@ fn paper_mode_ga_terminates_by_eq_16_and_businessmen_keep_d_min() {
     let expect = d0 * (1.0 - params.lambda * t as f64 / params.t_max as f64);
     assert!((ga.d_min() - expect).abs() < 1e-12);
 }
+
+#[test]
+fn absurd_parameters_are_rejected_by_name_not_run() {
+    let (_, chain) = common::load("arm4");
+    let t = Isometry3::from_parts(Translation3::new(0.3, 0.1, 0.4), UnitQuaternion::identity());
+    let problem = Problem::new(&chain, t).unwrap();
+    let field_of = |opts: SolveOptions| match solve(&problem, &opts) {
+        Err(modik_solver::Error::InvalidParam { field, .. }) => field,
+        other => panic!("expected InvalidParam, got {other:?}"),
+    };
+    let mut huge = GaParams::for_dof(4);
+    huge.businessmen = usize::MAX;
+    let ga = |p: GaParams| SolveOptions {
+        mode: Mode::Paper,
+        ga: Some(p),
+        ..SolveOptions::default()
+    };
+    assert_eq!(field_of(ga(huge)), "ga.businessmen");
+    let mut forever = GaParams::for_dof(4);
+    forever.t_max = usize::MAX;
+    assert_eq!(field_of(ga(forever)), "ga.t_max");
+    let mut o = SolveOptions::default();
+    o.refine.position_tol = f64::NAN;
+    assert_eq!(field_of(o), "refine.position_tol");
+    let mut o = SolveOptions::default();
+    o.fast.max_starts = usize::MAX;
+    assert_eq!(field_of(o), "fast.max_starts");
+    let o = SolveOptions {
+        multistart_fk_budget: Some(u64::MAX),
+        ..SolveOptions::default()
+    };
+    assert_eq!(field_of(o), "multistart_fk_budget");
+}
+
+#[test]
+fn a_joint_locked_twice_and_a_target_beyond_any_robot_are_errors() {
+    let (_, chain) = common::load("puma560");
+    let t = Isometry3::from_parts(Translation3::new(0.5, 0.0, 0.5), UnitQuaternion::identity());
+    let p = Problem::new(&chain, t)
+        .unwrap()
+        .with_lock("joint1", 0.1)
+        .unwrap();
+    assert!(matches!(
+        p.with_lock("joint1", 0.2),
+        Err(modik_solver::Error::LockedTwice { .. })
+    ));
+    let far = Isometry3::from_parts(
+        Translation3::new(1e308, 1e308, 0.0),
+        UnitQuaternion::identity(),
+    );
+    assert!(matches!(
+        Problem::new(&chain, far),
+        Err(modik_solver::Error::TargetTooFar { .. })
+    ));
+}
