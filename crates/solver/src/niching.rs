@@ -213,7 +213,8 @@ impl<'p, 'c> Niching<'p, 'c> {
         // (6) businessman imprint from the parent pool: accept a candidate that improves on
         // the businessman and keeps d_min from every other businessman
         let d2_min = self.d_min * self.d_min;
-        for k in 0..b {
+        let imprints = if self.pool.is_empty() { 0 } else { b };
+        for k in 0..imprints {
             for _ in 0..self.params.n_limit {
                 let cand = self.pool[self.rng.random_range(0..self.pool.len())];
                 if self.cust_f[cand] >= self.bus_f[k] {

@@ -18,9 +18,10 @@ pub const MAX_FK_BUDGET: u64 = 10_000_000_000;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct GaParams {
-    /// Businessman population b (default: 2n·2^(n−2)).
+    /// Businessman population b; 0 means Table V's 2n·2^(n−2) for the problem's n
+    /// (default: 0).
     pub businessmen: usize,
-    /// Customer population c (default: 2n·b).
+    /// Customer population c; 0 means 2n·b (default: 0).
     pub customers: usize,
     /// Fitting index κ of eq. 13 (default: 1.2).
     pub kappa: Real,
@@ -78,7 +79,25 @@ impl GaParams {
         }
     }
 
-    /// Checks ranges; names the field at fault.
+    /// Fills the sizes left at 0 from Table V's formulas for an `n`-DOF search: b =
+    /// 2n·2^(n−2), then c = 2n·b and n_limit = 3b from the (given or derived) b.
+    #[must_use]
+    pub fn resolve(mut self, n: usize) -> GaParams {
+        let table = GaParams::for_dof(n);
+        if self.businessmen == 0 {
+            self.businessmen = table.businessmen;
+        }
+        if self.customers == 0 {
+            self.customers = (2 * n.max(1)).saturating_mul(self.businessmen);
+        }
+        if self.n_limit == 0 {
+            self.n_limit = 3usize.saturating_mul(self.businessmen);
+        }
+        self
+    }
+
+    /// Checks ranges of resolved parameters ([`GaParams::resolve`]); names the field at
+    /// fault.
     pub fn validate(&self) -> Result<()> {
         let bad = |field: &'static str, reason: &str| {
             Err(Error::InvalidParam {
@@ -90,11 +109,15 @@ impl GaParams {
             ("businessmen", self.businessmen, 1),
             ("customers", self.customers, 2),
             ("tournament", self.tournament, 1),
-            ("n_limit", self.n_limit, 0),
+            ("n_limit", self.n_limit, 1),
         ] {
             if v < min || v > MAX_COUNT {
                 return bad(field, &format!("must lie in [{min}, {MAX_COUNT}]"));
             }
+        }
+        // elites take up to b + 1 places; the rest of the generation is bred
+        if self.customers < self.businessmen.saturating_add(2) {
+            return bad("customers", "must exceed businessmen by at least 2");
         }
         // a run that never meets eq. 16 lasts t_max generations: keep that finite
         if self.t_max < 1 || self.t_max > MAX_GENERATIONS {
@@ -126,9 +149,15 @@ impl GaParams {
 }
 
 impl Default for GaParams {
-    /// Table V for 6 DOF.
+    /// Table V with the population sizes left to [`GaParams::resolve`] (0), so a RON file
+    /// that sets only, say, `t_max` gets the sizes of the problem's own DOF.
     fn default() -> Self {
-        GaParams::for_dof(6)
+        GaParams {
+            businessmen: 0,
+            customers: 0,
+            n_limit: 0,
+            ..GaParams::for_dof(1)
+        }
     }
 }
 
@@ -313,7 +342,8 @@ pub struct SolveOptions {
     pub mode: Mode,
     /// Run seed; the same seed and problem give the same result (default: 1).
     pub seed: u64,
-    /// GA parameters; `None` means Table V for the problem's DOF (default: None).
+    /// GA parameters; `None` means Table V for the problem's DOF, and sizes left at 0 are
+    /// Table V's too (default: None).
     pub ga: Option<GaParams>,
     /// Refinement parameters.
     pub refine: RefineParams,
@@ -327,7 +357,8 @@ impl SolveOptions {
     /// Checks every parameter; names the field at fault. [`crate::solve`] calls it.
     pub fn validate(&self) -> Result<()> {
         if let Some(ga) = &self.ga {
-            ga.validate()?;
+            // sizes depend on the problem's DOF: check the rest now, sizes again in solve
+            ga.clone().resolve(1).validate()?;
         }
         self.refine.validate()?;
         self.fast.validate()?;

@@ -24,26 +24,23 @@ const STALL_RATIO: Real = 0.5;
 /// basin and is never abandoned.
 const STALL_FLOOR: Real = 1e-5;
 
-/// Squared residual (≈ 1 mm / 1 mrad) below which an iterate is compared with the known
-/// solutions.
-const KNOWN_CHECK: Real = 1e-6;
-/// Joint distance (rad or m, per joint, modulo 2π for angles) at which an iterate in the
-/// quadratic basin is taken to be converging to a known solution. Ten times below the
-/// 0.01 rad the ground truth keeps between distinct solutions.
-const KNOWN_RADIUS: Real = 1e-3;
+/// Squared residual (≈ 0.1 mm / 0.1 mrad) below which an iterate is compared with the
+/// known solutions.
+const KNOWN_CHECK: Real = 1e-8;
 
-fn near(problem: &Problem<'_>, known: &[Real], q: &[Real]) -> bool {
+/// Whether `q` is within the solution-identity tolerances of `known` (the same rule the
+/// deduplication uses), so no distinct solution is ever abandoned as a duplicate.
+fn near(problem: &Problem<'_>, params: &RefineParams, known: &[Real], q: &[Real]) -> bool {
     known
         .iter()
         .zip(q)
         .zip(problem.chain().joints())
         .all(|((a, b), j)| {
-            let d = if j.kind.is_rotational() {
-                crate::cluster::wrap_pi(a - b)
+            if j.kind.is_rotational() {
+                crate::cluster::wrap_pi(a - b).abs() <= params.same_angle
             } else {
-                a - b
-            };
-            d.abs() <= KNOWN_RADIUS
+                (a - b).abs() <= params.same_distance
+            }
         })
 }
 
@@ -183,7 +180,10 @@ impl Refiner {
             history[slot] = cost;
             if cost < KNOWN_CHECK && !known.is_empty() {
                 problem.scatter(&self.x, &mut self.full);
-                if let Some(i) = known.iter().position(|k| near(problem, k, &self.full)) {
+                if let Some(i) = known
+                    .iter()
+                    .position(|k| near(problem, params, k, &self.full))
+                {
                     return Refined {
                         x: self.x.clone(),
                         error: error_of(problem, &pose),

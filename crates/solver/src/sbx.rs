@@ -26,8 +26,10 @@ fn beta_of(u: Real, eta: Real) -> Real {
 /// Crosses one variable of two parents within `[lo, hi]` (eq. 19–23), returning the two
 /// children.
 ///
-/// Eq. 19–20 bound β by β_limit, the largest expansion that keeps both children inside the
-/// limits; eq. 21 rescales u so that β ≤ β_limit. The printed eq. 21,
+/// Eq. 19–20 bound β by β_limit; eq. 21 rescales u so that β ≤ β_limit. A child lies at
+/// mid ± β·|P1 − P2|/2, so the paper's bound is conservative by a factor of 2: children
+/// stay within half the distance from the parents' mean to the nearer limit. We keep the
+/// paper's bound. The printed eq. 21,
 /// k = 1/(1 − 0.5/β_limit^(η+1)), is the inverse of the SBX CDF at β_limit for β_limit ≥ 1;
 /// for β_limit < 1 (parents close to a limit) it would turn negative, so we use the CDF
 /// itself, u ← u·CDF(β_limit), which agrees with the paper where the paper's formula is

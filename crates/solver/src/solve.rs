@@ -96,10 +96,7 @@ const SAME_LOCAL: Real = 1e-2;
 /// The same problem, options and seed give the same result on any number of threads.
 pub fn solve(problem: &Problem<'_>, opts: &SolveOptions) -> Result<SolutionSet> {
     let start = Instant::now();
-    let ga_params = match &opts.ga {
-        Some(p) => p.clone(),
-        None => GaParams::for_dof(problem.dim()),
-    };
+    let ga_params = opts.ga.clone().unwrap_or_default().resolve(problem.dim());
     opts.validate()?;
     ga_params.validate()?;
     let mut out = Collector::new(problem, &opts.refine);
@@ -332,6 +329,8 @@ struct Collector<'a> {
     stats: RunStats,
     /// Sum and count of E^J over converged centres.
     correction: (Real, usize),
+    /// Objective of the best niche centre so far (its errors are E_GA).
+    best_centre: Real,
     full: Vec<Real>,
 }
 
@@ -351,6 +350,7 @@ impl<'a> Collector<'a> {
                 ..RunStats::default()
             },
             correction: (0.0, 0),
+            best_centre: Real::INFINITY,
             full: problem.full_buffer(),
         }
     }
@@ -382,10 +382,28 @@ impl<'a> Collector<'a> {
     /// [`Collector::add`] for a start at a GA niche centre: also records the paper's
     /// before-refinement errors E_GA and the joint correction E^J.
     fn add_centre(&mut self, x0: &[Real], before: PoseError, r: &Refined) -> bool {
-        self.stats.ga_position_error = self.stats.ga_position_error.min(before.position);
-        self.stats.ga_orientation_error = self.stats.ga_orientation_error.min(before.orientation);
+        // E_GA is the error pair of the single best centre by the objective, not two minima
+        let f = self.problem.objective().eval(&before);
+        if f < self.best_centre {
+            self.best_centre = f;
+            self.stats.ga_position_error = before.position;
+            self.stats.ga_orientation_error = before.orientation;
+        }
         if r.converged {
-            let d: Real = r.x.iter().zip(x0).map(|(a, b)| wrap_pi(a - b).abs()).sum();
+            let joints = self.problem.chain().joints();
+            let d: Real = self
+                .problem
+                .free_joints()
+                .iter()
+                .zip(r.x.iter().zip(x0))
+                .map(|(&i, (a, b))| {
+                    if joints[i].kind.is_rotational() {
+                        wrap_pi(a - b).abs()
+                    } else {
+                        (a - b).abs()
+                    }
+                })
+                .sum();
             self.correction.0 += d / x0.len() as Real;
             self.correction.1 += 1;
         }
@@ -413,12 +431,16 @@ impl<'a> Collector<'a> {
             return false;
         }
         self.problem.scatter(&r.x, &mut self.full);
-        let Some(q) = map_into_limits(self.problem, &self.full) else {
+        let Some(mut q) = map_into_limits(self.problem, &self.full) else {
             if r.converged {
                 self.stats.out_of_limits += 1;
             }
             return false;
         };
+        // locked joints keep the value the user gave, not a wrapped equivalent
+        for (i, v) in self.problem.locks() {
+            q[i] = v;
+        }
         let error = self
             .problem
             .error_of_pose(&self.problem.chain().fk_unchecked(&q));

@@ -297,6 +297,66 @@ fn absurd_parameters_are_rejected_by_name_not_run() {
 }
 
 #[test]
+fn a_partial_ga_override_keeps_the_problems_own_table_v_sizes() {
+    // regression: fields left out of a RON override used to come from the 6-DOF Table V
+    let (cases, chain) = common::load("arm4");
+    let pose = cases.poses.iter().find(|p| p.reachable).unwrap();
+    let problem = Problem::new(&chain, pose.target()).unwrap();
+    let partial: GaParams = ron::from_str("(t_max: 1)").unwrap();
+    assert_eq!(
+        partial.clone().resolve(4).customers,
+        GaParams::for_dof(4).customers
+    );
+    let opts = SolveOptions {
+        mode: Mode::Paper,
+        ga: Some(partial),
+        ..SolveOptions::default()
+    };
+    let set = solve(&problem, &opts).unwrap();
+    // b = 32, c = 256 for 4 DOF: one generation evaluates c + b + the children, far below
+    // the 2304 + 192 of the 6-DOF table
+    assert!(
+        set.stats.fk_evaluations < 2000,
+        "{}",
+        set.stats.fk_evaluations
+    );
+}
+
+#[test]
+fn elites_filling_the_generation_do_not_empty_the_parent_pool() {
+    let (cases, chain) = common::load("arm4");
+    let pose = cases.poses.iter().find(|p| p.reachable).unwrap();
+    let problem = Problem::new(&chain, pose.target()).unwrap();
+    let tiny = GaParams {
+        businessmen: 50,
+        customers: 4,
+        t_max: 5,
+        ..GaParams::for_dof(4)
+    };
+    let opts = SolveOptions {
+        mode: Mode::Paper,
+        ga: Some(tiny),
+        ..SolveOptions::default()
+    };
+    assert!(matches!(
+        solve(&problem, &opts),
+        Err(modik_solver::Error::InvalidParam { .. })
+    ));
+    let small = GaParams {
+        businessmen: 3,
+        customers: 5,
+        t_max: 5,
+        ..GaParams::for_dof(4)
+    };
+    let opts = SolveOptions {
+        mode: Mode::Paper,
+        ga: Some(small),
+        ..SolveOptions::default()
+    };
+    solve(&problem, &opts).unwrap();
+}
+
+#[test]
 fn a_joint_locked_twice_and_a_target_beyond_any_robot_are_errors() {
     let (_, chain) = common::load("puma560");
     let t = Isometry3::from_parts(Translation3::new(0.5, 0.0, 0.5), UnitQuaternion::identity());
@@ -316,4 +376,23 @@ fn a_joint_locked_twice_and_a_target_beyond_any_robot_are_errors() {
         Problem::new(&chain, far),
         Err(modik_solver::Error::TargetTooFar { .. })
     ));
+}
+
+#[test]
+fn a_lock_outside_minus_pi_pi_is_reported_as_given() {
+    // regression: the limit mapping wrapped locked joints too (5.0 came back as −1.28)
+    let (cases, chain) = common::load("ur5");
+    let j0 = &chain.joints()[0];
+    assert!(j0.upper > 5.0, "the UR5 case has ±2π limits");
+    let pose = cases.poses.iter().find(|p| p.reachable).unwrap();
+    let mut q = pose.solutions[0].clone();
+    q[0] = 5.0;
+    let target = chain.fk(&q).unwrap();
+    let problem = Problem::new(&chain, target)
+        .unwrap()
+        .with_lock(&j0.name, 5.0)
+        .unwrap();
+    let set = solve(&problem, &SolveOptions::default()).unwrap();
+    assert!(!set.solutions.is_empty());
+    assert!(set.solutions.iter().all(|s| s.q[0] == 5.0));
 }
