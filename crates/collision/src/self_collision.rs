@@ -397,7 +397,7 @@ impl SelfCollision {
         let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
         let joints = self.chain.joints();
         let n_samples = options.acm_samples;
-        let mut counts = vec![0usize; candidates.len()];
+        let mut counts = vec![(0usize, 0usize); candidates.len()];
         let mut drawn = 0;
         // drawn block by block from one RNG stream: the same samples as drawing all at once
         while drawn < n_samples {
@@ -418,15 +418,23 @@ impl SelfCollision {
                 })
                 .collect();
             // Counts are sums over samples, so the result does not depend on the thread count.
+            // per pair: samples in real contact (margin 0) and samples within the margin.
+            // "Always" must mean touching in every sample: a pair that is merely within a
+            // large safety margin everywhere could still penetrate, and would go unchecked.
             let block_counts = samples
                 .par_chunks(256)
-                .map(|chunk| -> Result<Vec<usize>> {
-                    let mut counts = vec![0usize; candidates.len()];
+                .map(|chunk| -> Result<Vec<(usize, usize)>> {
+                    let mut counts = vec![(0usize, 0usize); candidates.len()];
                     for q in chunk {
                         self.place(q, |placed| -> Result<()> {
                             for (k, &(a, b)) in candidates.iter().enumerate() {
                                 if self.pair_hits(placed, a, Other::Link(b))? {
-                                    counts[k] += 1;
+                                    counts[k].1 += 1;
+                                    if self.margin <= 0.0
+                                        || self.pair_hits_within(placed, a, Other::Link(b), 0.0)?
+                                    {
+                                        counts[k].0 += 1;
+                                    }
                                 }
                             }
                             Ok(())
@@ -435,21 +443,24 @@ impl SelfCollision {
                     Ok(counts)
                 })
                 .try_reduce(
-                    || vec![0usize; candidates.len()],
+                    || vec![(0usize, 0usize); candidates.len()],
                     |mut x, y| {
-                        x.iter_mut().zip(y).for_each(|(a, b)| *a += b);
+                        x.iter_mut().zip(y).for_each(|(a, b)| {
+                            a.0 += b.0;
+                            a.1 += b.1;
+                        });
                         Ok(x)
                     },
                 )?;
-            counts
-                .iter_mut()
-                .zip(block_counts)
-                .for_each(|(a, b)| *a += b);
+            counts.iter_mut().zip(block_counts).for_each(|(a, b)| {
+                a.0 += b.0;
+                a.1 += b.1;
+            });
         }
-        for (&(a, b), &c) in candidates.iter().zip(&counts) {
-            let reason = if c == n_samples {
+        for (&(a, b), &(touching, near)) in candidates.iter().zip(&counts) {
+            let reason = if touching == n_samples {
                 Reason::Always
-            } else if c == 0 && options.disable_never_colliding {
+            } else if near == 0 && options.disable_never_colliding {
                 Reason::Never
             } else {
                 continue;
@@ -561,8 +572,19 @@ impl SelfCollision {
 
     /// Whether `a` and `b` are at most the margin apart (no depth: cheaper).
     fn pair_hits(&self, placed: &Placed<'_>, a: usize, b: Other) -> Result<bool> {
+        self.pair_hits_within(placed, a, b, self.margin)
+    }
+
+    /// Whether any shape pair of `a` and `b` is closer than `margin`.
+    fn pair_hits_within(
+        &self,
+        placed: &Placed<'_>,
+        a: usize,
+        b: Other,
+        margin: Real,
+    ) -> Result<bool> {
         for (x, y) in self.pair_shapes(placed, a, b) {
-            if within(x, y, self.margin).map_err(|()| self.unsupported(a, self.other_name(b)))? {
+            if within(x, y, margin).map_err(|()| self.unsupported(a, self.other_name(b)))? {
                 return Ok(true);
             }
         }

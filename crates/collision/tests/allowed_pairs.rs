@@ -84,3 +84,23 @@ fn adjacent_pairs_are_kept_even_if_the_file_lacks_them() {
     );
     assert_eq!(sc.allowed().samples, 0);
 }
+
+#[test]
+fn a_larger_safety_margin_never_checks_fewer_pairs() {
+    // regression: "always in collision" was sampled at the safety margin, so pairs merely
+    // within 0.1 m of each other everywhere (PUMA link2–link4) stopped being checked
+    let strict = |margin: f64| CollisionOptions {
+        safety_margin: margin,
+        disable_never_colliding: false,
+        acm_samples: 2_000,
+        ..Default::default()
+    };
+    let tight = checker(&case("puma560"), strict(0.0));
+    let wide = checker(&case("puma560"), strict(0.1));
+    for pair in tight.checked_pairs() {
+        assert!(
+            wide.checked_pairs().contains(&pair),
+            "{pair:?} unchecked at 0.1 m"
+        );
+    }
+}
