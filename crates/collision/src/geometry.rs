@@ -265,7 +265,15 @@ fn mesh_element(
                     vertices.len()
                 )));
             }
-            SharedShape::trimesh(vertices, data.triangles.clone())
+            // a mirroring scale (odd number of negative factors) turns the surface inside
+            // out; reversing each triangle's winding keeps its normals pointing outwards
+            let mirrored = scale.iter().filter(|v| **v < 0.0).count() % 2 == 1;
+            let triangles = if mirrored {
+                data.triangles.iter().map(|&[a, b, c]| [a, c, b]).collect()
+            } else {
+                data.triangles.clone()
+            };
+            SharedShape::trimesh(vertices, triangles)
                 .map_err(|e| degenerate(format!("not a valid triangle mesh: {e}")))?
         }
     };
