@@ -51,9 +51,9 @@ struct Stats {
     generations: u64,
     niches_ga: u64,
     niches_nm: u64,
-    ga_position_error: f64,
-    ga_orientation_error: f64,
-    joint_correction: f64,
+    ga_position_error: Option<f64>,
+    ga_orientation_error: Option<f64>,
+    joint_correction: Option<f64>,
     fk_evaluations: u64,
 }
 

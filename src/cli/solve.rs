@@ -821,9 +821,9 @@ fn table(
             p.index,
             st.niches_ga,
             st.niches_nm,
-            small(st.ga_position_error, 3),
-            small(st.ga_orientation_error, 3),
-            small(st.joint_correction, 3),
+            st.ga_position_error.map_or("-".into(), |v| small(v, 3)),
+            st.ga_orientation_error.map_or("-".into(), |v| small(v, 3)),
+            st.joint_correction.map_or("-".into(), |v| small(v, 3)),
             st.generations,
             st.fk_evaluations,
             p.seconds

@@ -345,12 +345,13 @@ pub(crate) struct StatsRecord {
     pub(crate) niches_ga: usize,
     /// N_NM: solutions after refinement.
     pub(crate) niches_nm: usize,
-    /// E^P_GA of the best niche centre before refinement (m).
-    pub(crate) ga_position_error: f64,
-    /// E^O_GA of the best niche centre before refinement (rad).
-    pub(crate) ga_orientation_error: f64,
-    /// E^J: mean joint change made by refinement (rad).
-    pub(crate) joint_correction: f64,
+    /// E^P_GA of the best niche centre before refinement (m); null when no GA ran.
+    pub(crate) ga_position_error: Option<f64>,
+    /// E^O_GA of the best niche centre before refinement (rad); null when no GA ran.
+    pub(crate) ga_orientation_error: Option<f64>,
+    /// E^J: mean joint change made by refinement (rad); null when no centre was refined
+    /// into a solution.
+    pub(crate) joint_correction: Option<f64>,
     /// FK evaluations.
     pub(crate) fk_evaluations: u64,
 }

@@ -48,12 +48,14 @@ pub struct RunStats {
     pub niches_ga: usize,
     /// N_NM: distinct global solutions after refinement.
     pub niches_nm: usize,
-    /// E^P_GA: smallest position error among niche centres before refinement (m).
-    pub ga_position_error: Real,
-    /// E^O_GA: smallest orientation error among niche centres before refinement (rad).
-    pub ga_orientation_error: Real,
-    /// E^J: mean per-joint change refinement made to the centres that became solutions (rad).
-    pub joint_correction: Real,
+    /// E^P_GA: position error of the best niche centre before refinement (m); `None` when
+    /// no GA ran (fast mode's default, multistart).
+    pub ga_position_error: Option<Real>,
+    /// E^O_GA: orientation error of that centre (rad); `None` when no GA ran.
+    pub ga_orientation_error: Option<Real>,
+    /// E^J: mean per-joint change refinement made to the centres that became solutions
+    /// (rad; m for prismatic joints); `None` when no centre became a solution.
+    pub joint_correction: Option<Real>,
     /// FK evaluations, GA and refinement (a Jacobian evaluation counts as one).
     pub fk_evaluations: u64,
     /// Refinement starts.
@@ -344,11 +346,7 @@ impl<'a> Collector<'a> {
             local_abandoned: Vec::new(),
             known: Vec::new(),
             hits: Vec::new(),
-            stats: RunStats {
-                ga_position_error: Real::INFINITY,
-                ga_orientation_error: Real::INFINITY,
-                ..RunStats::default()
-            },
+            stats: RunStats::default(),
             correction: (0.0, 0),
             best_centre: Real::INFINITY,
             full: problem.full_buffer(),
@@ -386,8 +384,8 @@ impl<'a> Collector<'a> {
         let f = self.problem.objective().eval(&before);
         if f < self.best_centre {
             self.best_centre = f;
-            self.stats.ga_position_error = before.position;
-            self.stats.ga_orientation_error = before.orientation;
+            self.stats.ga_position_error = Some(before.position);
+            self.stats.ga_orientation_error = Some(before.orientation);
         }
         if r.converged {
             let joints = self.problem.chain().joints();
@@ -507,13 +505,9 @@ impl<'a> Collector<'a> {
         self.solutions.sort_by_cached_key(key);
         self.local.sort_by(|a, b| score(a).total_cmp(&score(b)));
         self.local.truncate(MAX_LOCAL_OPTIMA);
-        if !self.stats.ga_position_error.is_finite() {
-            self.stats.ga_position_error = 0.0;
-            self.stats.ga_orientation_error = 0.0;
-        }
         self.stats.niches_nm = self.solutions.len();
         if self.correction.1 > 0 {
-            self.stats.joint_correction = self.correction.0 / self.correction.1 as Real;
+            self.stats.joint_correction = Some(self.correction.0 / self.correction.1 as Real);
         }
         SolutionSet {
             continuum: self.problem.is_redundant(),
