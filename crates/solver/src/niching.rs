@@ -48,6 +48,8 @@ pub struct Niching<'p, 'c> {
     // scratch, reused every generation
     pool: Vec<usize>,
     next: Vec<Real>,
+    best: Vec<Option<usize>>,
+    elites: Vec<usize>,
 }
 
 impl<'p, 'c> Niching<'p, 'c> {
@@ -106,6 +108,8 @@ impl<'p, 'c> Niching<'p, 'c> {
             fk_evals: 0,
             pool: Vec::with_capacity(c),
             next: Vec::with_capacity(c * m),
+            best: Vec::with_capacity(b),
+            elites: Vec::with_capacity(b + 1),
         };
         evaluate(problem, &ga.businessmen, m, &mut ga.bus_f);
         ga.fk_evals += b as u64;
@@ -155,21 +159,27 @@ impl<'p, 'c> Niching<'p, 'c> {
         let progress = (self.t as Real / t_max).min(1.0);
 
         // (4) niche elitism: the best customer of every businessman that has customers
-        let mut best: Vec<Option<usize>> = vec![None; b];
+        let mut best = std::mem::take(&mut self.best);
+        best.clear();
+        best.resize(b, None);
         for (i, &a) in self.assign.iter().enumerate() {
             let slot = &mut best[a as usize];
             if slot.is_none_or(|k| self.cust_f[i] < self.cust_f[k]) {
                 *slot = Some(i);
             }
         }
-        let mut elites: Vec<usize> = best.into_iter().flatten().collect();
+        let mut elites = std::mem::take(&mut self.elites);
+        elites.clear();
+        elites.extend(best.iter().flatten());
+        self.best = best;
         if elites.len() % 2 == 1 {
             elites.push(self.rng.random_range(0..c));
         }
         elites.truncate(c);
+        let n_children = c - elites.len();
+        self.elites = elites;
 
         // (3) tournament selection on the shared fitness into the parent pool
-        let n_children = c - elites.len();
         self.pool.clear();
         for _ in 0..n_children.div_ceil(2) * 2 {
             let mut win = self.rng.random_range(0..c);
@@ -186,27 +196,27 @@ impl<'p, 'c> Niching<'p, 'c> {
         let eta = self.params.eta_start + (self.params.eta_end - self.params.eta_start) * progress;
         let l = ((self.params.crossover_fraction * m as Real).round() as usize).clamp(1, m);
         self.next.clear();
-        for &e in &elites {
+        for &e in &self.elites {
             self.next
                 .extend_from_slice(&self.customers[e * m..(e + 1) * m]);
         }
-        let mut c1 = vec![0.0; m];
-        let mut c2 = vec![0.0; m];
         for pair in self.pool.chunks_exact(2) {
             let (a, bb) = (pair[0], pair[1]);
+            // children are bred straight into the next generation's buffer
+            let len = self.next.len();
+            self.next.resize(len + 2 * m, 0.0);
+            let (c1, c2) = self.next[len..].split_at_mut(m);
             sbx(
                 &self.customers[a * m..(a + 1) * m],
                 &self.customers[bb * m..(bb + 1) * m],
-                &mut c1,
-                &mut c2,
+                c1,
+                c2,
                 &self.lo,
                 &self.hi,
                 l,
                 eta,
                 &mut self.rng,
             );
-            self.next.extend_from_slice(&c1);
-            self.next.extend_from_slice(&c2);
         }
         self.next.truncate(c * m);
 
