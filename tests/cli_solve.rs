@@ -97,6 +97,17 @@ fn json_of(o: &Output) -> Value {
     serde_json::from_str(&stdout(o)).unwrap_or_else(|e| panic!("not JSON ({e}): {}", stdout(o)))
 }
 
+/// `modik solve PUMA --targets FILE --format json`, parsed into the results schema.
+fn solve_targets(file: &Path) -> Results {
+    let v = json_of(&solve(&[
+        "--targets",
+        file.to_str().unwrap(),
+        "--format",
+        "json",
+    ]));
+    serde_json::from_value(v).unwrap()
+}
+
 fn wrap(a: f64) -> f64 {
     (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }
@@ -191,13 +202,7 @@ fn recall_on_a_batch_of_puma_poses_from_a_targets_file() {
     let all = cases("puma560");
     let poses: Vec<Value> = all["poses"].as_array().unwrap()[..10].to_vec();
     let file = targets_file(dir.path(), &poses);
-    let v = json_of(&solve(&[
-        "--targets",
-        file.to_str().unwrap(),
-        "--format",
-        "json",
-    ]));
-    let results: Results = serde_json::from_value(v).unwrap();
+    let results = solve_targets(&file);
     assert_eq!(results.poses.len(), poses.len());
     let chain =
         Chain::from_urdf_str(&std::fs::read_to_string(puma()).unwrap(), None, None).unwrap();
@@ -233,8 +238,7 @@ fn unreachable_pose_exits_zero_with_no_solutions_local_optima_and_a_note() {
         .collect();
     assert_eq!(unreachable.len(), 2);
     let file = targets_file(dir.path(), &unreachable);
-    let v = json_of(&solve(&["--targets", file.to_str().unwrap()]));
-    let results: Results = serde_json::from_value(v).unwrap();
+    let results = solve_targets(&file);
     for p in &results.poses {
         assert!(p.solutions.is_empty());
         assert!(!p.local_optima.is_empty());
@@ -464,13 +468,7 @@ fn position_only_targets_and_locks() {
     let file = dir.path().join("lock.json");
     let targets = json!({"poses": [{"matrix": pose["T"], "lock": {"joint4": gt[0][3]}}]});
     std::fs::write(&file, targets.to_string()).unwrap();
-    let v = json_of(&solve(&[
-        "--targets",
-        file.to_str().unwrap(),
-        "--format",
-        "json",
-    ]));
-    let results: Results = serde_json::from_value(v).unwrap();
+    let results = solve_targets(&file);
     let sols = &results.poses[0].solutions;
     assert!(sols.iter().all(|s| (s.q[3] - gt[0][3]).abs() < 1e-12));
     assert!(

@@ -280,25 +280,9 @@ fn scene(
         .link_poses(q, &mut poses)
         .context("drawing a solution")?;
     let mut outlines: Vec<(f64, Outline)> = Vec::new();
-    for ((pose, link_shapes), frame) in poses.iter().zip(shapes).zip(chain.links()) {
-        for (origin, shape) in link_shapes {
-            let (depth, points) = silhouette(view, &(pose * origin), shape);
-            let name = frame.name.clone();
-            let obstacle = false;
-            outlines.push((
-                depth,
-                Outline {
-                    points,
-                    name,
-                    obstacle,
-                },
-            ));
-        }
-    }
-    for (name, pose, shape) in obstacles {
+    let mut outline = |pose: &Isometry3<f64>, shape, name: &str, obstacle: bool| {
         let (depth, points) = silhouette(view, pose, shape);
-        let name = name.clone();
-        let obstacle = true;
+        let name = name.to_string();
         outlines.push((
             depth,
             Outline {
@@ -307,6 +291,14 @@ fn scene(
                 obstacle,
             },
         ));
+    };
+    for ((pose, link_shapes), frame) in poses.iter().zip(shapes).zip(chain.links()) {
+        for (origin, shape) in link_shapes {
+            outline(&(pose * origin), shape, &frame.name, false);
+        }
+    }
+    for (name, pose, shape) in obstacles {
+        outline(pose, shape, name, true);
     }
     outlines.sort_by(|a, b| a.0.total_cmp(&b.0));
     // the path is the base link, then each path link in order, up to the tip link

@@ -82,12 +82,7 @@ proptest! {
     ) {
         let (name, chain) = &CHAINS[which];
         // keep h away from the limits so q ± h stays meaningful
-        let q: Vec<Real> = chain
-            .joints()
-            .iter()
-            .zip(&u)
-            .map(|(j, &t)| j.lower + 1e-3 + t * (j.range() - 2e-3))
-            .collect();
+        let q = q_in_limits(chain, &u, 1e-3);
         let mut jac = Matrix6xX::zeros(chain.dof());
         let tip = chain.jacobian(&q, &mut jac).unwrap();
         prop_assert_eq!(tip, chain.fk(&q).unwrap());
@@ -96,6 +91,16 @@ proptest! {
         prop_assert!(err <= TOL, "{}: |J - J_fd|_max = {:e} at q = {:?}\nJ = {}\nJ_fd = {}",
             name, err, q, jac, fd);
     }
+}
+
+/// The joint vector at fractions `u` ∈ [0, 1] of each joint's range, `margin` inside it.
+fn q_in_limits(chain: &Chain, u: &[f64], margin: Real) -> Vec<Real> {
+    chain
+        .joints()
+        .iter()
+        .zip(u)
+        .map(|(j, &t)| j.lower + margin + t * (j.range() - 2.0 * margin))
+        .collect()
 }
 
 /// FK the slow, obvious way: `origin_1·motion_1(q_1)·…·origin_n·motion_n(q_n)·tip_offset`, and
@@ -121,12 +126,7 @@ proptest! {
         u in prop::collection::vec(0.0..1.0f64, 6),
     ) {
         let (name, chain) = &CHAINS[which];
-        let q: Vec<Real> = chain
-            .joints()
-            .iter()
-            .zip(&u)
-            .map(|(j, &t)| j.lower + t * j.range())
-            .collect();
+        let q = q_in_limits(chain, &u, 0.0);
         let (frames, tip) = reference_frames(chain, &q);
         let fk = chain.fk(&q).unwrap();
         prop_assert!(max_diff(&fk, &tip) < 1e-12, "{}: fk {} vs {}", name, fk, tip);

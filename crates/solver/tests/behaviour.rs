@@ -7,6 +7,15 @@ use modik_kinematics::{Chain, pose_error};
 use modik_solver::ground_truth::{compare, same_solution};
 use modik_solver::{GaParams, Mode, Niching, Problem, SolveOptions, solve, wrap_pi};
 
+/// Paper mode with these GA parameters.
+fn paper_with(ga: GaParams) -> SolveOptions {
+    SolveOptions {
+        mode: Mode::Paper,
+        ga: Some(ga),
+        ..SolveOptions::default()
+    }
+}
+
 /// Planar arm in the xy plane with links `lengths`, continuous joints about z.
 fn planar(lengths: &[f64]) -> Chain {
     let mut links = String::from(r#"<link name="l0"/>"#);
@@ -307,11 +316,7 @@ fn a_partial_ga_override_keeps_the_problems_own_table_v_sizes() {
         partial.clone().resolve(4).customers,
         GaParams::for_dof(4).customers
     );
-    let opts = SolveOptions {
-        mode: Mode::Paper,
-        ga: Some(partial),
-        ..SolveOptions::default()
-    };
+    let opts = paper_with(partial);
     let set = solve(&problem, &opts).unwrap();
     // b = 32, c = 256 for 4 DOF: one generation evaluates c + b + the children, far below
     // the 2304 + 192 of the 6-DOF table
@@ -333,11 +338,7 @@ fn elites_filling_the_generation_do_not_empty_the_parent_pool() {
         t_max: 5,
         ..GaParams::for_dof(4)
     };
-    let opts = SolveOptions {
-        mode: Mode::Paper,
-        ga: Some(tiny),
-        ..SolveOptions::default()
-    };
+    let opts = paper_with(tiny);
     assert!(matches!(
         solve(&problem, &opts),
         Err(modik_solver::Error::InvalidParam { .. })
@@ -348,11 +349,7 @@ fn elites_filling_the_generation_do_not_empty_the_parent_pool() {
         t_max: 5,
         ..GaParams::for_dof(4)
     };
-    let opts = SolveOptions {
-        mode: Mode::Paper,
-        ga: Some(small),
-        ..SolveOptions::default()
-    };
+    let opts = paper_with(small);
     solve(&problem, &opts).unwrap();
 }
 
