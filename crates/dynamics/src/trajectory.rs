@@ -109,9 +109,7 @@ impl Trajectory {
         model.check_vector("q1", q1)?;
         let delta = displacement(model, q0, q1);
         let still = delta.iter().all(|d| *d == 0.0);
-        if !(0.0..=MAX_DURATION).contains(&duration)
-            || (duration == 0.0 && !still)
-        {
+        if !(0.0..=MAX_DURATION).contains(&duration) || (duration == 0.0 && !still) {
             return Err(Error::BadDuration(duration));
         }
         Ok(Trajectory {
