@@ -1,0 +1,102 @@
+//! The picture of one pose: one panel per solution (or per local optimum when nothing was
+//! found), with the header saying what is drawn.
+
+use std::fmt::Write as _;
+
+use anyhow::Result;
+use modik_collision::Obstacles;
+
+use super::config::SolveConfig;
+use super::report::{contact_cell, describe_target, small};
+use super::run::PoseOutcome;
+use crate::cli::picture::{self, Panel};
+use crate::cli::targets::pose_seed;
+
+/// The SVG of pose `index`, whose outcome is `solved`.
+pub(super) fn picture_svg(
+    config: &SolveConfig,
+    index: usize,
+    solved: &PoseOutcome,
+) -> Result<String> {
+    let robot = &config.robot;
+    let options = &config.options;
+    let spec = &solved.target;
+    let chain = &robot.chain;
+    let set = &solved.set;
+    // local optima stand in when nothing was found, not when collisions removed everything
+    let (list, kind) = if set.solutions.is_empty() && solved.dropped == 0 {
+        (&set.local_optima, "local optimum")
+    } else {
+        (&set.solutions, "solution")
+    };
+    let panels: Vec<Panel> = list
+        .iter()
+        .take(picture::MAX_PANELS)
+        .enumerate()
+        .map(|(k, s)| {
+            let values: Vec<String> =
+                s.q.iter()
+                    .zip(chain.joints())
+                    .map(|(v, j)| {
+                        if j.kind.is_rotational() {
+                            format!("{:.1}°", v.to_degrees())
+                        } else {
+                            format!("{v:.3} m")
+                        }
+                    })
+                    .collect();
+            // contacts are aligned with the solutions, not with the local optima
+            let contact = if kind == "solution" {
+                solved.contact(k)
+            } else {
+                None
+            };
+            let mut detail = format!(
+                "E_P {} m, E_O {} rad",
+                small(s.error.position, 1),
+                small(s.error.orientation, 1)
+            );
+            if let Some(c) = contact {
+                let _ = write!(detail, " · collision: {}", contact_cell(c));
+            }
+            Panel {
+                title: format!("{kind} {} of {}", k + 1, list.len()),
+                values,
+                detail,
+                q: s.q.clone(),
+                colliding: contact
+                    .flatten()
+                    .map(|c| vec![c.a.clone(), c.b.clone()])
+                    .unwrap_or_default(),
+            }
+        })
+        .collect();
+    let count = set.solutions.len();
+    let header = vec![
+        format!(
+            "{}: {} -> {}, pose {index}",
+            chain.name(),
+            chain.base_link(),
+            chain.tip_link()
+        ),
+        describe_target(spec),
+        if count == 0 && solved.dropped > 0 {
+            format!(
+                "all {} solutions collide (--collision-free-only): nothing to draw",
+                solved.dropped
+            )
+        } else if count == 0 {
+            "no solution: the pose looks out of reach; the closest local optima are drawn".into()
+        } else {
+            format!(
+                "{count} solution{} · mode {} · seed {}",
+                if count == 1 { "" } else { "s" },
+                options.mode.as_str(),
+                pose_seed(options.seed, index)
+            )
+        },
+    ];
+    let none = Obstacles::default();
+    let obstacles = config.collision.as_ref().map_or(&none, |c| &c.obstacles);
+    picture::draw_svg(robot, &spec.target, &header, &panels, obstacles)
+}

@@ -1,0 +1,341 @@
+//! Reporting a solve: the results JSON (DESIGN.md schema), the notes a pose needs, the table
+//! for people, and where each goes (`--out`, `--picture`, stdout).
+
+use std::fmt::Write as _;
+
+use anyhow::Result;
+use modik_collision::Contact;
+use modik_kinematics::{Chain, JointKind};
+use modik_solver::SolutionSet;
+
+use super::args::SolveFormat;
+use super::config::SolveConfig;
+use super::panels;
+use super::run::PoseOutcome;
+use crate::cli::common::print_stdout;
+use crate::cli::picture::{self, PictureFormat};
+use crate::cli::targets::{PoseResult, Results, SolutionRecord, StatsRecord, Target, TargetSpec};
+
+/// Writes `--out`, `--picture` and stdout, in that order.
+pub(crate) fn emit(config: &SolveConfig, outcomes: &[PoseOutcome]) -> Result<()> {
+    let results = results(config, outcomes);
+    let json = serde_json::to_string_pretty(&results)? + "\n";
+    if let Some(out) = &config.out {
+        out.write(json.as_bytes())?;
+        eprintln!("wrote {}", out.path().display());
+    }
+    if let Some(request) = &config.picture {
+        let k = request.pose;
+        let svg = panels::picture_svg(config, k, &outcomes[k])?;
+        let bytes = match request.format {
+            PictureFormat::Svg => svg.into_bytes(),
+            PictureFormat::Png => picture::svg_to_png(&svg)?,
+        };
+        request.file.write(&bytes)?;
+        eprintln!("wrote {}", request.file.path().display());
+    }
+    match config.stdout {
+        Some(SolveFormat::Table) => print_stdout(&table(config, &results, outcomes)),
+        Some(SolveFormat::Json) => print_stdout(&json),
+        None => Ok(()),
+    }
+}
+
+/// The results JSON of the run (DESIGN.md schema).
+fn results(config: &SolveConfig, outcomes: &[PoseOutcome]) -> Results {
+    let chain = config.chain();
+    let options = &config.options;
+    Results {
+        robot: chain.name().to_string(),
+        base: chain.base_link().to_string(),
+        tip: chain.tip_link().to_string(),
+        joints: chain.joint_names().iter().map(|s| s.to_string()).collect(),
+        mode: options.mode.as_str().to_string(),
+        seed: options.seed,
+        poses: outcomes
+            .iter()
+            .enumerate()
+            .map(|(index, outcome)| {
+                let set = &outcome.set;
+                let mut solutions: Vec<SolutionRecord> =
+                    set.solutions.iter().map(SolutionRecord::from).collect();
+                if let Some(contacts) = &outcome.contacts {
+                    for (s, c) in solutions.iter_mut().zip(contacts) {
+                        s.collision_free = Some(c.is_none());
+                    }
+                }
+                PoseResult {
+                    index,
+                    seconds: set.stats.seconds,
+                    solutions,
+                    local_optima: set.local_optima.iter().map(SolutionRecord::from).collect(),
+                    continuum: set.continuum,
+                    note: pose_note(chain, outcome),
+                    stats: StatsRecord::from(&set.stats),
+                }
+            })
+            .collect(),
+    }
+}
+
+/// What needs saying about a pose: every solution collides, or it looks out of reach.
+fn pose_note(chain: &Chain, outcome: &PoseOutcome) -> Option<String> {
+    if outcome.dropped > 0 {
+        let kept = outcome.set.solutions.len();
+        return Some(format!(
+            "{} of {} solutions collide and were left out (--collision-free-only)",
+            outcome.dropped,
+            outcome.dropped + kept
+        ));
+    }
+    reach_note(chain, &outcome.target, &outcome.set)
+}
+
+/// A note for a pose without solutions: it looks out of reach, with the evidence.
+fn reach_note(chain: &Chain, spec: &TargetSpec, set: &SolutionSet) -> Option<String> {
+    if !set.solutions.is_empty() {
+        return None;
+    }
+    let mut note = "no solution found: the pose looks out of reach".to_string();
+    let distance = spec.target.position().norm();
+    let reach = chain.lambda_kc();
+    // λ_KC bounds the tip's distance from the base origin when no joint slides
+    let rotational = chain.joints().iter().all(|j| j.kind.is_rotational());
+    if rotational && distance > reach {
+        let _ = write!(
+            note,
+            " (it is {distance:.3} m from the base origin; the chain's links add up to {reach:.3} m)"
+        );
+    }
+    if let Some(best) = set.local_optima.first() {
+        let _ = write!(
+            note,
+            "; closest local optimum: E_P = {} m, E_O = {} rad",
+            small(best.error.position, 3),
+            small(best.error.orientation, 3)
+        );
+    }
+    Some(note)
+}
+
+/// A joint value for people: degrees (or radians) for rotational joints, metres otherwise.
+fn joint_value(kind: JointKind, v: f64, radians: bool) -> f64 {
+    if kind.is_rotational() && !radians {
+        v.to_degrees()
+    } else {
+        v
+    }
+}
+
+/// An error or statistic for people: fixed point from 0.01 up, else scientific with a
+/// signed two-digit exponent, so columns line up (`0.035`, `2.0e-11`, `0`).
+pub(super) fn small(v: f64, digits: usize) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else if v.abs() >= 0.01 {
+        format!("{v:.prec$}", prec = digits + 1)
+    } else {
+        let s = format!("{v:.digits$e}");
+        match s.split_once('e') {
+            Some((m, e)) => {
+                let e: i32 = e.parse().unwrap_or(0);
+                format!("{m}e{}{:02}", if e < 0 { '-' } else { '+' }, e.abs())
+            }
+            None => s,
+        }
+    }
+}
+
+pub(super) fn describe_target(spec: &TargetSpec) -> String {
+    let p = spec.target.position();
+    let xyz = format!("xyz ({:.4}, {:.4}, {:.4}) m", p.x, p.y, p.z);
+    match &spec.target {
+        Target::Pose(t) => {
+            let (r, pi, y) = t.rotation.euler_angles();
+            format!(
+                "{xyz}, rpy ({:.2}°, {:.2}°, {:.2}°)",
+                r.to_degrees(),
+                pi.to_degrees(),
+                y.to_degrees()
+            )
+        }
+        Target::Position(_) => format!("{xyz}, orientation free"),
+    }
+}
+
+/// The collision column of one solution: `free`, or the first colliding pair.
+pub(super) fn contact_cell(c: Option<&Contact>) -> String {
+    match c {
+        None => "free".into(),
+        Some(c) if c.obstacle => format!("{} x obstacle {}", c.a, c.b),
+        Some(c) => format!("{} x {}", c.a, c.b),
+    }
+}
+
+/// The table for people: the chain, the options, per pose its solutions, local optima and
+/// note, then the run statistics.
+fn table(config: &SolveConfig, results: &Results, outcomes: &[PoseOutcome]) -> String {
+    let chain = config.chain();
+    let options = &config.options;
+    let radians = config.radians;
+    let collision = config
+        .collision
+        .as_ref()
+        .map(|c| (&c.checker, c.obstacles.obstacles.len()));
+    let mut s = String::new();
+    let joints = chain.joints();
+    let unit = if radians { "rad" } else { "deg" };
+    let legend: Vec<String> = joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let u = if j.kind.is_rotational() { unit } else { "m" };
+            format!("q{} {} ({u})", i + 1, j.name)
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "{}: {} -> {}, {} joints: {}",
+        chain.name(),
+        chain.base_link(),
+        chain.tip_link(),
+        chain.dof(),
+        legend.join(", ")
+    );
+    let _ = writeln!(
+        s,
+        "mode {}, seed {}, global when E_P <= {:e} m and E_O <= {:e} rad",
+        options.mode.as_str(),
+        options.seed,
+        options.refine.position_tol,
+        options.refine.orientation_tol
+    );
+    if let Some((checker, obstacles)) = collision {
+        let _ = writeln!(
+            s,
+            "collision checking: {} link pairs, {obstacles} obstacle{}, safety margin {} m",
+            checker.checked_pairs().len(),
+            if obstacles == 1 { "" } else { "s" },
+            checker.safety_margin()
+        );
+    }
+    let header = {
+        let mut h = format!("  {:>4}", "#");
+        for i in 0..joints.len() {
+            let _ = write!(h, " {:>9}", format!("q{}", i + 1));
+        }
+        let _ = write!(h, "  {:>9}  {:>9}", "E_P (m)", "E_O (rad)");
+        h
+    };
+    let solution_header = if collision.is_some() {
+        format!("{header}  first collision")
+    } else {
+        header.clone()
+    };
+    let row = |label: &str, r: &SolutionRecord| {
+        let mut line = format!("  {label:>4}");
+        for (v, j) in r.q.iter().zip(joints) {
+            let _ = write!(line, " {:>9.3}", joint_value(j.kind, *v, radians));
+        }
+        let _ = write!(
+            line,
+            "  {:>9}  {:>9}",
+            small(r.position_error, 1),
+            small(r.orientation_error, 1)
+        );
+        line
+    };
+    for (pose, outcome) in results.poses.iter().zip(outcomes) {
+        let job = &outcome.target;
+        let _ = writeln!(s, "\npose {}: {}", pose.index, describe_target(job));
+        if !job.locks.is_empty() {
+            let locks: Vec<String> = job
+                .locks
+                .iter()
+                .map(|(n, v)| {
+                    let kind = joints
+                        .iter()
+                        .find(|j| &j.name == n)
+                        .map_or(JointKind::Prismatic, |j| j.kind);
+                    let u = if kind.is_rotational() { unit } else { "m" };
+                    format!("{n} = {:.3} {u}", joint_value(kind, *v, radians))
+                })
+                .collect();
+            let _ = writeln!(s, "  locked: {}", locks.join(", "));
+        }
+        let n = pose.solutions.len();
+        let _ = writeln!(
+            s,
+            "  {n} solution{}{}",
+            if n == 1 { "" } else { "s" },
+            if pose.continuum {
+                " (samples of a continuum: more free joints than task constraints)"
+            } else {
+                ""
+            }
+        );
+        if n > 0 {
+            let _ = writeln!(s, "{solution_header}");
+            for (k, r) in pose.solutions.iter().enumerate() {
+                let mut line = row(&(k + 1).to_string(), r);
+                if let Some(contact) = outcome.contact(k) {
+                    let _ = write!(line, "  {}", contact_cell(contact));
+                }
+                let _ = writeln!(s, "{line}");
+            }
+        }
+        if !pose.local_optima.is_empty() {
+            let _ = writeln!(
+                s,
+                "  local optima (not solutions: refinement stopped above the tolerances):"
+            );
+            let _ = writeln!(s, "{header}");
+            for (k, r) in pose.local_optima.iter().enumerate() {
+                let _ = writeln!(s, "{}", row(&format!("L{}", k + 1), r));
+            }
+        }
+        if let Some(note) = &pose.note {
+            let _ = writeln!(s, "  note: {note}");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nrun statistics (the paper's Tables VI-IX columns; E^J in rad)"
+    );
+    let _ = writeln!(
+        s,
+        "  {:>4} {:>6} {:>6} {:>11} {:>12} {:>9} {:>6} {:>10} {:>9}",
+        "pose", "N_GA", "N_NM", "E^P_GA (m)", "E^O_GA (rad)", "E^J", "gens", "FK evals", "time (s)"
+    );
+    for p in &results.poses {
+        let st = &p.stats;
+        let _ = writeln!(
+            s,
+            "  {:>4} {:>6} {:>6} {:>11} {:>12} {:>9} {:>6} {:>10} {:>9.3}",
+            p.index,
+            st.niches_ga,
+            st.niches_nm,
+            st.ga_position_error.map_or("-".into(), |v| small(v, 3)),
+            st.ga_orientation_error.map_or("-".into(), |v| small(v, 3)),
+            st.joint_correction.map_or("-".into(), |v| small(v, 3)),
+            st.generations,
+            st.fk_evaluations,
+            p.seconds
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn small_numbers_print_aligned() {
+        assert_eq!(small(0.0, 1), "0");
+        assert_eq!(small(2.0242e-11, 1), "2.0e-11");
+        assert_eq!(small(0.0348, 3), "0.0348");
+        assert_eq!(small(2.197, 1), "2.20");
+        assert_eq!(small(9.99e-3, 1), "1.0e-02");
+    }
+}
