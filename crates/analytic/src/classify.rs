@@ -1,0 +1,333 @@
+//! Which closed-form family a chain belongs to, from its joint axes at home.
+//!
+//! Only relations between *consecutive* axes are used (a parallel run, a concurrent
+//! triple, an intersecting pair): joint motions between them move them together, so the
+//! relations hold in every configuration, not only at home.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::Real;
+use crate::poe::Screw;
+
+/// Tolerances of the classification.
+///
+/// Axes are parallel when the sine of their angle is ≤ `angle`; lines meet when their
+/// distance is ≤ `distance`. The defaults (1e-9 rad, 1e-9 m) accept rounding of URDF
+/// numbers (an `rpy` of `1.57079632679` is 5e-12 rad from π/2) and reject any real offset,
+/// so the closed-form answers are exact to rounding and Newton polish only cleans them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    /// Largest sine of the angle between parallel axes (default: 1e-9).
+    pub angle: Real,
+    /// Largest distance between meeting lines, m (default: 1e-9).
+    pub distance: Real,
+}
+
+impl Default for Tolerance {
+    fn default() -> Self {
+        Tolerance {
+            angle: 1e-9,
+            distance: 1e-9,
+        }
+    }
+}
+
+/// How the first three joints of a spherical-wrist chain place the wrist centre.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Position {
+    /// Joints 2 and 3 parallel (PUMA 560): SP4, SP3, SP1.
+    Parallel23,
+    /// Joints 1 and 2 parallel: SP4, SP3, SP1.
+    Parallel12,
+    /// Joints 1 and 2 meet (a shoulder; iiwa14 with joint 3 locked): SP3, SP2.
+    Intersecting12,
+    /// Joints 2 and 3 meet: SP3, SP2.
+    Intersecting23,
+    /// No special relation: SP5.
+    General,
+}
+
+/// A closed-form family.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Family {
+    /// 6R, three consecutive axes meeting in a point (at the tip, or at the base when the
+    /// chain is solved reversed); the position part by [`Position`]; the wrist by SP2, SP1.
+    SphericalWrist(Position),
+    /// 6R, axes 2–4 parallel (or 3–5, reversed). With axes 5 and 6 meeting (UR5) the
+    /// equations decouple (SP4, SP4, SP1); otherwise SP6. Then SP1, SP3, SP1.
+    ThreeParallel {
+        /// Whether axes 5 and 6 meet.
+        intersecting: bool,
+    },
+    /// 4R, axes 2–4 parallel (or 1–3, reversed), axis 1 not: full-pose targets on the
+    /// 4-D reachable set (the waist angle, the pivot sum, then a planar 2-link).
+    FourDofParallel,
+}
+
+impl Family {
+    /// Short name, as in `"method": "analytic:<name>"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::SphericalWrist(Position::Parallel23 | Position::Parallel12) => {
+                "spherical-wrist+2-parallel"
+            }
+            Family::SphericalWrist(Position::Intersecting12 | Position::Intersecting23) => {
+                "spherical-wrist+2-intersecting"
+            }
+            Family::SphericalWrist(Position::General) => "spherical-wrist",
+            Family::ThreeParallel { intersecting: true } => "3-parallel+2-intersecting",
+            Family::ThreeParallel {
+                intersecting: false,
+            } => "3-parallel",
+            Family::FourDofParallel => "4r-1+3-parallel",
+        }
+    }
+
+    /// The subproblems, in solving order.
+    #[must_use]
+    pub fn subproblems(self) -> &'static str {
+        match self {
+            Family::SphericalWrist(Position::Parallel23 | Position::Parallel12) => {
+                "SP4, SP3, SP1 (wrist centre); SP2, SP1 (wrist)"
+            }
+            Family::SphericalWrist(Position::Intersecting12 | Position::Intersecting23) => {
+                "SP3, SP2 (wrist centre); SP2, SP1 (wrist)"
+            }
+            Family::SphericalWrist(Position::General) => "SP5 (wrist centre); SP2, SP1 (wrist)",
+            Family::ThreeParallel { intersecting: true } => {
+                "SP4, SP4, SP1 (joints 1, 5, 6); SP1 (sum of 2–4); SP3, SP1 (planar)"
+            }
+            Family::ThreeParallel {
+                intersecting: false,
+            } => "SP6 (joints 1, 5); SP1 (joint 6); SP1 (sum of 2–4); SP3, SP1 (planar)",
+            Family::FourDofParallel => "SP1 (joint 1); SP1 (sum of 2–4); SP3, SP1 (planar)",
+        }
+    }
+}
+
+impl std::fmt::Display for Family {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Geometry a family's solver needs besides the screws.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Anchor {
+    /// The wrist centre.
+    Wrist {
+        centre: Vector3<Real>,
+        /// The meeting point of the intersecting pair, for `Intersecting*`.
+        shoulder: Vector3<Real>,
+    },
+    /// The parallel direction and a point on axes 5 and 6 (their meeting point, or a point
+    /// on axis 6).
+    Parallel { n: Vector3<Real>, x: Vector3<Real> },
+}
+
+/// The result of classification: family, solving direction and anchors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Plan {
+    pub(crate) family: Family,
+    /// Solve the reversed chain (the family's structure is at the base).
+    pub(crate) reversed: bool,
+    pub(crate) anchor: Anchor,
+}
+
+fn parallel(a: &Screw, b: &Screw, tol: &Tolerance) -> bool {
+    a.axis.cross(&b.axis).norm() <= tol.angle
+}
+
+/// The meeting point of two non-parallel lines, if they meet.
+fn meet(a: &Screw, b: &Screw, tol: &Tolerance) -> Option<Vector3<Real>> {
+    if parallel(a, b, tol) {
+        return None;
+    }
+    concurrent(&[a, b], tol)
+}
+
+/// The point closest to all the lines, if it lies within `tol.distance` of each.
+fn concurrent(lines: &[&Screw], tol: &Tolerance) -> Option<Vector3<Real>> {
+    let mut m = Matrix3::zeros();
+    let mut rhs = Vector3::zeros();
+    for l in lines {
+        let proj = Matrix3::identity() - l.axis * l.axis.transpose();
+        m += proj;
+        rhs += proj * l.point;
+    }
+    let c = m.try_inverse()? * rhs;
+    lines
+        .iter()
+        .all(|l| distance_to_line(l, &c) <= tol.distance)
+        .then_some(c)
+}
+
+fn distance_to_line(l: &Screw, x: &Vector3<Real>) -> Real {
+    let d = x - l.point;
+    (d - l.axis * l.axis.dot(&d)).norm()
+}
+
+/// Axes `i` and `i + 1` on one line: the chain has lost a degree of freedom.
+pub(crate) fn collinear_pair(s: &[Screw], tol: &Tolerance) -> Option<usize> {
+    (0..s.len().saturating_sub(1)).find(|&i| {
+        parallel(&s[i], &s[i + 1], tol) && distance_to_line(&s[i], &s[i + 1].point) <= tol.distance
+    })
+}
+
+/// Spherical wrist at joints 4–6 of `s` (6 screws), with the position variant.
+fn spherical_wrist(s: &[Screw], tol: &Tolerance) -> Option<(Position, Anchor)> {
+    let wrist = [&s[3], &s[4], &s[5]];
+    if parallel(wrist[0], wrist[1], tol) || parallel(wrist[1], wrist[2], tol) {
+        return None;
+    }
+    let centre = concurrent(&wrist, tol)?;
+    let anchor = |shoulder| Anchor::Wrist { centre, shoulder };
+    if parallel(&s[1], &s[2], tol) {
+        return Some((Position::Parallel23, anchor(centre)));
+    }
+    if parallel(&s[0], &s[1], tol) {
+        return Some((Position::Parallel12, anchor(centre)));
+    }
+    if let Some(o) = meet(&s[0], &s[1], tol) {
+        return Some((Position::Intersecting12, anchor(o)));
+    }
+    if let Some(o) = meet(&s[1], &s[2], tol) {
+        return Some((Position::Intersecting23, anchor(o)));
+    }
+    Some((Position::General, anchor(centre)))
+}
+
+/// Axes 2–4 of `s` (6 screws) parallel.
+fn three_parallel(s: &[Screw], tol: &Tolerance) -> Option<(bool, Anchor)> {
+    if !(parallel(&s[1], &s[2], tol) && parallel(&s[2], &s[3], tol)) {
+        return None;
+    }
+    // the parallel run must not swallow a neighbour (a planar 4R), and SP6 needs joints
+    // 1 and 5 to leave the plane
+    if parallel(&s[0], &s[1], tol) || parallel(&s[3], &s[4], tol) {
+        return None;
+    }
+    let n = s[1].axis;
+    match meet(&s[4], &s[5], tol) {
+        Some(c) => Some((true, Anchor::Parallel { n, x: c })),
+        None => Some((false, Anchor::Parallel { n, x: s[5].point })),
+    }
+}
+
+/// The first family that fits `s` (the free screws in chain order), trying the chain as
+/// it is and reversed; `None` when none does.
+pub(crate) fn classify(s: &[Screw], tol: &Tolerance) -> Option<Plan> {
+    let rev: Vec<Screw> = s.iter().rev().copied().collect();
+    match s.len() {
+        6 => {
+            let forward = spherical_wrist(s, tol);
+            let backward = spherical_wrist(&rev, tol);
+            // special position variants first: they need fewer, better-conditioned steps
+            let plan = |(p, a): (Position, Anchor), reversed| Plan {
+                family: Family::SphericalWrist(p),
+                reversed,
+                anchor: a,
+            };
+            let special =
+                |x: &Option<(Position, Anchor)>| x.is_some_and(|(p, _)| p != Position::General);
+            if special(&forward) {
+                return forward.map(|x| plan(x, false));
+            }
+            if special(&backward) {
+                return backward.map(|x| plan(x, true));
+            }
+            let parallel_plan = |(i, a): (bool, Anchor), reversed| Plan {
+                family: Family::ThreeParallel { intersecting: i },
+                reversed,
+                anchor: a,
+            };
+            let fwd3 = three_parallel(s, tol);
+            let bwd3 = three_parallel(&rev, tol);
+            if let Some(x) = fwd3.filter(|x| x.0) {
+                return Some(parallel_plan(x, false));
+            }
+            if let Some(x) = bwd3.filter(|x| x.0) {
+                return Some(parallel_plan(x, true));
+            }
+            if let Some(x) = forward {
+                return Some(plan(x, false));
+            }
+            if let Some(x) = backward {
+                return Some(plan(x, true));
+            }
+            fwd3.map(|x| parallel_plan(x, false))
+                .or_else(|| bwd3.map(|x| parallel_plan(x, true)))
+        }
+        4 => {
+            let fits = |s: &[Screw]| {
+                parallel(&s[1], &s[2], tol)
+                    && parallel(&s[2], &s[3], tol)
+                    && !parallel(&s[0], &s[1], tol)
+            };
+            let plan = |reversed, s: &[Screw]| Plan {
+                family: Family::FourDofParallel,
+                reversed,
+                anchor: Anchor::Parallel {
+                    n: s[1].axis,
+                    x: s[3].point,
+                },
+            };
+            if fits(s) {
+                Some(plan(false, s))
+            } else if fits(&rev) {
+                Some(plan(true, &rev))
+            } else {
+                None
+            }
+        }
+        _ => None,
+    }
+}
+
+/// Why a chain of `dof` free joints fits no family (for the error message).
+pub(crate) fn explain(s: &[Screw], tol: &Tolerance) -> String {
+    match s.len() {
+        6 => {
+            let mut found = Vec::new();
+            for i in 0..4 {
+                if let Some(c) = concurrent(&[&s[i], &s[i + 1], &s[i + 2]], tol)
+                    && !parallel(&s[i], &s[i + 1], tol)
+                {
+                    found.push(format!(
+                        "axes {}–{} meet at ({:.3}, {:.3}, {:.3})",
+                        i + 1,
+                        i + 3,
+                        c.x,
+                        c.y,
+                        c.z
+                    ));
+                }
+            }
+            for i in 0..5 {
+                if parallel(&s[i], &s[i + 1], tol) {
+                    found.push(format!("axes {} and {} are parallel", i + 1, i + 2));
+                } else if meet(&s[i], &s[i + 1], tol).is_some() {
+                    found.push(format!("axes {} and {} meet", i + 1, i + 2));
+                }
+            }
+            let have = if found.is_empty() {
+                "no two consecutive axes meet or are parallel (a general 6R)".to_string()
+            } else {
+                found.join(", ")
+            };
+            format!(
+                "no closed-form family fits: it needs three consecutive axes meeting in a \
+                 point at the tip or the base (a spherical wrist) or axes 2–4 or 3–5 parallel; \
+                 here {have}"
+            )
+        }
+        4 => "no closed-form family fits: a 4R needs axes 2–4 (or 1–3) parallel and the \
+              remaining axis not"
+            .to_string(),
+        n => format!(
+            "the analytic families cover 6 and 4 free revolute joints; this problem has {n}"
+        ),
+    }
+}

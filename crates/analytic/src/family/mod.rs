@@ -1,0 +1,106 @@
+//! The closed-form solvers of each family: screws and the target motion in, raw joint
+//! vectors (before polishing) out.
+//!
+//! `g = T_target·T(home)⁻¹ = e1(q1)·…·en(qn)` is the motion the joints must produce; every
+//! family works on `g` and the screws alone.
+
+mod four_dof;
+mod spherical_wrist;
+mod three_parallel;
+
+use arrayvec::ArrayVec;
+
+use crate::Real;
+use crate::classify::{Anchor, Family, Plan};
+use crate::poe::{Rigid, Screw};
+use crate::subproblem::{Kind, Solutions};
+
+/// Samples per free angle of a continuum: enough to show a family's extent, few enough to
+/// keep one pose cheap.
+pub(crate) const SAMPLES: usize = 8;
+
+/// One candidate joint vector (solve order, `n` entries used).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Raw {
+    pub(crate) q: [Real; 6],
+    /// Some subproblem on the way answered in the least-squares sense.
+    pub(crate) least_squares: bool,
+}
+
+/// Why the solution set is a continuum, in solve-order joint indices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Degeneracy {
+    /// Two axes aligned at the solution: only a combination of their angles is fixed.
+    Aligned(usize, usize),
+    /// The point the other joints must move lies on this joint's axis: its angle is free.
+    OnAxis(usize),
+}
+
+/// Candidates of one pose.
+#[derive(Debug, Default)]
+pub(crate) struct Candidates {
+    pub(crate) raw: Vec<Raw>,
+    pub(crate) degeneracy: Option<Degeneracy>,
+}
+
+impl Candidates {
+    pub(crate) fn push(&mut self, q: [Real; 6], least_squares: bool) {
+        self.raw.push(Raw { q, least_squares });
+    }
+
+    pub(crate) fn mark(&mut self, d: Degeneracy) {
+        self.degeneracy.get_or_insert(d);
+    }
+}
+
+/// The values of a one-angle subproblem, with a free angle sampled; and whether it was
+/// least-squares / free.
+pub(crate) fn angles<const N: usize>(
+    s: &Solutions<Real, N>,
+) -> (ArrayVec<Real, SAMPLES>, bool, bool) {
+    let mut out = ArrayVec::new();
+    match s.kind {
+        Kind::Infinite { .. } => {
+            for k in 0..SAMPLES {
+                out.push(sample(k));
+            }
+            (out, false, true)
+        }
+        kind => {
+            out.extend(s.values.iter().copied());
+            (out, kind == Kind::LeastSquares, false)
+        }
+    }
+}
+
+/// Sample `k` of a free angle: spread over (−π, π].
+pub(crate) fn sample(k: usize) -> Real {
+    -std::f64::consts::PI + std::f64::consts::TAU * (k as Real + 0.5) / SAMPLES as Real
+}
+
+/// Runs the family of `plan` on `screws` (solve order) and `g`.
+pub(crate) fn solve(plan: &Plan, screws: &[Screw], g: &Rigid, out: &mut Candidates) {
+    match (plan.family, plan.anchor) {
+        (Family::SphericalWrist(position), Anchor::Wrist { centre, shoulder }) => {
+            spherical_wrist::solve(position, screws, g, &centre, &shoulder, out);
+        }
+        (Family::ThreeParallel { .. }, Anchor::Parallel { n, x }) => {
+            three_parallel::solve(screws, g, &n, &x, out);
+        }
+        (Family::FourDofParallel, Anchor::Parallel { n, .. }) => {
+            four_dof::solve(screws, g, &n, out);
+        }
+        // classify pairs each family with its anchor
+        _ => debug_assert!(false, "family {:?} without its anchor", plan.family),
+    }
+}
+
+/// A unit vector perpendicular to `k`.
+pub(crate) fn perpendicular(k: &nalgebra::Vector3<Real>) -> nalgebra::Vector3<Real> {
+    let other = if k.x.abs() < 0.6 {
+        nalgebra::Vector3::x()
+    } else {
+        nalgebra::Vector3::y()
+    };
+    k.cross(&other).normalize()
+}

@@ -1,0 +1,143 @@
+//! The free joints of a chain as screws (product of exponentials) at the home configuration:
+//! free joints at 0, locked joints at their values.
+//!
+//! `T(q) = e1(q1)·…·en(qn)·T(home)`, where `ei(q)` rotates by `q` about the line through
+//! `point` along `axis` (both in the base frame at home). Locked joints and fixed joints are
+//! folded into the screws' placement, so a 7-DOF chain with one lock is a 6-screw chain.
+
+use modik_kinematics::{Chain, JointKind};
+use nalgebra::{Isometry3, Matrix3, Vector3};
+
+use crate::Real;
+use crate::error::{Error, Result};
+use crate::subproblem::rot;
+
+/// A rigid transform as a rotation matrix and a translation (cheaper to apply and compose
+/// than a quaternion isometry).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Rigid {
+    pub(crate) r: Matrix3<Real>,
+    pub(crate) t: Vector3<Real>,
+}
+
+impl Rigid {
+    pub(crate) fn from_isometry(iso: &Isometry3<Real>) -> Rigid {
+        Rigid {
+            r: iso.rotation.to_rotation_matrix().into_inner(),
+            t: iso.translation.vector,
+        }
+    }
+
+    #[inline]
+    pub(crate) fn apply(&self, x: &Vector3<Real>) -> Vector3<Real> {
+        self.r * x + self.t
+    }
+
+    #[inline]
+    pub(crate) fn mul(&self, o: &Rigid) -> Rigid {
+        Rigid {
+            r: self.r * o.r,
+            t: self.r * o.t + self.t,
+        }
+    }
+
+    #[inline]
+    pub(crate) fn inverse(&self) -> Rigid {
+        let rt = self.r.transpose();
+        Rigid {
+            r: rt,
+            t: -(rt * self.t),
+        }
+    }
+}
+
+/// One revolute joint as a line in space at the home configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Screw {
+    /// Unit direction (base frame).
+    pub axis: Vector3<Real>,
+    /// A point on the axis (base frame): the joint frame's origin at home.
+    pub point: Vector3<Real>,
+}
+
+impl Screw {
+    /// The rotation part of the motion by `q`.
+    #[inline]
+    pub(crate) fn rotation(&self, q: Real) -> Matrix3<Real> {
+        rot(&self.axis, q)
+    }
+
+    /// The motion `x ↦ point + R(axis, q)·(x − point)`.
+    #[inline]
+    pub(crate) fn motion(&self, q: Real) -> Rigid {
+        let r = self.rotation(q);
+        Rigid {
+            r,
+            t: self.point - r * self.point,
+        }
+    }
+
+    /// The same line traversed the other way: `e(−q)` about `axis` is `e(q)` about `−axis`.
+    pub(crate) fn point_moved(&self, q: Real, x: &Vector3<Real>) -> Vector3<Real> {
+        self.point + self.rotation(q) * (x - self.point)
+    }
+}
+
+/// The screws of the free joints (chain order) and the tip pose at home.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Poe {
+    pub(crate) screws: Vec<Screw>,
+    pub(crate) home: Rigid,
+}
+
+/// Screws of the joints in `free` with every other joint at its value in `template`.
+pub(crate) fn poe(chain: &Chain, template: &[Real], free: &[usize]) -> Result<Poe> {
+    let mut frame = Isometry3::identity();
+    let mut screws = Vec::with_capacity(free.len());
+    for (i, j) in chain.joints().iter().enumerate() {
+        frame *= j.origin;
+        if free.contains(&i) {
+            if j.kind == JointKind::Prismatic {
+                return Err(Error::NotDecomposable {
+                    reason: format!(
+                        "joint `{}` is prismatic (the analytic families cover revolute joints)",
+                        j.name
+                    ),
+                });
+            }
+            screws.push(Screw {
+                axis: (frame.rotation * j.axis.into_inner()).normalize(),
+                point: frame.translation.vector,
+            });
+        }
+        frame *= j.motion(template[i]);
+    }
+    frame *= chain.tip_offset();
+    Ok(Poe {
+        screws,
+        home: Rigid::from_isometry(&frame),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn product_of_exponentials_is_the_chain_fk() {
+        let chain = crate::test_chains::puma();
+        let free: Vec<usize> = (0..6).collect();
+        let p = poe(&chain, &[0.0; 6], &free).unwrap();
+        let q = [0.3, -1.1, 0.7, 2.0, -0.4, 1.3];
+        let mut g = Rigid {
+            r: Matrix3::identity(),
+            t: Vector3::zeros(),
+        };
+        for (s, &v) in p.screws.iter().zip(&q) {
+            g = g.mul(&s.motion(v));
+        }
+        let t = g.mul(&p.home);
+        let fk = Rigid::from_isometry(&chain.fk(&q).unwrap());
+        assert!((t.r - fk.r).norm() < 1e-12 && (t.t - fk.t).norm() < 1e-12);
+    }
+}

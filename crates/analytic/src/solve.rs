@@ -1,0 +1,341 @@
+//! [`Analytic`]: classify once, then answer poses: closed-form candidates, Newton polish,
+//! FK check, deduplication.
+
+use modik_kinematics::nalgebra::{Isometry3, Matrix6, Matrix6xX, Vector6};
+use modik_kinematics::{Chain, PoseError, pose_error};
+
+use crate::Real;
+use crate::classify::{self, Family, Plan, Tolerance};
+use crate::error::{Error, Result};
+use crate::family::{self, Candidates, Degeneracy, SAMPLES};
+use crate::poe::{self, Rigid, Screw};
+
+/// Newton polish stops once both residuals are below this (m, rad): the precision f64
+/// arithmetic allows for robot-sized chains. Closed-form answers usually start there.
+const POLISHED: Real = 1e-12;
+/// Newton steps per candidate at most (quadratic convergence needs 2–3 from 1e-6).
+const MAX_POLISH: usize = 12;
+
+/// Acceptance and identity tolerances of [`Analytic::solve`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// A candidate is a solution when its polished E_P ≤ this, m (default: 1e-6).
+    pub position_tol: Real,
+    /// ... and its polished E_O ≤ this, rad (default: 1e-6).
+    pub orientation_tol: Real,
+    /// Two solutions are one when every joint differs by ≤ this modulo 2π, rad
+    /// (default: 1e-4, DESIGN.md).
+    pub same_angle: Real,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            position_tol: 1e-6,
+            orientation_tol: 1e-6,
+            same_angle: 1e-4,
+        }
+    }
+}
+
+/// One analytic solution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalyticSolution {
+    /// Full joint vector in chain order (locked joints at their values; angles as the
+    /// closed form gave them, not wrapped into the limits).
+    pub q: Vec<Real>,
+    /// E_P and E_O by FK after polishing.
+    pub error: PoseError,
+    /// Some subproblem answered in the least-squares sense (a tangency: two branches meet,
+    /// or a near miss the polish turned into a solution).
+    pub least_squares: bool,
+    /// Newton steps the polish took (0: the closed form was already at [`POLISHED`]).
+    pub polish_steps: usize,
+}
+
+/// Everything one pose gave.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct AnalyticSet {
+    /// Distinct solutions within the tolerances.
+    pub solutions: Vec<AnalyticSolution>,
+    /// `Some(note)` when the solution set is a continuum (a subproblem had infinitely many
+    /// solutions): the solutions are then samples of each family, and the note names the
+    /// joints involved.
+    pub continuum: Option<String>,
+    /// Closed-form candidates before polishing and deduplication.
+    pub candidates: usize,
+    /// Candidates the polish could not bring within the tolerances (least-squares answers
+    /// of unreachable sub-steps).
+    pub rejected: usize,
+}
+
+/// A chain (with locks) classified into a closed-form [`Family`], ready to answer poses.
+///
+/// Borrows the chain, which stays shared and read-only; `solve` takes `&self`, so one
+/// `Analytic` serves any number of threads.
+#[derive(Debug, Clone)]
+pub struct Analytic<'a> {
+    chain: &'a Chain,
+    free: Vec<usize>,
+    template: Vec<Real>,
+    plan: Plan,
+    /// Free screws in solving order (reversed when the plan is).
+    screws: Vec<Screw>,
+    home_inv: Rigid,
+}
+
+impl<'a> Analytic<'a> {
+    /// Classifies `chain` with `locks` (joint index, value) held, with the default
+    /// [`Tolerance`].
+    pub fn new(chain: &'a Chain, locks: &[(usize, Real)]) -> Result<Analytic<'a>> {
+        Analytic::with_tolerance(chain, locks, &Tolerance::default())
+    }
+
+    /// [`Analytic::new`] with explicit classification tolerances.
+    pub fn with_tolerance(
+        chain: &'a Chain,
+        locks: &[(usize, Real)],
+        tol: &Tolerance,
+    ) -> Result<Analytic<'a>> {
+        let dof = chain.dof();
+        let mut template = vec![0.0; dof];
+        for &(index, value) in locks {
+            if index >= dof {
+                return Err(Error::LockIndex { index, dof });
+            }
+            template[index] = value;
+        }
+        let free: Vec<usize> = (0..dof)
+            .filter(|i| !locks.iter().any(|(j, _)| j == i))
+            .collect();
+        let poe = poe::poe(chain, &template, &free)?;
+        let name = |k: usize| chain.joints()[free[k]].name.as_str();
+        if let Some(i) = classify::collinear_pair(&poe.screws, tol) {
+            return Err(Error::NotDecomposable {
+                reason: format!(
+                    "joints `{}` and `{}` turn about one line (the chain loses a degree of \
+                     freedom)",
+                    name(i),
+                    name(i + 1)
+                ),
+            });
+        }
+        let Some(plan) = classify::classify(&poe.screws, tol) else {
+            return Err(Error::NotDecomposable {
+                reason: classify::explain(&poe.screws, tol),
+            });
+        };
+        let mut screws = poe.screws;
+        if plan.reversed {
+            screws.reverse();
+        }
+        Ok(Analytic {
+            chain,
+            free,
+            template,
+            plan,
+            screws,
+            home_inv: poe.home.inverse(),
+        })
+    }
+
+    /// The family.
+    #[must_use]
+    pub fn family(&self) -> Family {
+        self.plan.family
+    }
+
+    /// Whether the family's structure sits at the base, so the chain is solved reversed
+    /// (e.g. a spherical "wrist" at joints 1–3).
+    #[must_use]
+    pub fn reversed(&self) -> bool {
+        self.plan.reversed
+    }
+
+    /// The chain.
+    #[must_use]
+    pub fn chain(&self) -> &'a Chain {
+        self.chain
+    }
+
+    /// One line for humans: family, joints, subproblems.
+    #[must_use]
+    pub fn describe(&self) -> String {
+        let m = self.free.len();
+        let names: Vec<&str> = (0..m).map(|k| self.joint_name(k)).collect();
+        format!(
+            "{}{} (joints in solving order: {}; {})",
+            self.plan.family.name(),
+            if self.plan.reversed {
+                ", structure at the base: solved from the tip"
+            } else {
+                ""
+            },
+            names.join(", "),
+            self.plan.family.subproblems()
+        )
+    }
+
+    /// Name of the joint at solve-order position `k`.
+    fn joint_name(&self, k: usize) -> &str {
+        &self.chain.joints()[self.chain_index(k)].name
+    }
+
+    /// Chain index of solve-order position `k`.
+    fn chain_index(&self, k: usize) -> usize {
+        let m = self.free.len();
+        self.free[if self.plan.reversed { m - 1 - k } else { k }]
+    }
+
+    /// Every solution of the tip pose `target`.
+    pub fn solve(&self, target: &Isometry3<Real>, opts: &Options) -> Result<AnalyticSet> {
+        let finite = target.translation.vector.iter().all(|v| v.is_finite())
+            && target.rotation.coords.iter().all(|v| v.is_finite());
+        if !finite {
+            return Err(Error::NonFiniteTarget);
+        }
+        let g = Rigid::from_isometry(target).mul(&self.home_inv);
+        let g = if self.plan.reversed { g.inverse() } else { g };
+        let mut cands = Candidates::default();
+        family::solve(&self.plan, &self.screws, &g, &mut cands);
+        let m = self.free.len();
+        let mut out = AnalyticSet {
+            candidates: cands.raw.len(),
+            continuum: cands.degeneracy.map(|d| self.note(d)),
+            ..AnalyticSet::default()
+        };
+        let mut polish = Polish::new(self.chain.dof());
+        for raw in &cands.raw {
+            let mut q = self.template.clone();
+            for k in 0..m {
+                // reversed: joint k of the solve order is chain joint m−1−k, angle negated
+                q[self.chain_index(k)] = if self.plan.reversed {
+                    -raw.q[k]
+                } else {
+                    raw.q[k]
+                };
+            }
+            if q.iter().any(|v| !v.is_finite()) {
+                out.rejected += 1;
+                continue;
+            }
+            let (error, steps) = polish.run(self.chain, &self.free, target, &mut q);
+            if error.position > opts.position_tol || error.orientation > opts.orientation_tol {
+                out.rejected += 1;
+                continue;
+            }
+            let sol = AnalyticSolution {
+                q,
+                error,
+                least_squares: raw.least_squares,
+                polish_steps: steps,
+            };
+            self.insert_distinct(&mut out.solutions, sol, opts.same_angle);
+        }
+        Ok(out)
+    }
+
+    fn note(&self, d: Degeneracy) -> String {
+        match d {
+            Degeneracy::Aligned(a, b) => format!(
+                "singular: the axes of joints `{}` and `{}` are aligned, so only a combination \
+                 of their angles is fixed; the solutions are {SAMPLES} samples of each family",
+                self.joint_name(a),
+                self.joint_name(b)
+            ),
+            Degeneracy::OnAxis(a) => format!(
+                "singular: the point the joints after `{}` must reach lies on its axis, so its \
+                 angle is free; the solutions are {SAMPLES} samples of each family",
+                self.joint_name(a)
+            ),
+        }
+    }
+
+    fn insert_distinct(&self, list: &mut Vec<AnalyticSolution>, sol: AnalyticSolution, tol: Real) {
+        let joints = self.chain.joints();
+        let same = |a: &[Real], b: &[Real]| {
+            a.iter().zip(b).zip(joints).all(|((x, y), j)| {
+                let d = x - y;
+                if j.kind.is_rotational() {
+                    crate::subproblem::roots::wrap(d).abs() <= tol
+                } else {
+                    d.abs() <= tol
+                }
+            })
+        };
+        let score = |e: &PoseError| e.position + e.orientation;
+        match list.iter_mut().find(|s| same(&s.q, &sol.q)) {
+            Some(s) => {
+                if score(&sol.error) < score(&s.error) {
+                    *s = sol;
+                }
+            }
+            None => list.push(sol),
+        }
+    }
+}
+
+/// Buffers for the Newton polish.
+struct Polish {
+    jac: Matrix6xX<Real>,
+}
+
+impl Polish {
+    fn new(dof: usize) -> Polish {
+        Polish {
+            jac: Matrix6xX::zeros(dof),
+        }
+    }
+
+    /// Newton (Gauss–Newton for fewer than 6 free joints) on the 6-D pose residual until
+    /// it is below [`POLISHED`] or stops decreasing. Returns the final error and steps.
+    fn run(
+        &mut self,
+        chain: &Chain,
+        free: &[usize],
+        target: &Isometry3<Real>,
+        q: &mut [Real],
+    ) -> (PoseError, usize) {
+        let mut pose = chain.fk_unchecked(q);
+        let mut err = pose_error(target, &pose);
+        let mut steps = 0;
+        while steps < MAX_POLISH && (err.position > POLISHED || err.orientation > POLISHED) {
+            let r = residual(target, &pose);
+            chain.jacobian_unchecked(q, &mut self.jac);
+            let mut j = Matrix6::zeros();
+            for (c, &i) in free.iter().enumerate() {
+                j.set_column(c, &self.jac.column(i));
+            }
+            let step = if free.len() == 6 {
+                j.lu().solve(&r)
+            } else {
+                None
+            }
+            .or_else(|| j.svd(true, true).solve(&r, 1e-12).ok());
+            let Some(step) = step else { break };
+            let before: Vec<Real> = free.iter().map(|&i| q[i]).collect();
+            for (c, &i) in free.iter().enumerate() {
+                q[i] += step[c];
+            }
+            let trial = chain.fk_unchecked(q);
+            let e = pose_error(target, &trial);
+            if e.position + e.orientation >= err.position + err.orientation {
+                for (&i, v) in free.iter().zip(before) {
+                    q[i] = v;
+                }
+                break;
+            }
+            pose = trial;
+            err = e;
+            steps += 1;
+        }
+        (err, steps)
+    }
+}
+
+/// `[ΔP; rotation vector of R_t·Rᵀ]`, the residual the geometric Jacobian linearises.
+fn residual(target: &Isometry3<Real>, pose: &Isometry3<Real>) -> Vector6<Real> {
+    let dp = target.translation.vector - pose.translation.vector;
+    let w = (target.rotation * pose.rotation.inverse()).scaled_axis();
+    Vector6::new(dp.x, dp.y, dp.z, w.x, w.y, w.z)
+}
