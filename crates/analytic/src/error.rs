@@ -25,5 +25,5 @@ pub enum Error {
     NonFiniteTarget,
 }
 
-/// `Result` with this crate's [`Error`].
+/// `Result` with this crate's [`Error`](enum@Error).
 pub type Result<T> = std::result::Result<T, Error>;

@@ -49,7 +49,7 @@ pub struct AnalyticSolution {
     /// Some subproblem answered in the least-squares sense (a tangency: two branches meet,
     /// or a near miss the polish turned into a solution).
     pub least_squares: bool,
-    /// Newton steps the polish took (0: the closed form was already at [`POLISHED`]).
+    /// Newton steps the polish took (0: the closed form was already below 1e-12 m and rad).
     pub polish_steps: usize,
 }
 
