@@ -9,7 +9,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use modik_solver::ground_truth::{CaseSet, Match, compare};
+use modik_cases::{CaseSet, Match, compare};
 use modik_solver::{Chain, Mode, Problem, SolutionSet, SolveOptions, solve};
 
 /// `println!` that returns the write error instead of panicking: `modik bench | head` ends
@@ -166,7 +166,7 @@ pub(crate) fn run(args: &BenchArgs) -> Result<ExitCode> {
                             fast_budget = Some(set.stats.fk_evaluations);
                         }
                         let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
-                        let m = compare(&pose.solutions, &found);
+                        let m = compare(chain.joints(), &pose.solutions, &found);
                         row.m.matched += m.matched;
                         row.m.truth += m.truth;
                         row.m.extra += m.extra;
@@ -252,7 +252,7 @@ fn budget_table(
                         let set = solve(&problem, &opts)?;
                         let found: Vec<Vec<f64>> =
                             set.solutions.iter().map(|s| s.q.clone()).collect();
-                        let m = compare(&pose.solutions, &found);
+                        let m = compare(chain.joints(), &pose.solutions, &found);
                         hit += m.matched;
                         total += m.truth;
                     }
@@ -301,7 +301,7 @@ fn paper_tables(name: &str, cases: &CaseSet, chain: &Chain) -> Result<()> {
             let e_nm_p = best(|x| x.error.position);
             let e_nm_o = best(|x| x.error.orientation);
             let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
-            let m = compare(&pose.solutions, &found);
+            let m = compare(chain.joints(), &pose.solutions, &found);
             out!(
                 "{:>4} {:>6} {:>3}/{:<2} {:>10.4} {:>10.2e} {:>10.4} {:>10.2e} {:>8.4} {:>6} {:>9} {:>8.3}",
                 run,

@@ -29,18 +29,23 @@
 //! ```
 
 mod cluster;
+mod collect;
 mod error;
-pub mod ground_truth;
+mod fast;
 mod niching;
+mod observe;
 mod params;
+mod postprocess;
 mod problem;
 mod refine;
 mod sbx;
+mod solution;
 mod solve;
 
 pub use cluster::{subtractive_clustering, wrap_2pi, wrap_pi};
 pub use error::{Error, Result};
 pub use niching::{Niching, Termination};
+pub use observe::Observe;
 pub use params::{
     FastParams, GaParams, MAX_COUNT, MAX_FK_BUDGET, MAX_GENERATIONS, Mode, RefineParams,
     SolveOptions,
@@ -48,12 +53,36 @@ pub use params::{
 pub use problem::{MAX_TARGET_DISTANCE, Problem};
 pub use refine::{Refined, Refiner};
 pub use sbx::{sbx, sbx_pair};
-pub use solve::{RunStats, Solution, SolutionKind, SolutionSet, map_into_limits, solve};
+pub use solution::{
+    RunStats, Solution, SolutionKind, SolutionSet, map_into_limits, same_configuration,
+};
+pub use solve::{solve, solve_with};
 
 pub use modik_kinematics::Chain;
 
 /// The scalar type.
 pub type Real = f64;
+
+/// Small chains for the unit tests.
+#[cfg(test)]
+mod test_chains {
+    use modik_kinematics::Chain;
+
+    /// Planar 2R arm with ±3.14159 limits, link 1 m.
+    pub(crate) fn two_r() -> Chain {
+        Chain::from_urdf_str(
+            r#"<robot name="2r"><link name="a"/><link name="b"/><link name="c"/>
+            <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+              <limit lower="-3.14159" upper="3.14159" effort="1" velocity="1"/></joint>
+            <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="1 0 0"/>
+              <axis xyz="0 0 1"/><limit lower="-3.14159" upper="3.14159" effort="1" velocity="1"/></joint>
+            </robot>"#,
+            None,
+            None,
+        )
+        .unwrap()
+    }
+}
 
 #[cfg(test)]
 mod tests {

@@ -152,8 +152,18 @@ impl<'a> Problem<'a> {
     /// F_limit = F_obj(T_t, I) (eq. 16).
     #[must_use]
     pub fn f_limit(&self) -> Real {
-        let e = self.error_of_pose(&Isometry3::identity());
-        self.objective.eval(&e)
+        self.objective.f_limit(&self.target)
+    }
+
+    /// The limit box of the free joints, (lower, upper) in free-joint order (continuous
+    /// joints: [-π, π]).
+    #[must_use]
+    pub fn limits(&self) -> (Vec<Real>, Vec<Real>) {
+        let joints = self.chain.joints();
+        self.free
+            .iter()
+            .map(|&i| (joints[i].lower, joints[i].upper))
+            .unzip()
     }
 
     /// A full joint-vector buffer with the locked values set.

@@ -9,12 +9,13 @@
 //! quasi-Newton method on the scalar objective (argmin's L-BFGS) would have to learn
 //! curvature the Jacobian gives for free.
 
+use modik_kinematics::PoseError;
 use modik_kinematics::nalgebra::{Matrix6xX, Vector3};
-use modik_kinematics::{PoseError, rotation_angle};
 
 use crate::Real;
 use crate::params::RefineParams;
 use crate::problem::Problem;
+use crate::solution::same_configuration;
 
 /// Accepted steps over which the cost must at least halve (times [`STALL_RATIO`]).
 const STALL_WINDOW: usize = 4;
@@ -27,22 +28,6 @@ const STALL_FLOOR: Real = 1e-5;
 /// Squared residual (≈ 0.1 mm / 0.1 mrad) below which an iterate is compared with the
 /// known solutions.
 const KNOWN_CHECK: Real = 1e-8;
-
-/// Whether `q` is within the solution-identity tolerances of `known` (the same rule the
-/// deduplication uses), so no distinct solution is ever abandoned as a duplicate.
-fn near(problem: &Problem<'_>, params: &RefineParams, known: &[Real], q: &[Real]) -> bool {
-    known
-        .iter()
-        .zip(q)
-        .zip(problem.chain().joints())
-        .all(|((a, b), j)| {
-            if j.kind.is_rotational() {
-                crate::cluster::wrap_pi(a - b).abs() <= params.same_angle
-            } else {
-                (a - b).abs() <= params.same_distance
-            }
-        })
-}
 
 /// Result of one refinement.
 #[derive(Debug, Clone, PartialEq)]
@@ -161,7 +146,7 @@ impl Refiner {
         let mut history = [Real::INFINITY; STALL_WINDOW];
         let mut abandoned = false;
         for iter in 0..max_iters {
-            let e = error_of(problem, &pose);
+            let e = problem.error_of_pose(&pose);
             if e.position <= tight_p && e.orientation <= tight_o {
                 break;
             }
@@ -180,13 +165,14 @@ impl Refiner {
             history[slot] = cost;
             if cost < KNOWN_CHECK && !known.is_empty() {
                 problem.scatter(&self.x, &mut self.full);
+                let (joints, ang, dist) = (chain.joints(), params.same_angle, params.same_distance);
                 if let Some(i) = known
                     .iter()
-                    .position(|k| near(problem, params, k, &self.full))
+                    .position(|k| same_configuration(joints, k, &self.full, ang, dist))
                 {
                     return Refined {
                         x: self.x.clone(),
-                        error: error_of(problem, &pose),
+                        error: problem.error_of_pose(&pose),
                         converged: false,
                         duplicate_of: Some(i),
                         abandoned: false,
@@ -237,7 +223,7 @@ impl Refiner {
                 break; // stalled: a local optimum of the residual
             }
         }
-        let error = error_of(problem, &pose);
+        let error = problem.error_of_pose(&pose);
         Refined {
             x: self.x.clone(),
             converged: error.position <= params.position_tol
@@ -247,21 +233,6 @@ impl Refiner {
             abandoned,
             fk_evals: evals,
         }
-    }
-}
-
-fn error_of(
-    problem: &Problem<'_>,
-    pose: &modik_kinematics::nalgebra::Isometry3<Real>,
-) -> PoseError {
-    let t = problem.target();
-    PoseError {
-        position: (t.translation.vector - pose.translation.vector).norm(),
-        orientation: if problem.is_position_only() {
-            0.0
-        } else {
-            rotation_angle(&(t.rotation * pose.rotation.inverse()))
-        },
     }
 }
 

@@ -2,10 +2,12 @@
 
 mod common;
 
+use modik_cases::{compare, same_solution};
 use modik_kinematics::nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use modik_kinematics::{Chain, pose_error};
-use modik_solver::ground_truth::{compare, same_solution};
-use modik_solver::{GaParams, Mode, Niching, Problem, SolveOptions, solve, wrap_pi};
+use modik_solver::{
+    GaParams, Mode, Niching, Observe, Problem, Refined, SolveOptions, solve, solve_with, wrap_pi,
+};
 
 /// Paper mode with these GA parameters.
 fn paper_with(ga: GaParams) -> SolveOptions {
@@ -62,7 +64,7 @@ fn planar_2r_position_only_has_the_two_closed_form_solutions() {
             })
             .collect();
         let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
-        let m = compare(&truth, &found);
+        let m = compare(chain.joints(), &truth, &found);
         assert_eq!(
             (m.matched, m.extra, m.duplicates),
             (2, 0, 0),
@@ -85,7 +87,11 @@ fn planar_3r_full_pose_has_two_solutions() {
         };
         let set = solve(&problem, &opts).unwrap();
         assert_eq!(set.solutions.len(), 2, "{mode:?}: {:?}", set.solutions);
-        assert!(set.solutions.iter().any(|s| same_solution(&s.q, &q)));
+        assert!(
+            set.solutions
+                .iter()
+                .any(|s| same_solution(chain.joints(), &s.q, &q))
+        );
         for s in &set.solutions {
             let e = pose_error(&target, &chain.fk(&s.q).unwrap());
             assert!(e.position <= 1e-6 && e.orientation <= 1e-6);
@@ -185,7 +191,7 @@ fn locked_joint_keeps_its_value_and_the_matching_solutions() {
     for s in &set.solutions {
         assert_eq!(s.q[0], q1, "the locked joint moved");
     }
-    let m = compare(&truth, &found);
+    let m = compare(chain.joints(), &truth, &found);
     assert_eq!((m.matched, m.truth, m.extra), (truth.len(), truth.len(), 0));
 }
 
@@ -236,6 +242,48 @@ fn position_only_on_a_redundant_arm_reports_a_continuum_of_valid_samples() {
     }
 }
 
+/// Checks the GA's invariants on every generation of a real solve.
+#[derive(Default)]
+struct Invariants {
+    d0: f64,
+    d_min: f64,
+    generations: usize,
+    mean: f64,
+    f_limit: f64,
+    refined: usize,
+}
+
+impl Observe for Invariants {
+    fn on_generation(&mut self, ga: &Niching<'_, '_>) {
+        let mean = ga.mean_businessman_fitness();
+        if ga.generation() == 0 {
+            self.d0 = ga.d_min();
+        } else {
+            assert_eq!(
+                ga.generation(),
+                self.generations + 1,
+                "a generation was skipped"
+            );
+            // imprint only ever replaces a businessman by a better one
+            assert!(mean <= self.mean + 1e-12, "mean fitness rose");
+        }
+        let (lo, hi) = ga.bounds();
+        for row in ga.customers().chunks(ga.dim()) {
+            for ((v, l), h) in row.iter().zip(lo).zip(hi) {
+                assert!(v >= l && v <= h, "customer left the search box");
+            }
+        }
+        self.mean = mean;
+        self.generations = ga.generation();
+        self.d_min = ga.d_min();
+        self.f_limit = ga.f_limit();
+    }
+
+    fn on_refined(&mut self, _: &Refined) {
+        self.refined += 1;
+    }
+}
+
 #[test]
 fn paper_mode_ga_terminates_by_eq_16_and_businessmen_keep_d_min() {
     let (cases, chain) = common::load("arm4");
@@ -246,30 +294,29 @@ fn paper_mode_ga_terminates_by_eq_16_and_businessmen_keep_d_min() {
         (params.businessmen, params.customers, params.n_limit),
         (32, 256, 96)
     );
-    let mut ga = Niching::new(&problem, params.clone(), 3);
-    let d0 = ga.d_min();
+    let opts = SolveOptions {
+        seed: 3,
+        ..paper_with(params.clone())
+    };
+    let mut seen = Invariants::default();
+    let set = solve_with(&problem, &opts, &mut seen).unwrap();
+    // the observer saw the very run that solve makes
+    assert_eq!(set, {
+        let mut again = solve(&problem, &opts).unwrap();
+        again.stats.seconds = set.stats.seconds;
+        again
+    });
+    assert_eq!(seen.generations, set.stats.generations);
+    assert_eq!(seen.refined, set.stats.refinements);
     // eq. 13: κ(q_max − q_min)/(1 + b^(1/n)) with the case's [-π, π] limits
     let expect = 1.2 * std::f64::consts::TAU / (1.0 + 32f64.powf(0.25));
-    assert!((d0 - expect).abs() < 1e-12);
-    let mut t = 0;
-    while ga.terminated().is_none() {
-        let before = ga.mean_businessman_fitness();
-        ga.next_iter();
-        t += 1;
-        // imprint only ever replaces a businessman by a better one
-        assert!(ga.mean_businessman_fitness() <= before + 1e-12);
-        let (lo, hi) = ga.bounds();
-        for row in ga.customers().chunks(ga.dim()) {
-            for ((v, l), h) in row.iter().zip(lo).zip(hi) {
-                assert!(v >= l && v <= h, "customer left the search box");
-            }
-        }
-    }
+    assert!((seen.d0 - expect).abs() < 1e-12);
+    let t = seen.generations;
     assert!(t < params.t_max, "no convergence by eq. 16");
-    assert!(ga.mean_businessman_fitness() <= params.mu * ga.f_limit());
+    assert!(seen.mean <= params.mu * seen.f_limit);
     // eq. 15
-    let expect = d0 * (1.0 - params.lambda * t as f64 / params.t_max as f64);
-    assert!((ga.d_min() - expect).abs() < 1e-12);
+    let expect = seen.d0 * (1.0 - params.lambda * t as f64 / params.t_max as f64);
+    assert!((seen.d_min - expect).abs() < 1e-12);
 }
 
 #[test]

@@ -2,7 +2,7 @@
 
 mod common;
 
-use modik_solver::ground_truth::compare;
+use modik_cases::compare;
 use modik_solver::{Mode, Problem, SolveOptions, solve};
 
 /// Solves every reachable pose of `robot`; checks FK of each solution and returns
@@ -32,7 +32,7 @@ fn run(robot: &str, mode: Mode, max_poses: usize) -> (usize, usize, usize) {
             );
         }
         let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
-        let h = compare(&pose.solutions, &found).matched;
+        let h = compare(chain.joints(), &pose.solutions, &found).matched;
         if h < pose.solutions.len() {
             eprintln!(
                 "{robot} pose {}: {h}/{} (found {})",

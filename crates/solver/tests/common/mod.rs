@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
+use modik_cases::CaseSet;
 use modik_kinematics::Chain;
-use modik_solver::ground_truth::CaseSet;
 
 /// `tests/data/cases` of the repository.
 pub(crate) fn cases_dir() -> PathBuf {

@@ -1,14 +1,26 @@
 //! Ground-truth IK case files (`tests/data/cases/ROBOT/{robot.urdf,cases.json}`) and the
-//! recall/precision measures the tests and the benchmark report.
+//! recall/precision measures the tests and `modik bench` report. Test data, not part of the
+//! solver library.
+//!
+//! ```
+//! use modik_cases::{CaseSet, compare};
+//! let (cases, chain) = CaseSet::load(std::path::Path::new("../../tests/data/cases/arm4"))?;
+//! let pose = cases.poses.iter().find(|p| p.reachable).unwrap();
+//! // the ground truth matches itself, without extras or duplicates
+//! let m = compare(chain.joints(), &pose.solutions, &pose.solutions);
+//! assert_eq!((m.matched, m.truth, m.extra, m.duplicates), (m.truth, pose.solutions.len(), 0, 0));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use std::path::{Path, PathBuf};
 
-use modik_kinematics::Chain;
 use modik_kinematics::nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
+use modik_kinematics::{Chain, Joint};
+use modik_solver::same_configuration;
 use serde::Deserialize;
 
-use crate::Real;
-use crate::cluster::wrap_pi;
+/// The scalar type.
+pub type Real = f64;
 
 /// Matching tolerance per joint (rad, modulo 2π) used by the case files' README.
 pub const MATCH_TOL: Real = 1e-3;
@@ -115,13 +127,11 @@ impl CaseSet {
     }
 }
 
-/// Whether two joint vectors match within [`MATCH_TOL`] per joint modulo 2π.
+/// Whether two joint vectors of a chain with `joints` match within [`MATCH_TOL`] per joint
+/// (modulo 2π for angles).
 #[must_use]
-pub fn same_solution(a: &[Real], b: &[Real]) -> bool {
-    a.len() == b.len()
-        && a.iter()
-            .zip(b)
-            .all(|(x, y)| wrap_pi(x - y).abs() <= MATCH_TOL)
+pub fn same_solution(joints: &[Joint], a: &[Real], b: &[Real]) -> bool {
+    same_configuration(joints, a, b, MATCH_TOL, MATCH_TOL)
 }
 
 /// How a found set compares with the ground truth of one pose.
@@ -137,17 +147,17 @@ pub struct Match {
     pub duplicates: usize,
 }
 
-/// Compares `found` with `truth`.
+/// Compares `found` with `truth` (joint vectors of a chain with `joints`).
 #[must_use]
-pub fn compare(truth: &[Vec<Real>], found: &[Vec<Real>]) -> Match {
+pub fn compare(joints: &[Joint], truth: &[Vec<Real>], found: &[Vec<Real>]) -> Match {
     let matched = truth
         .iter()
-        .filter(|t| found.iter().any(|f| same_solution(f, t)))
+        .filter(|t| found.iter().any(|f| same_solution(joints, f, t)))
         .count();
     let mut used = vec![false; truth.len()];
     let (mut extra, mut duplicates) = (0, 0);
     for f in found {
-        match truth.iter().position(|t| same_solution(f, t)) {
+        match truth.iter().position(|t| same_solution(joints, f, t)) {
             None => extra += 1,
             Some(i) if used[i] => duplicates += 1,
             Some(i) => used[i] = true,

@@ -1,0 +1,259 @@
+//! Gathering refinement results: limits mapping, acceptance, deduplication, the
+//! completion statistics and the local optima of unreachable targets.
+
+use modik_kinematics::PoseError;
+use rayon::prelude::*;
+
+use crate::Real;
+use crate::cluster::wrap_pi;
+use crate::observe::Observe;
+use crate::params::RefineParams;
+use crate::problem::Problem;
+use crate::refine::{Refined, Refiner};
+use crate::solution::{
+    RunStats, Solution, SolutionKind, SolutionSet, map_into_limits, same_configuration,
+};
+
+const MAX_LOCAL_OPTIMA: usize = 8;
+/// Local optima closer than this (rad or m per joint) are one optimum: refinement stalls
+/// short of the exact stationary point.
+const SAME_LOCAL: Real = 1e-2;
+
+/// Gathers refined results into deduplicated, in-limit solution lists.
+pub(crate) struct Collector<'a, 'o> {
+    problem: &'a Problem<'a>,
+    params: &'a RefineParams,
+    pub(crate) observer: &'o mut dyn Observe,
+    solutions: Vec<Solution>,
+    local: Vec<Solution>,
+    /// Per entry of `local`: reached by abandoned starts only (not a stationary point).
+    local_abandoned: Vec<bool>,
+    known: Vec<Vec<Real>>,
+    /// How many starts reached each known solution.
+    hits: Vec<usize>,
+    pub(crate) stats: RunStats,
+    /// Sum and count of E^J over converged centres.
+    correction: (Real, usize),
+    /// Objective of the best niche centre so far (its errors are E_GA).
+    best_centre: Real,
+    full: Vec<Real>,
+}
+
+impl<'a, 'o> Collector<'a, 'o> {
+    pub(crate) fn new(
+        problem: &'a Problem<'a>,
+        params: &'a RefineParams,
+        observer: &'o mut dyn Observe,
+    ) -> Collector<'a, 'o> {
+        Collector {
+            problem,
+            params,
+            observer,
+            solutions: Vec::new(),
+            local: Vec::new(),
+            local_abandoned: Vec::new(),
+            known: Vec::new(),
+            hits: Vec::new(),
+            stats: RunStats::default(),
+            correction: (0.0, 0),
+            best_centre: Real::INFINITY,
+            full: problem.full_buffer(),
+        }
+    }
+
+    /// Refines every centre (in parallel, results in centre order) and records the
+    /// paper's before/after columns.
+    pub(crate) fn refine_centres(
+        &mut self,
+        problem: &Problem<'_>,
+        centres: &[Real],
+        params: &RefineParams,
+    ) {
+        let m = problem.dim();
+        let results: Vec<(PoseError, Refined)> = centres
+            .par_chunks(m)
+            .with_min_len(8)
+            .map_init(
+                || (Refiner::new(problem), problem.full_buffer()),
+                |(refiner, full), x| {
+                    (
+                        problem.error_at(x, full),
+                        refiner.refine(problem, x, params),
+                    )
+                },
+            )
+            .collect();
+        self.stats.niches_ga = results.len();
+        for ((before, r), x) in results.iter().zip(centres.chunks(m)) {
+            self.stats.fk_evaluations += 1;
+            self.add_centre(x, *before, r);
+        }
+    }
+
+    /// [`Collector::add`] for a start at a GA niche centre: also records the paper's
+    /// before-refinement errors E_GA and the joint correction E^J.
+    pub(crate) fn add_centre(&mut self, x0: &[Real], before: PoseError, r: &Refined) -> bool {
+        // E_GA is the error pair of the single best centre by the objective, not two minima
+        let f = self.problem.objective().eval(&before);
+        if f < self.best_centre {
+            self.best_centre = f;
+            self.stats.ga_position_error = Some(before.position);
+            self.stats.ga_orientation_error = Some(before.orientation);
+        }
+        if r.converged {
+            let joints = self.problem.chain().joints();
+            let d: Real = self
+                .problem
+                .free_joints()
+                .iter()
+                .zip(r.x.iter().zip(x0))
+                .map(|(&i, (a, b))| {
+                    if joints[i].kind.is_rotational() {
+                        wrap_pi(a - b).abs()
+                    } else {
+                        (a - b).abs()
+                    }
+                })
+                .sum();
+            self.correction.0 += d / x0.len() as Real;
+            self.correction.1 += 1;
+        }
+        self.add(r)
+    }
+
+    /// Good–Turing estimate of the chance that one more start finds a new solution: the
+    /// share of starts whose solution no other start has reached.
+    pub(crate) fn unseen_mass(&self, starts: usize) -> Real {
+        let singletons = self.hits.iter().filter(|&&h| h == 1).count();
+        singletons as Real / starts.max(1) as Real
+    }
+
+    /// The global solutions so far (full joint vectors).
+    pub(crate) fn known(&self) -> &[Vec<Real>] {
+        &self.known
+    }
+
+    /// Adds one refinement; true when it is a new global solution.
+    pub(crate) fn add(&mut self, r: &Refined) -> bool {
+        self.observer.on_refined(r);
+        self.stats.refinements += 1;
+        self.stats.fk_evaluations += r.fk_evals;
+        if let Some(i) = r.duplicate_of {
+            self.hits[i] += 1;
+            return false;
+        }
+        self.problem.scatter(&r.x, &mut self.full);
+        let Some(mut q) = map_into_limits(self.problem, &self.full) else {
+            if r.converged {
+                self.stats.out_of_limits += 1;
+            }
+            return false;
+        };
+        // locked joints keep the value the user gave, not a wrapped equivalent
+        for (i, v) in self.problem.locks() {
+            q[i] = v;
+        }
+        let error = self
+            .problem
+            .error_of_pose(&self.problem.chain().fk_unchecked(&q));
+        let converged = error.position <= self.params.position_tol
+            && error.orientation <= self.params.orientation_tol;
+        let kind = if converged {
+            SolutionKind::Global
+        } else {
+            SolutionKind::LocalOptimum
+        };
+        let sol = Solution { q, error, kind };
+        if converged {
+            let (ang, dist) = (self.params.same_angle, self.params.same_distance);
+            let q = sol.q.clone();
+            match insert_distinct(self.problem, &mut self.solutions, sol, ang, dist) {
+                None => {
+                    self.known.push(q);
+                    self.hits.push(1);
+                    true
+                }
+                Some(i) => {
+                    self.hits[i] += 1;
+                    false
+                }
+            }
+        } else {
+            match insert_distinct(self.problem, &mut self.local, sol, SAME_LOCAL, SAME_LOCAL) {
+                None => self.local_abandoned.push(r.abandoned),
+                Some(i) => self.local_abandoned[i] &= r.abandoned,
+            }
+            false
+        }
+    }
+
+    pub(crate) fn finish(mut self) -> SolutionSet {
+        let objective = *self.problem.objective();
+        let score = |s: &Solution| objective.eval(&s.error);
+        if self.solutions.is_empty() {
+            // nothing reached the target: polish the best candidates into true local optima
+            let mut order: Vec<usize> = (0..self.local.len()).collect();
+            order.sort_by(|&a, &b| score(&self.local[a]).total_cmp(&score(&self.local[b])));
+            let candidates: Vec<Vec<Real>> = order
+                .iter()
+                .take(2 * MAX_LOCAL_OPTIMA)
+                .map(|&i| self.problem.gather(&self.local[i].q))
+                .collect();
+            self.local.clear();
+            self.local_abandoned.clear();
+            let mut refiner = Refiner::new(self.problem);
+            for x in candidates {
+                let r = refiner.polish(self.problem, &x, self.params);
+                self.add(&r);
+            }
+        } else {
+            // beside real solutions, only stationary points count as local optima
+            let keep = std::mem::take(&mut self.local_abandoned);
+            let mut k = keep.iter();
+            self.local.retain(|_| !*k.next().unwrap_or(&true));
+        }
+        // sort on values rounded to 1e-6: equal joints that differ by refinement noise
+        // must not decide the order
+        let key =
+            |s: &Solution| -> Vec<i64> { s.q.iter().map(|v| (v * 1e6).round() as i64).collect() };
+        self.solutions.sort_by_cached_key(key);
+        self.local.sort_by(|a, b| score(a).total_cmp(&score(b)));
+        self.local.truncate(MAX_LOCAL_OPTIMA);
+        self.stats.niches_nm = self.solutions.len();
+        if self.correction.1 > 0 {
+            self.stats.joint_correction = Some(self.correction.0 / self.correction.1 as Real);
+        }
+        SolutionSet {
+            continuum: self.problem.is_redundant(),
+            solutions: self.solutions,
+            local_optima: self.local,
+            stats: self.stats,
+        }
+    }
+}
+
+/// Inserts `sol` unless an equal one ([`same_configuration`]) is there; keeps the more
+/// accurate of two equals. Returns the index of the equal entry, `None` when `sol` was new.
+pub(crate) fn insert_distinct(
+    problem: &Problem<'_>,
+    list: &mut Vec<Solution>,
+    sol: Solution,
+    same_angle: Real,
+    same_distance: Real,
+) -> Option<usize> {
+    let joints = problem.chain().joints();
+    let same = |a: &[Real], b: &[Real]| same_configuration(joints, a, b, same_angle, same_distance);
+    match list.iter().position(|s| same(&s.q, &sol.q)) {
+        Some(i) => {
+            let score = |e: &PoseError| e.position + e.orientation;
+            if score(&sol.error) < score(&list[i].error) {
+                list[i] = sol;
+            }
+            Some(i)
+        }
+        None => {
+            list.push(sol);
+            None
+        }
+    }
+}
