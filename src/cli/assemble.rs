@@ -8,7 +8,7 @@ use clap::Args;
 use modik_catalog::{KinematicSignature, SIGNATURE_TOLERANCE};
 use modik_kinematics::Chain;
 
-use super::common::{load_assembly, print_stdout};
+use super::common::print_stdout;
 use super::write::OutputFile;
 
 /// Arguments of `modik assemble`.
@@ -34,7 +34,11 @@ pub(crate) fn run(args: &AssembleArgs) -> Result<ExitCode> {
         .as_deref()
         .map(|p| OutputFile::check(p, args.force, "--output"))
         .transpose()?;
-    let (assembly, catalog) = load_assembly(&args.assembly, args.catalog.as_deref())?;
+    let (assembly, catalog) = modik_catalog::load_assembly(&args.assembly, args.catalog.as_deref())
+        .map_err(|e| match e {
+            e @ modik_catalog::Error::NoCatalog { .. } => anyhow::anyhow!("{e}, or give --catalog"),
+            e => e.into(),
+        })?;
     let robot = assembly
         .assemble(&catalog)
         .with_context(|| format!("{}", args.assembly.display()))?;

@@ -53,30 +53,9 @@ pub(crate) fn load_robot(args: &ChainArgs) -> Result<LoadedRobot> {
     })
 }
 
-/// Reads an assembly file and its catalog (`catalog`, or the one the assembly names); a
-/// catalog that fails to load is named together with the assembly that points to it.
-pub(crate) fn load_assembly(
-    path: &Path,
-    catalog: Option<&Path>,
-) -> Result<(modik_catalog::Assembly, modik_catalog::Catalog)> {
-    let assembly = modik_catalog::Assembly::from_file(path)?;
-    if let Some(c) = catalog {
-        return Ok((assembly, modik_catalog::Catalog::from_file(c)?));
-    }
-    let c = assembly.catalog_path(path).ok_or_else(|| {
-        anyhow::anyhow!(
-            "{}: the assembly names no catalog: add `catalog: \"FILE.ron\"` or give --catalog",
-            path.display()
-        )
-    })?;
-    let catalog = modik_catalog::Catalog::from_file(&c)
-        .with_context(|| format!("catalog of {}", path.display()))?;
-    Ok((assembly, catalog))
-}
-
 /// Exports a module assembly file to URDF in memory (its catalog is the one it names).
 pub(crate) fn assembly_urdf(path: &Path) -> Result<modik_kinematics::urdf_rs::Robot> {
-    let (assembly, catalog) = load_assembly(path, None)?;
+    let (assembly, catalog) = modik_catalog::load_assembly(path, None)?;
     let robot = assembly
         .assemble(&catalog)
         .with_context(|| format!("{}", path.display()))?;

@@ -7,9 +7,10 @@ use nalgebra::{Isometry3, Point3, Unit, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::Real;
+use crate::catalog::Catalog;
 use crate::error::{Error, MatingMismatch, Result};
 use crate::geometry::mating_transform;
-use crate::module::{Catalog, Clocking, JointType};
+use crate::module::{Clocking, JointType};
 
 /// The clocking turn at a connection: a step of a discrete pattern or an angle.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -44,8 +44,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::Real;
 use crate::assembly::{AssembledRobot, Assembly, Mount, Part, PlacedPart, Turn};
+use crate::catalog::Catalog;
 use crate::error::{Error, Result};
-use crate::module::{Catalog, Clocking, MAX_CLOCKING_STEPS, Role};
+use crate::module::{Clocking, MAX_CLOCKING_STEPS, Role};
 
 /// The most parts an enumerated assembly may have (root included), counted from the
 /// inventory and the maximum DOF before the walk starts.

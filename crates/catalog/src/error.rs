@@ -159,10 +159,25 @@ pub enum Error {
         assembly: String,
     },
     /// An assembly does not say which catalog it uses and none was given.
-    #[error("assembly `{assembly}` names no catalog; give one")]
+    #[error(
+        "{}: assembly `{assembly}` names no catalog: add `catalog: \"FILE.ron\"`",
+        path.display()
+    )]
     NoCatalog {
+        /// The assembly file.
+        path: PathBuf,
         /// Assembly name.
         assembly: String,
+    },
+    /// The catalog an assembly names failed to load; the source says why (and names the
+    /// catalog file).
+    #[error("catalog of {}", assembly.display())]
+    CatalogOfAssembly {
+        /// The assembly file that names the catalog.
+        assembly: PathBuf,
+        /// Why the catalog did not load.
+        #[source]
+        error: Box<Error>,
     },
     /// An inventory with no modules (or only zero counts).
     #[error("inventory {origin} is empty: it must give at least one module a count ≥ 1")]

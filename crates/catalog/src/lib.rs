@@ -25,22 +25,25 @@
 //! ```
 
 mod assembly;
+mod catalog;
 pub mod enumerate;
 mod error;
 mod geometry;
 mod module;
+mod module_data;
 mod signature;
 mod urdf;
 
 pub use assembly::{
     AssembledJoint, AssembledRobot, Assembly, AxisLine, Mount, Part, PlacedPart, Turn,
 };
+pub use catalog::{Catalog, load_assembly};
 pub use enumerate::{Candidate, Enumeration, Inventory, Rules, SerialPart};
 pub use error::{Error, MatingMismatch, Result};
 pub use geometry::{Geometry, Pose, Shape, mating_transform};
 pub use module::{
-    Body, BodyFrame, Catalog, Clocking, Connector, Inertia, Interface, JointType,
-    MAX_CLOCKING_STEPS, Module, ModuleJoint, Polarity, Role,
+    Body, BodyFrame, Clocking, Connector, Inertia, Interface, JointType, MAX_CLOCKING_STEPS,
+    Module, ModuleJoint, Polarity, Role,
 };
 pub use signature::{KinematicSignature, LinkParameters, SIGNATURE_TOLERANCE};
 pub use urdf::UrdfLink;
@@ -61,26 +64,6 @@ pub use urdf_rs;
 /// RON options for every file the crate reads: `Some(..)` may be left out.
 pub(crate) fn ron_options() -> ron::Options {
     ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
-}
-
-/// Reads an assembly file and its catalog (the assembly's `catalog` path, resolved against
-/// the assembly file's folder, unless `catalog` is given) — the common first step of the
-/// `modik` commands that accept an assembly in place of a URDF.
-pub fn load_assembly(
-    path: &std::path::Path,
-    catalog: Option<&std::path::Path>,
-) -> Result<(Assembly, Catalog)> {
-    let assembly = Assembly::from_file(path)?;
-    let catalog_path = match catalog {
-        Some(c) => c.to_path_buf(),
-        None => assembly
-            .catalog_path(path)
-            .ok_or_else(|| Error::NoCatalog {
-                assembly: assembly.name.clone(),
-            })?,
-    };
-    let catalog = Catalog::from_file(&catalog_path)?;
-    Ok((assembly, catalog))
 }
 
 #[cfg(test)]
