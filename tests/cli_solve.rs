@@ -41,6 +41,8 @@ struct Sol {
     q: Vec<f64>,
     position_error: f64,
     orientation_error: f64,
+    sigma_min: f64,
+    singular: bool,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     collision_free: Option<bool>,
 }
@@ -187,6 +189,8 @@ fn readme_pose_gives_eight_solutions_that_satisfy_fk_and_json_round_trips() {
         // the reported errors are the FK errors
         assert!((e.position - s.position_error).abs() < 1e-9);
         assert!((e.orientation - s.orientation_error).abs() < 1e-9);
+        // a regular pose: every branch well away from a singularity
+        assert!(s.sigma_min > 1e-3 && !s.singular, "{s:?}");
         assert!(chain.within_limits(&s.q, 0.0));
     }
     for (i, a) in pose.solutions.iter().enumerate() {

@@ -331,6 +331,13 @@ pub(crate) struct SolutionRecord {
     pub(crate) position_error: f64,
     /// E_O (rad).
     pub(crate) orientation_error: f64,
+    /// Smallest singular value of the free-joint Jacobian at `q` (0 when singular).
+    #[serde(default)]
+    pub(crate) sigma_min: f64,
+    /// A double root, a point of a singular family, or a point that could not be polished
+    /// below the tolerance.
+    #[serde(default)]
+    pub(crate) singular: bool,
     /// Present only when collision checking ran.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub(crate) collision_free: Option<bool>,
@@ -376,6 +383,8 @@ impl From<&modik_solver::Solution> for SolutionRecord {
             q: s.q.clone(),
             position_error: s.error.position,
             orientation_error: s.error.orientation,
+            sigma_min: s.sigma_min,
+            singular: s.singular,
             collision_free: None,
         }
     }

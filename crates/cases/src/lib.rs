@@ -12,11 +12,12 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use modik_kinematics::nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
 use modik_kinematics::{Chain, Joint};
-use modik_solver::same_configuration;
+use modik_solver::{Problem, same_configuration};
 use serde::Deserialize;
 
 /// The scalar type.
@@ -41,9 +42,28 @@ pub struct CasePose {
     /// Every IK solution.
     #[serde(default)]
     pub solutions: Vec<Vec<Real>>,
+    /// Near-singular sets (`tests/data/near_singular`): how far (rad) the generating vector
+    /// lies from the singular surface; 0 for an exactly singular pose.
+    #[serde(default)]
+    pub delta: Option<Real>,
+    /// Near-singular sets: the joint moved off the singular surface.
+    #[serde(default)]
+    pub moved_joint: Option<String>,
+    /// Joints held at these values for this pose (a redundant arm reduced to 6 DOF).
+    #[serde(default)]
+    pub lock: BTreeMap<String, Real>,
 }
 
 impl CasePose {
+    /// The IK problem of this pose on `chain`: full-pose target, with the pose's locks.
+    pub fn problem<'a>(&self, chain: &'a Chain) -> Result<Problem<'a>, modik_solver::Error> {
+        self.lock
+            .iter()
+            .try_fold(Problem::new(chain, self.target())?, |p, (joint, &v)| {
+                p.with_lock(joint, v)
+            })
+    }
+
     /// The target as an isometry (the rotation block is re-orthonormalised).
     #[must_use]
     pub fn target(&self) -> Isometry3<Real> {
@@ -166,6 +186,58 @@ pub fn compare(joints: &[Joint], truth: &[Vec<Real>], found: &[Vec<Real>]) -> Ma
     Match {
         matched,
         truth: truth.len(),
+        extra,
+        duplicates,
+    }
+}
+
+/// Compares `found` with `truth` where some true roots may lie closer together than `tol`
+/// (near-singular poses): truth solutions within `tol` of each other (per joint, modulo 2π)
+/// form one expected solution, as the solver's identity test makes them one; a found
+/// solution matches a group when it lies within `tol` of one of its members. `truth` in
+/// [`Match`] counts groups.
+#[must_use]
+pub fn compare_grouped(
+    joints: &[Joint],
+    truth: &[Vec<Real>],
+    found: &[Vec<Real>],
+    tol: Real,
+) -> Match {
+    let same = |a: &[Real], b: &[Real]| same_configuration(joints, a, b, tol, tol);
+    // single-linkage groups of the truth
+    let mut group: Vec<usize> = (0..truth.len()).collect();
+    for i in 0..truth.len() {
+        for j in 0..i {
+            if same(&truth[i], &truth[j]) {
+                let (from, to) = (group[i], group[j]);
+                group
+                    .iter_mut()
+                    .filter(|g| **g == from)
+                    .for_each(|g| *g = to);
+            }
+        }
+    }
+    let mut ids: Vec<usize> = group.clone();
+    ids.sort_unstable();
+    ids.dedup();
+    let mut hit = vec![false; ids.len()];
+    let (mut extra, mut duplicates) = (0, 0);
+    for f in found {
+        match truth.iter().position(|t| same(f, t)) {
+            None => extra += 1,
+            Some(i) => {
+                let g = ids.binary_search(&group[i]).unwrap_or(0);
+                if hit[g] {
+                    duplicates += 1;
+                } else {
+                    hit[g] = true;
+                }
+            }
+        }
+    }
+    Match {
+        matched: hit.iter().filter(|&&h| h).count(),
+        truth: ids.len(),
         extra,
         duplicates,
     }

@@ -11,10 +11,20 @@ use crate::params::RefineParams;
 use crate::problem::Problem;
 use crate::refine::{Refined, Refiner};
 use crate::solution::{
-    RunStats, Solution, SolutionKind, SolutionSet, map_into_limits, same_configuration,
+    RunStats, SINGULAR_SIGMA, Solution, SolutionKind, SolutionSet, map_into_limits,
+    same_configuration,
 };
 
 const MAX_LOCAL_OPTIMA: usize = 8;
+/// Known solutions with σ_min above this end other refinements that come within the
+/// identity tolerance early (see [`Collector::add`]).
+const KNOWN_EXIT_SIGMA: Real = 1e-3;
+/// Two polished points of one root differ by rounding only; farther apart (but within the
+/// identity tolerance) they are two roots, a near-double root.
+const POLISH_NOISE: Real = 1e-9;
+/// A global solution whose polished E_P (m) or E_O (rad) stays above this is flagged
+/// singular: Gauss–Newton could not reach the root to working precision.
+const UNPOLISHED: Real = 1e-10;
 /// Local optima closer than this (rad or m per joint) are one optimum: refinement stalls
 /// short of the exact stationary point.
 const SAME_LOCAL: Real = 1e-2;
@@ -28,10 +38,17 @@ pub(crate) struct Collector<'a, 'o> {
     local: Vec<Solution>,
     /// Per entry of `local`: reached by abandoned starts only (not a stationary point).
     local_abandoned: Vec<bool>,
+    /// Well-conditioned global solutions (full joint vectors) for the known-basin exit of
+    /// refinement, and the index in `solutions` of each.
     known: Vec<Vec<Real>>,
-    /// How many starts reached each known solution.
+    known_index: Vec<usize>,
+    /// How many starts reached each solution.
     hits: Vec<usize>,
+    /// Per solution: two distinct polished roots fell within the identity tolerance.
+    merged_roots: Vec<bool>,
     pub(crate) stats: RunStats,
+    /// Sentences for [`SolutionSet::notes`].
+    pub(crate) notes: Vec<String>,
     /// Sum and count of E^J over converged centres.
     correction: (Real, usize),
     /// Objective of the best niche centre so far (its errors are E_GA).
@@ -53,8 +70,11 @@ impl<'a, 'o> Collector<'a, 'o> {
             local: Vec::new(),
             local_abandoned: Vec::new(),
             known: Vec::new(),
+            known_index: Vec::new(),
             hits: Vec::new(),
+            merged_roots: Vec::new(),
             stats: RunStats::default(),
+            notes: Vec::new(),
             correction: (0.0, 0),
             best_centre: Real::INFINITY,
             full: problem.full_buffer(),
@@ -139,7 +159,7 @@ impl<'a, 'o> Collector<'a, 'o> {
         self.stats.refinements += 1;
         self.stats.fk_evaluations += r.fk_evals;
         if let Some(i) = r.duplicate_of {
-            self.hits[i] += 1;
+            self.hits[self.known_index[i]] += 1;
             return false;
         }
         self.problem.scatter(&r.x, &mut self.full);
@@ -163,25 +183,44 @@ impl<'a, 'o> Collector<'a, 'o> {
         } else {
             SolutionKind::LocalOptimum
         };
-        let sol = Solution { q, error, kind };
+        // conditioning is filled in by `finish`, for the solutions that are kept
+        let sol = Solution {
+            q,
+            error,
+            kind,
+            sigma_min: Real::NAN,
+            singular: false,
+        };
         if converged {
             let (ang, dist) = (self.params.same_angle, self.params.same_distance);
             let q = sol.q.clone();
             match insert_distinct(self.problem, &mut self.solutions, sol, ang, dist) {
                 None => {
-                    self.known.push(q);
+                    // near a singular configuration a second root may lie just beyond the
+                    // identity tolerance, inside what the known-basin exit would call this
+                    // one's basin: only well-conditioned solutions stop other starts early
+                    if self.problem.sigma_min(&q) > KNOWN_EXIT_SIGMA {
+                        self.known.push(q);
+                        self.known_index.push(self.solutions.len() - 1);
+                    }
                     self.hits.push(1);
+                    self.merged_roots.push(false);
                     true
                 }
-                Some(i) => {
+                Some((i, other)) => {
                     self.hits[i] += 1;
+                    let joints = self.problem.chain().joints();
+                    let noise = POLISH_NOISE;
+                    if !same_configuration(joints, &other.q, &self.solutions[i].q, noise, noise) {
+                        self.merged_roots[i] = true;
+                    }
                     false
                 }
             }
         } else {
             match insert_distinct(self.problem, &mut self.local, sol, SAME_LOCAL, SAME_LOCAL) {
                 None => self.local_abandoned.push(r.abandoned),
-                Some(i) => self.local_abandoned[i] &= r.abandoned,
+                Some((i, _)) => self.local_abandoned[i] &= r.abandoned,
             }
             false
         }
@@ -212,6 +251,33 @@ impl<'a, 'o> Collector<'a, 'o> {
             let mut k = keep.iter();
             self.local.retain(|_| !*k.next().unwrap_or(&true));
         }
+        let problem = self.problem;
+        let (mut unpolished, mut twins) = (0usize, 0usize);
+        for (s, &merged) in self.solutions.iter_mut().zip(&self.merged_roots) {
+            s.sigma_min = problem.sigma_min(&s.q);
+            let rough = s.error.position > UNPOLISHED || s.error.orientation > UNPOLISHED;
+            s.singular = s.sigma_min <= SINGULAR_SIGMA || merged || rough;
+            unpolished += usize::from(rough);
+            twins += usize::from(merged);
+        }
+        for s in &mut self.local {
+            s.sigma_min = problem.sigma_min(&s.q);
+            s.singular = s.sigma_min <= SINGULAR_SIGMA;
+        }
+        if twins > 0 {
+            self.notes.push(format!(
+                "{} double root(s): two branches closer than the identity tolerance ({} rad) \
+                 reported once, marked singular",
+                twins, self.params.same_angle
+            ));
+        }
+        if unpolished > 0 {
+            self.notes.push(format!(
+                "{} solution(s) could not be polished below {UNPOLISHED:e} (ill-conditioned \
+                 beyond double precision near a singularity), marked singular",
+                unpolished
+            ));
+        }
         // sort on values rounded to 1e-6: equal joints that differ by refinement noise
         // must not decide the order
         let key =
@@ -227,29 +293,32 @@ impl<'a, 'o> Collector<'a, 'o> {
             continuum: self.problem.is_redundant(),
             solutions: self.solutions,
             local_optima: self.local,
+            notes: self.notes,
             stats: self.stats,
         }
     }
 }
 
 /// Inserts `sol` unless an equal one ([`same_configuration`]) is there; keeps the more
-/// accurate of two equals. Returns the index of the equal entry, `None` when `sol` was new.
+/// accurate of two equals. Returns the index of the equal entry and the one of the two not
+/// kept, `None` when `sol` was new.
 pub(crate) fn insert_distinct(
     problem: &Problem<'_>,
     list: &mut Vec<Solution>,
     sol: Solution,
     same_angle: Real,
     same_distance: Real,
-) -> Option<usize> {
+) -> Option<(usize, Solution)> {
     let joints = problem.chain().joints();
     let same = |a: &[Real], b: &[Real]| same_configuration(joints, a, b, same_angle, same_distance);
     match list.iter().position(|s| same(&s.q, &sol.q)) {
         Some(i) => {
             let score = |e: &PoseError| e.position + e.orientation;
             if score(&sol.error) < score(&list[i].error) {
-                list[i] = sol;
+                Some((i, std::mem::replace(&mut list[i], sol)))
+            } else {
+                Some((i, sol))
             }
-            Some(i)
         }
         None => {
             list.push(sol);

@@ -47,14 +47,15 @@ pub use error::{Error, Result};
 pub use niching::{Niching, Termination};
 pub use observe::Observe;
 pub use params::{
-    FastParams, GaParams, MAX_COUNT, MAX_FK_BUDGET, MAX_GENERATIONS, Mode, RefineParams,
-    SolveOptions,
+    FastParams, GaParams, MAX_COUNT, MAX_DERIVED_BUSINESSMEN, MAX_FK_BUDGET, MAX_GENERATIONS, Mode,
+    RefineParams, SolveOptions,
 };
 pub use problem::{MAX_TARGET_DISTANCE, Problem};
 pub use refine::{Refined, Refiner};
 pub use sbx::{sbx, sbx_pair};
 pub use solution::{
-    RunStats, Solution, SolutionKind, SolutionSet, map_into_limits, same_configuration,
+    RunStats, SINGULAR_SIGMA, Solution, SolutionKind, SolutionSet, map_into_limits,
+    same_configuration,
 };
 pub use solve::{solve, solve_with};
 

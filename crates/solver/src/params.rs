@@ -54,16 +54,23 @@ pub struct GaParams {
     pub crossover_fraction: Real,
 }
 
+/// Table V's businessmen b = 2n·2^(n−2) grows exponentially; derived values above this are
+/// capped (b = 5120 at 10 DOF already means ~10¹⁰ customer–businessman distance terms per
+/// generation). 4096 lies between Table V's 9-DOF (2304) and 10-DOF (5120) values.
+pub const MAX_DERIVED_BUSINESSMEN: usize = 4096;
+
 impl GaParams {
-    /// Table V for an `n`-DOF search space.
+    /// Table V for an `n`-DOF search space: b = 2n·2^(n−2) (at least 2, at most
+    /// [`MAX_DERIVED_BUSINESSMEN`]), c = 2n·b and n_limit = 3b (each at most [`MAX_COUNT`]).
+    /// The sizes saturate instead of overflowing; [`GaParams::resolve_noting`] says when a
+    /// size was capped.
     #[must_use]
     pub fn for_dof(n: usize) -> GaParams {
         let n = n.max(1);
-        let b = (2 * n * (1usize << n.saturating_sub(2))).max(2);
-        // n = 1: 2n·2^(n−2) = 1, rounded up to 2 so niching has two businessmen
+        let b = table_v_businessmen(n).0;
         GaParams {
             businessmen: b,
-            customers: 2 * n * b,
+            customers: derived_customers(n, b),
             kappa: 1.2,
             lambda: 0.5,
             psi: std::f64::consts::PI,
@@ -71,7 +78,7 @@ impl GaParams {
             eta_end: 5.0,
             r_cluster: 0.0796,
             filter_mu: 0.5,
-            n_limit: 3 * b,
+            n_limit: derived_n_limit(b),
             tournament: 2,
             mu: 0.5,
             t_max: 500,
@@ -80,20 +87,44 @@ impl GaParams {
     }
 
     /// Fills the sizes left at 0 from Table V's formulas for an `n`-DOF search: b =
-    /// 2n·2^(n−2), then c = 2n·b and n_limit = 3b from the (given or derived) b.
+    /// 2n·2^(n−2), then c = 2n·b and n_limit = 3b from the (given or derived) b, each capped
+    /// as in [`GaParams::for_dof`].
     #[must_use]
-    pub fn resolve(mut self, n: usize) -> GaParams {
-        let table = GaParams::for_dof(n);
+    pub fn resolve(self, n: usize) -> GaParams {
+        self.resolve_noting(n).0
+    }
+
+    /// [`GaParams::resolve`], with one sentence per derived size that was capped.
+    #[must_use]
+    pub fn resolve_noting(mut self, n: usize) -> (GaParams, Vec<String>) {
+        let n = n.max(1);
+        let mut notes = Vec::new();
         if self.businessmen == 0 {
-            self.businessmen = table.businessmen;
+            let (b, exact) = table_v_businessmen(n);
+            if exact.is_none_or(|e| e > b) {
+                notes.push(format!(
+                    "ga.businessmen capped at {b} (Table V's 2n·2^(n−2) for n = {n} is {})",
+                    exact.map_or_else(|| "beyond 2^64".to_string(), |e| e.to_string())
+                ));
+            }
+            self.businessmen = b;
         }
         if self.customers == 0 {
-            self.customers = (2 * n.max(1)).saturating_mul(self.businessmen);
+            self.customers = derived_customers(n, self.businessmen);
+            if n.saturating_mul(2)
+                .checked_mul(self.businessmen)
+                .is_none_or(|c| c > MAX_COUNT)
+            {
+                notes.push(format!(
+                    "ga.customers capped at {MAX_COUNT} (2n·b = 2·{n}·{})",
+                    self.businessmen
+                ));
+            }
         }
         if self.n_limit == 0 {
-            self.n_limit = 3usize.saturating_mul(self.businessmen);
+            self.n_limit = derived_n_limit(self.businessmen);
         }
-        self
+        (self, notes)
     }
 
     /// Checks ranges of resolved parameters ([`GaParams::resolve`]); names the field at
@@ -146,6 +177,28 @@ impl GaParams {
         }
         Ok(())
     }
+}
+
+/// Table V's b for `n` DOF after the caps, and the uncapped value when it fits a `usize`.
+fn table_v_businessmen(n: usize) -> (usize, Option<usize>) {
+    // n = 1: 2n·2^(n−2) = 1, rounded up to 2 so niching has two businessmen
+    let exact = u32::try_from(n.saturating_sub(2))
+        .ok()
+        .and_then(|s| 1usize.checked_shl(s))
+        .and_then(|p| p.checked_mul(n.saturating_mul(2)))
+        .map(|b| b.max(2));
+    (
+        exact.unwrap_or(usize::MAX).min(MAX_DERIVED_BUSINESSMEN),
+        exact,
+    )
+}
+
+fn derived_customers(n: usize, b: usize) -> usize {
+    n.saturating_mul(2).saturating_mul(b).min(MAX_COUNT)
+}
+
+fn derived_n_limit(b: usize) -> usize {
+    3usize.saturating_mul(b).min(MAX_COUNT)
 }
 
 impl Default for GaParams {
@@ -354,9 +407,21 @@ pub struct SolveOptions {
 }
 
 impl SolveOptions {
-    /// Checks every parameter; names the field at fault. [`crate::solve`] calls it.
+    /// Whether the chosen mode runs the niching GA (paper mode; fast mode with
+    /// `fast.generations > 0`): only then are the GA parameters used, and checked.
+    #[must_use]
+    pub fn runs_ga(&self) -> bool {
+        match self.mode {
+            Mode::Paper => true,
+            Mode::Fast => self.fast.generations > 0,
+            Mode::Multistart => false,
+        }
+    }
+
+    /// Checks every parameter the chosen mode uses; names the field at fault.
+    /// [`crate::solve`] calls it.
     pub fn validate(&self) -> Result<()> {
-        if let Some(ga) = &self.ga {
+        if let Some(ga) = self.ga.as_ref().filter(|_| self.runs_ga()) {
             // sizes depend on the problem's DOF: check the rest now, sizes again in solve
             ga.clone().resolve(1).validate()?;
         }

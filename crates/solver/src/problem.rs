@@ -1,6 +1,8 @@
 //! An IK problem: a chain, a target, the objective weights and optional joint locks.
 
-use modik_kinematics::nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use modik_kinematics::nalgebra::{
+    DMatrix, Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3,
+};
 use modik_kinematics::{Chain, JointKind, Objective, PoseError, pose_error};
 
 use crate::Real;
@@ -203,6 +205,28 @@ impl<'a> Problem<'a> {
     pub fn error_at(&self, x: &[Real], full: &mut [Real]) -> PoseError {
         self.scatter(x, full);
         self.error_of_pose(&self.chain.fk_unchecked(full))
+    }
+
+    /// The free-joint Jacobian at the full joint vector `q`: the geometric Jacobian's rows
+    /// (linear velocity of the tip in m/rad, angular velocity; only the 3 linear rows for a
+    /// position-only target) and the columns of the free joints.
+    #[must_use]
+    pub fn free_jacobian(&self, q: &[Real]) -> DMatrix<Real> {
+        let mut jac = Matrix6xX::zeros(self.chain.dof());
+        let _ = self.chain.jacobian_unchecked(q, &mut jac);
+        let rows = if self.position_only { 3 } else { 6 };
+        DMatrix::from_fn(rows, self.free.len(), |r, c| jac[(r, self.free[c])])
+    }
+
+    /// σ_min: the smallest singular value of [`Problem::free_jacobian`] at `q` (the
+    /// min(rows, free joints)-th), 0 at a singular configuration.
+    #[must_use]
+    pub fn sigma_min(&self, q: &[Real]) -> Real {
+        self.free_jacobian(q)
+            .singular_values()
+            .iter()
+            .copied()
+            .fold(Real::INFINITY, Real::min)
     }
 
     /// Objective f (eq. 8) at free values `x`; `full` is scratch of length dof.

@@ -10,7 +10,7 @@
 //! curvature the Jacobian gives for free.
 
 use modik_kinematics::PoseError;
-use modik_kinematics::nalgebra::{Matrix6xX, Vector3};
+use modik_kinematics::nalgebra::{DMatrix, DVector, Matrix6xX, Vector3};
 
 use crate::Real;
 use crate::params::RefineParams;
@@ -24,6 +24,17 @@ const STALL_RATIO: Real = 0.5;
 /// Below this squared residual (≈ 3 mm / 3 mrad) a start is in its solution's quadratic
 /// basin and is never abandoned.
 const STALL_FLOOR: Real = 1e-5;
+
+/// Polishing stops after this many Gauss–Newton steps at most (a near-double root
+/// converges linearly, halving its distance per step, until within the roots' separation).
+const POLISH_ITERS: usize = 40;
+/// A polishing step makes progress when it lowers the squared residual at least this much
+/// (a linearly converging step at an exact double root divides it by 16); two steps
+/// without progress end polishing: the residual is at rounding level.
+const POLISH_PROGRESS: Real = 0.5;
+/// Polishing steps drop singular values below this times σ_max: a Gauss–Newton step, the
+/// minimum-norm one at an exactly singular root; a rejected step truncates 10× more.
+const POLISH_DAMPING: Real = 1e-14;
 
 /// Squared residual (≈ 0.1 mm / 0.1 mrad) below which an iterate is compared with the
 /// known solutions.
@@ -93,8 +104,9 @@ impl Refiner {
 
     /// Levenberg–Marquardt from `x0` (free joint values) to the tolerances in `params`.
     ///
-    /// Iterates past the tolerances by a factor of 1000 when it can (one or two extra
-    /// quadratic steps), so reported solutions are clean, not borderline.
+    /// Once the tolerances are 1000× undercut (or the start is in a solution's basin and the
+    /// iterations ran out), it keeps taking Gauss–Newton steps until the residual stops
+    /// decreasing: the point returned is the root to the precision the arithmetic allows.
     pub fn refine(&mut self, problem: &Problem<'_>, x0: &[Real], params: &RefineParams) -> Refined {
         self.refine_avoiding(problem, x0, params, &[])
     }
@@ -117,6 +129,38 @@ impl Refiner {
     /// optima of an unreachable target are stationary points, not arbitrary iterates.
     pub fn polish(&mut self, problem: &Problem<'_>, x0: &[Real], params: &RefineParams) -> Refined {
         self.run(problem, x0, params, &[], 4 * params.max_iters, false)
+    }
+
+    /// One polishing step into `self.step`: the least-squares step J⁺r by SVD of the free
+    /// columns (singular values below `truncate`·σ_max dropped), not the normal equations,
+    /// whose squared condition number would swamp the near-null direction of a
+    /// near-singular root. Runs a few times per distinct solution only.
+    fn polish_step(&mut self, free: &[usize], rows: usize, r: &[Real; 6], truncate: Real) -> bool {
+        let j = DMatrix::from_fn(rows, free.len(), |i, c| self.jac[(i, free[c])]);
+        let svd = j.svd(true, true);
+        let eps = truncate * svd.singular_values.max();
+        match svd.solve(&DVector::from_column_slice(&r[..rows]), eps) {
+            Ok(step) if step.iter().all(|v| v.is_finite()) => {
+                self.step.copy_from_slice(step.as_slice());
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Normal equations on the free columns: A = JᵀJ, g = Jᵀr.
+    fn normal_equations(&mut self, free: &[usize], rows: usize, r: &[Real; 6]) {
+        let m = free.len();
+        for (a, &ja) in free.iter().enumerate() {
+            let ca = self.jac.column(ja);
+            self.g[a] = (0..rows).map(|k| ca[k] * r[k]).sum();
+            for (b, &jb) in free.iter().enumerate().take(a + 1) {
+                let cb = self.jac.column(jb);
+                let v: Real = (0..rows).map(|k| ca[k] * cb[k]).sum();
+                self.a[a * m + b] = v;
+                self.a[b * m + a] = v;
+            }
+        }
     }
 
     fn run(
@@ -180,17 +224,7 @@ impl Refiner {
                     };
                 }
             }
-            // normal equations on the free columns: A = JᵀJ, g = Jᵀr
-            for (a, &ja) in free.iter().enumerate() {
-                let ca = self.jac.column(ja);
-                self.g[a] = (0..rows).map(|k| ca[k] * r[k]).sum();
-                for (b, &jb) in free.iter().enumerate().take(a + 1) {
-                    let cb = self.jac.column(jb);
-                    let v: Real = (0..rows).map(|k| ca[k] * cb[k]).sum();
-                    self.a[a * m + b] = v;
-                    self.a[b * m + a] = v;
-                }
-            }
+            self.normal_equations(free, rows, &r);
             let mut improved = false;
             for _ in 0..12 {
                 if !solve_damped(&self.a, &self.g, lambda, m, &mut self.step) {
@@ -221,6 +255,44 @@ impl Refiner {
             }
             if !improved {
                 break; // stalled: a local optimum of the residual
+            }
+        }
+        // in a solution's basin: Gauss–Newton steps to the precision the arithmetic allows,
+        // so that acceptance and deduplication judge the root itself, not a point of the
+        // flat valley around a near-singular one (issue 9)
+        if !abandoned && cost < STALL_FLOOR {
+            let mut no_progress = 0;
+            let mut damping = POLISH_DAMPING;
+            for _ in 0..POLISH_ITERS {
+                if cost == 0.0 || no_progress >= 2 {
+                    break;
+                }
+                if !self.polish_step(free, rows, &r, damping) {
+                    break;
+                }
+                for k in 0..m {
+                    self.trial[k] = self.x[k] + self.step[k];
+                }
+                problem.scatter(&self.trial, &mut self.full);
+                let p_trial = chain.jacobian_unchecked(&self.full, &mut self.jac_trial);
+                evals += 1;
+                let r_trial = Self::residual(problem, &p_trial);
+                let c_trial = sq(&r_trial[..rows]);
+                if c_trial < cost {
+                    no_progress = if c_trial <= POLISH_PROGRESS * cost {
+                        0
+                    } else {
+                        no_progress + 1
+                    };
+                    self.x.copy_from_slice(&self.trial);
+                    std::mem::swap(&mut self.jac, &mut self.jac_trial);
+                    pose = p_trial;
+                    r = r_trial;
+                    cost = c_trial;
+                } else {
+                    no_progress += 1;
+                    damping *= 10.0;
+                }
             }
         }
         let error = problem.error_of_pose(&pose);

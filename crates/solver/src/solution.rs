@@ -28,7 +28,17 @@ pub struct Solution {
     pub error: PoseError,
     /// Global or local.
     pub kind: SolutionKind,
+    /// Smallest singular value of the free-joint Jacobian at `q`
+    /// ([`Problem::sigma_min`]): distance from a singular configuration; branches with a
+    /// larger value move the tip with smaller joint rates.
+    pub sigma_min: Real,
+    /// A singular solution: σ_min at or below [`SINGULAR_SIGMA`] (a double root, two
+    /// branches meeting).
+    pub singular: bool,
 }
+
+/// Solutions with σ_min at or below this are flagged [`Solution::singular`].
+pub const SINGULAR_SIGMA: Real = 1e-6;
 
 /// Per-run statistics: the columns of the paper's Tables VI–IX and our own counters.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -67,6 +77,9 @@ pub struct SolutionSet {
     /// True when the problem is redundant (more free joints than task constraints): the
     /// solutions are then distinct samples of a continuum, not the complete set.
     pub continuum: bool,
+    /// What a user should know about this set, one sentence each (e.g. a GA size that was
+    /// capped, a singular family).
+    pub notes: Vec<String>,
     /// Run statistics.
     pub stats: RunStats,
 }

@@ -39,10 +39,17 @@ pub fn solve_with<O: Observe>(
     observer: &mut O,
 ) -> Result<SolutionSet> {
     let start = Instant::now();
-    let ga_params = opts.ga.clone().unwrap_or_default().resolve(problem.dim());
     opts.validate()?;
-    ga_params.validate()?;
+    let (ga_params, capped) = opts
+        .ga
+        .clone()
+        .unwrap_or_default()
+        .resolve_noting(problem.dim());
     let mut out = Collector::new(problem, &opts.refine, observer);
+    if opts.runs_ga() {
+        ga_params.validate()?;
+        out.notes.extend(capped);
+    }
     match opts.mode {
         Mode::Paper => run_paper(problem, ga_params, opts, &mut out),
         Mode::Fast => run_fast(problem, ga_params, opts, &mut out),

@@ -71,6 +71,24 @@ fn planar_2r_position_only_has_the_two_closed_form_solutions() {
             "target ({x}, {y}): {found:?}"
         );
         assert!(!set.continuum);
+        // σ_min against the closed-form 2×2 Jacobian: σ_min·σ_max = |det J| = l1·l2·|sin q2|
+        // and σ_min² + σ_max² = ‖J‖_F²
+        for s in &set.solutions {
+            let (q1, q2) = (s.q[0], s.q[1]);
+            let (px, py) = (
+                l1 * q1.cos() + l2 * (q1 + q2).cos(),
+                l1 * q1.sin() + l2 * (q1 + q2).sin(),
+            );
+            let frob = px * px + py * py + l2 * l2;
+            let det = l1 * l2 * q2.sin().abs();
+            let sigma = ((frob - (frob * frob - 4.0 * det * det).sqrt()) / 2.0).sqrt();
+            assert!(
+                (s.sigma_min - sigma).abs() < 1e-9,
+                "{} vs {sigma}",
+                s.sigma_min
+            );
+            assert!(!s.singular);
+        }
     }
 }
 
@@ -439,4 +457,75 @@ fn a_lock_outside_minus_pi_pi_is_reported_as_given() {
     let set = solve(&problem, &SolveOptions::default()).unwrap();
     assert!(!set.solutions.is_empty());
     assert!(set.solutions.iter().all(|s| s.q[0] == 5.0));
+}
+
+/// A spatial chain of `n` continuous joints with alternating z/y axes, links 0.1 m (no
+/// limits, so that every refined point of the continuum is in range).
+fn serial(n: usize) -> Chain {
+    let mut urdf = String::from(r#"<robot name="long"><link name="l0"/>"#);
+    for i in 0..n {
+        let axis = if i % 2 == 0 { "0 0 1" } else { "0 1 0" };
+        urdf += &format!(
+            r#"<link name="l{}"/><joint name="j{i}" type="continuous"><parent link="l{i}"/>
+               <child link="l{}"/><origin xyz="0 0 0.1"/><axis xyz="{axis}"/></joint>"#,
+            i + 1,
+            i + 1
+        );
+    }
+    urdf += "</robot>";
+    Chain::from_urdf_str(&urdf, None, None).unwrap()
+}
+
+#[test]
+fn table_v_sizes_saturate_instead_of_overflowing() {
+    // regression (issue 13): 2n·2^(n−2) wrapped, so 64–71 joints were accepted and 13–63
+    // refused; every DOF now gets capped sizes that pass validation
+    let mut last = GaParams::for_dof(1);
+    for n in (1..=200).chain([1000, 100_000, usize::MAX]) {
+        let p = GaParams::for_dof(n);
+        p.validate().unwrap_or_else(|e| panic!("{n} DOF: {e}"));
+        assert!(p.businessmen <= modik_solver::MAX_DERIVED_BUSINESSMEN);
+        assert!(p.customers <= modik_solver::MAX_COUNT && p.n_limit <= modik_solver::MAX_COUNT);
+        if n > 1 && n <= 200 {
+            assert!(p.businessmen >= last.businessmen, "{n} DOF: b shrank");
+        }
+        last = p;
+    }
+    // Table V itself where it fits
+    assert_eq!(GaParams::for_dof(6).businessmen, 192);
+    assert_eq!(GaParams::for_dof(9).businessmen, 2304);
+    let (_, notes) = GaParams::default().resolve_noting(9);
+    assert!(notes.is_empty(), "{notes:?}");
+    let (p, notes) = GaParams::default().resolve_noting(64);
+    assert_eq!(p.businessmen, modik_solver::MAX_DERIVED_BUSINESSMEN);
+    assert!(notes[0].starts_with("ga.businessmen capped"), "{notes:?}");
+}
+
+#[test]
+fn long_chains_solve_in_fast_mode_and_say_when_a_ga_size_was_capped() {
+    // regression (issue 13): a 13–63-joint chain was refused in fast mode, naming
+    // `ga.customers`, a parameter fast mode without GA does not use
+    for n in [13, 40] {
+        let chain = serial(n);
+        let q: Vec<f64> = (0..n).map(|i| 0.3 * ((i % 5) as f64 - 2.0)).collect();
+        let problem = Problem::new(&chain, chain.fk(&q).unwrap()).unwrap();
+        let mut opts = SolveOptions::default();
+        opts.fast.min_starts = 2;
+        opts.fast.max_starts = 4;
+        let set = solve(&problem, &opts).unwrap_or_else(|e| panic!("{n} joints: {e}"));
+        assert!(
+            set.continuum && !set.solutions.is_empty(),
+            "{n} joints: {:?}",
+            set.local_optima.first()
+        );
+        assert!(set.notes.is_empty(), "{:?}", set.notes);
+        // the small GA of fast mode uses the capped sizes and says so
+        opts.fast.generations = 1;
+        let set = solve(&problem, &opts).unwrap();
+        assert!(
+            set.notes.iter().any(|n| n.contains("capped")),
+            "{:?}",
+            set.notes
+        );
+    }
 }

@@ -78,17 +78,21 @@ fn results(config: &SolveConfig, outcomes: &[PoseOutcome]) -> Results {
     }
 }
 
-/// What needs saying about a pose: every solution collides, or it looks out of reach.
+/// What needs saying about a pose: the solver's own notes (singular families, double
+/// roots, capped GA sizes), then that solutions collide, or that it looks out of reach.
 fn pose_note(chain: &Chain, outcome: &PoseOutcome) -> Option<String> {
+    let mut parts = outcome.set.notes.clone();
     if outcome.dropped > 0 {
         let kept = outcome.set.solutions.len();
-        return Some(format!(
+        parts.push(format!(
             "{} of {} solutions collide and were left out (--collision-free-only)",
             outcome.dropped,
             outcome.dropped + kept
         ));
+    } else if let Some(reach) = reach_note(chain, &outcome.target, &outcome.set) {
+        parts.push(reach);
     }
-    reach_note(chain, &outcome.target, &outcome.set)
+    (!parts.is_empty()).then(|| parts.join("; "))
 }
 
 /// A note for a pose without solutions: it looks out of reach, with the evidence.
@@ -224,7 +228,11 @@ fn table(config: &SolveConfig, results: &Results, outcomes: &[PoseOutcome]) -> S
         for i in 0..joints.len() {
             let _ = write!(h, " {:>9}", format!("q{}", i + 1));
         }
-        let _ = write!(h, "  {:>9}  {:>9}", "E_P (m)", "E_O (rad)");
+        let _ = write!(
+            h,
+            "  {:>9}  {:>9}  {:>10}",
+            "E_P (m)", "E_O (rad)", "sigma_min"
+        );
         h
     };
     let solution_header = if collision.is_some() {
@@ -237,11 +245,18 @@ fn table(config: &SolveConfig, results: &Results, outcomes: &[PoseOutcome]) -> S
         for (v, j) in r.q.iter().zip(joints) {
             let _ = write!(line, " {:>9.3}", joint_value(j.kind, *v, radians));
         }
+        // a singular solution (double root, singular family, unpolishable) is starred
+        let sigma = format!(
+            "{}{}",
+            small(r.sigma_min, 2),
+            if r.singular { "*" } else { " " }
+        );
         let _ = write!(
             line,
-            "  {:>9}  {:>9}",
+            "  {:>9}  {:>9}  {:>10}",
             small(r.position_error, 1),
-            small(r.orientation_error, 1)
+            small(r.orientation_error, 1),
+            sigma
         );
         line
     };
