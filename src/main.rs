@@ -31,6 +31,11 @@ enum Command {
     Assemble(cli::assemble::AssembleArgs),
     /// Every distinct serial assembly an inventory of modules can build, with kinematic classes.
     Enumerate(cli::enumerate::EnumerateArgs),
+    /// Choose one IK solution per task point for the least torque, power or energy along
+    /// septic trajectories (exact dynamic programme over the points).
+    Plan(cli::plan::PlanArgs),
+    /// Inverse dynamics of one joint state: the joint torques (RNEA from URDF inertials).
+    Torque(cli::torque::TorqueArgs),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +48,8 @@ fn main() -> ExitCode {
         Command::Bench(a) => cli::bench::run(&a),
         Command::Assemble(a) => cli::assemble::run(&a),
         Command::Enumerate(a) => cli::enumerate::run(&a),
+        Command::Plan(a) => cli::plan::run(&a),
+        Command::Torque(a) => cli::torque::run(&a),
     };
     match result {
         Ok(code) => code,

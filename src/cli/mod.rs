@@ -9,6 +9,8 @@ pub(crate) mod enumerate;
 pub(crate) mod fk;
 pub(crate) mod info;
 pub(crate) mod picture;
+pub(crate) mod plan;
 pub(crate) mod solve;
 pub(crate) mod targets;
+pub(crate) mod torque;
 pub(crate) mod write;

@@ -1,0 +1,235 @@
+//! `modik plan` run: the IK of every task point (as `modik solve`), every candidate segment,
+//! then the optimal and the worst path.
+
+use std::io::IsTerminal;
+use std::time::Instant;
+
+use anyhow::{Context, Result, anyhow, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use modik_dynamics::{
+    Goal, Path, SegmentSamples, SegmentTable, Trajectory, evaluate_task, exhaustive_path,
+    optimal_path, segment_samples,
+};
+use modik_solver::{Problem, SolveOptions};
+use rayon::prelude::*;
+
+use super::config::PlanConfig;
+use crate::cli::targets::{Target, TargetSpec, pose_seed};
+
+/// What a run found.
+#[derive(Debug)]
+pub(super) struct Outcome {
+    /// Candidate joint vectors per task point (collision-free ones with --collision).
+    pub(super) points: Vec<Vec<Vec<f64>>>,
+    /// Colliding IK solutions left out per point.
+    pub(super) dropped: Vec<usize>,
+    pub(super) table: SegmentTable,
+    pub(super) best: Path,
+    pub(super) worst: Path,
+    /// The exhaustive optimum and the number of paths it visited (--exhaustive).
+    pub(super) exhaustive: Option<(Path, u128)>,
+    /// The --branches path and its cost (`None`: infeasible).
+    pub(super) given: Option<(Vec<usize>, Option<f64>)>,
+    pub(super) ik_seconds: f64,
+    pub(super) plan_seconds: f64,
+}
+
+fn problem<'a>(chain: &'a modik_kinematics::Chain, spec: &TargetSpec) -> Result<Problem<'a>> {
+    let mut p = match &spec.target {
+        Target::Pose(t) => Problem::new(chain, *t)?,
+        Target::Position(x) => Problem::position_only(chain, *x)?,
+    };
+    for (name, v) in &spec.locks {
+        p = p.with_lock(name, *v)?;
+    }
+    Ok(p)
+}
+
+fn progress(len: usize, what: &str) -> Result<ProgressBar> {
+    if len < 2 || !std::io::stderr().is_terminal() {
+        return Ok(ProgressBar::hidden());
+    }
+    let style = ProgressStyle::with_template(&format!(
+        "{{bar:40}} {{pos}}/{{len}} {what}, {{elapsed}} (eta {{eta}})"
+    ))
+    .map_err(|e| anyhow!("progress bar template: {e}"))?;
+    Ok(ProgressBar::new(len as u64).with_style(style))
+}
+
+pub(super) fn run(cfg: &PlanConfig) -> Result<Outcome> {
+    let chain = &cfg.robot.chain;
+    let file = cfg.targets_path.display();
+    let problems = cfg
+        .specs
+        .iter()
+        .enumerate()
+        .map(|(i, s)| problem(chain, s).with_context(|| format!("targets file {file}: pose {i}")))
+        .collect::<Result<Vec<_>>>()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(cfg.threads.unwrap_or(0))
+        .build()
+        .context("cannot start the worker threads")?;
+    pool.install(|| run_on_pool(cfg, &problems))
+}
+
+fn run_on_pool(cfg: &PlanConfig, problems: &[Problem<'_>]) -> Result<Outcome> {
+    let file = cfg.targets_path.display();
+    let clock = Instant::now();
+    let bar = progress(problems.len(), "task points")?;
+    // the same per-pose seeds as `modik solve --targets`, so both see the same solutions
+    let solved = problems
+        .par_iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let opts = SolveOptions {
+                seed: pose_seed(cfg.solve.seed, i),
+                ..cfg.solve.clone()
+            };
+            let set = modik_solver::solve(p, &opts)
+                .with_context(|| format!("targets file {file}: pose {i}"))?;
+            let mut kept = Vec::with_capacity(set.solutions.len());
+            let mut dropped = 0;
+            for s in set.solutions {
+                let free = match &cfg.collision {
+                    Some(c) => c
+                        .is_collision_free(&s.q)
+                        .with_context(|| format!("collision check of pose {i}"))?,
+                    None => true,
+                };
+                if free {
+                    kept.push(s.q);
+                } else {
+                    dropped += 1;
+                }
+            }
+            bar.inc(1);
+            Ok((kept, dropped))
+        })
+        .collect::<Result<Vec<_>>>();
+    bar.finish_and_clear();
+    let (points, dropped): (Vec<Vec<Vec<f64>>>, Vec<usize>) = solved?.into_iter().unzip();
+    let ik_seconds = clock.elapsed().as_secs_f64();
+    for (i, (p, d)) in points.iter().zip(&dropped).enumerate() {
+        if p.is_empty() && *d > 0 {
+            bail!(
+                "targets file {file}: every IK solution of pose {i} collides ({d} of them): \
+                 nothing to plan"
+            );
+        }
+        if p.is_empty() {
+            bail!(
+                "targets file {file}: pose {i} has no IK solution (it looks out of reach; \
+                 `modik solve` shows the closest local optima): nothing to plan"
+            );
+        }
+    }
+    if let Some(b) = &cfg.branches {
+        for (i, (&k, p)) in b.iter().zip(&points).enumerate() {
+            if k >= p.len() {
+                bail!(
+                    "--branches: point {i} has {} solutions, not {}",
+                    p.len(),
+                    k + 1
+                );
+            }
+        }
+    }
+
+    let clock = Instant::now();
+    let segments: usize = {
+        let sizes: Vec<usize> = cfg
+            .start
+            .iter()
+            .map(|_| 1)
+            .chain(points.iter().map(Vec::len))
+            .collect();
+        sizes.windows(2).map(|w| w[0] * w[1]).sum()
+    };
+    let spinner = if std::io::stderr().is_terminal() {
+        ProgressBar::new_spinner().with_message(format!(
+            "{segments} segments × {} samples",
+            cfg.plan.samples + 2
+        ))
+    } else {
+        ProgressBar::hidden()
+    };
+    spinner.enable_steady_tick(std::time::Duration::from_millis(120));
+    let table = evaluate_task(
+        &cfg.model,
+        &points,
+        cfg.start.as_deref(),
+        &cfg.plan,
+        |q: &[f64]| match &cfg.collision {
+            Some(c) => c.is_collision_free(q).map_err(|e| e.to_string()),
+            None => Ok(true),
+        },
+    );
+    spinner.finish_and_clear();
+    let table = table.context("segment costs")?;
+    let best = optimal_path(&table, cfg.cost, Goal::Minimize).map_err(|e| {
+        if cfg.collision.is_some() {
+            anyhow!("{e} (with --collision: every path passes through a collision)")
+        } else {
+            anyhow!(e)
+        }
+    })?;
+    let worst = optimal_path(&table, cfg.cost, Goal::Maximize)?;
+    let exhaustive = if cfg.exhaustive {
+        let paths = table.path_count();
+        let ex = exhaustive_path(&table, cfg.cost, Goal::Minimize).context("--exhaustive")?;
+        if ex.cost != best.cost {
+            bail!(
+                "--exhaustive: enumeration found cost {} where the dynamic programme found {} \
+                 (a bug: please report it)",
+                ex.cost,
+                best.cost
+            );
+        }
+        Some((ex, paths))
+    } else {
+        None
+    };
+    let given = cfg
+        .branches
+        .as_ref()
+        .map(|b| (b.clone(), table.path_cost(b, cfg.cost)));
+    Ok(Outcome {
+        points,
+        dropped,
+        table,
+        best,
+        worst,
+        exhaustive,
+        given,
+        ik_seconds,
+        plan_seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
+/// τ and τ·q̇ along every segment of a path (for the plot), in order.
+pub(super) fn path_samples(
+    cfg: &PlanConfig,
+    outcome: &Outcome,
+    branches: &[usize],
+) -> Result<Vec<SegmentSamples>> {
+    let model = &cfg.model;
+    let mut data = model.data();
+    let mut configs: Vec<&[f64]> = Vec::new();
+    if let Some(s) = &cfg.start {
+        configs.push(s);
+    }
+    configs.extend(
+        branches
+            .iter()
+            .zip(&outcome.points)
+            .map(|(&b, p)| p[b].as_slice()),
+    );
+    configs
+        .windows(2)
+        .zip(&outcome.table.transitions)
+        .map(|(w, t)| {
+            let traj = Trajectory::new(model, w[0], w[1], t.duration)?;
+            Ok(segment_samples(model, &mut data, &traj, cfg.plan.samples)?)
+        })
+        .collect()
+}

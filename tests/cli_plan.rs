@@ -1,0 +1,247 @@
+//! End-to-end tests of `modik plan` and `modik torque` (issue 11).
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+const PUMA: &str = "tests/data/cases/puma560/robot.urdf";
+const TWO_POINTS: &str = "examples/puma_two_points.json";
+
+fn modik(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_modik"))
+        .args(args)
+        .output()
+        .expect("modik runs")
+}
+
+fn json_of(out: &Output) -> Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn torque_json_is_the_gravity_torque_at_rest() {
+    let out = modik(&["torque", PUMA, "--q", "0,0,0,0,0,0", "--format", "json"]);
+    let v = json_of(&out);
+    let tau: Vec<f64> = serde_json::from_value(v["tau"].clone()).unwrap();
+    // Pinocchio 4.1 on the same URDF (tests/data/dynamics): 37.48366665, 0.24892875
+    assert!((tau[1] - 37.48366665).abs() < 1e-9 && (tau[2] - 0.24892875).abs() < 1e-9);
+    assert!(stderr(&out).contains("triangle inequality"));
+    // no gravity, no motion: nothing to hold
+    let v = json_of(&modik(&[
+        "torque",
+        PUMA,
+        "--q",
+        "0,1,0,0,0,0",
+        "--gravity",
+        "0,0,0",
+        "--format",
+        "json",
+    ]));
+    assert!(
+        v["tau"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|t| t.as_f64() == Some(0.0))
+    );
+    let out = modik(&["torque", PUMA, "--q", "0,0,0,0,0,0", "--qd", "1,2"]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("--qd") && stderr(&out).contains("expected 6"));
+}
+
+#[test]
+fn torque_without_inertials_names_the_link() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("bare.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="bare"><link name="base"/><link name="arm"/>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+  <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#,
+    )
+    .unwrap();
+    let u = urdf.to_str().unwrap();
+    let out = modik(&["torque", u, "--q", "0"]);
+    assert_eq!(out.status.code(), Some(1));
+    let e = stderr(&out);
+    assert!(
+        e.contains("bare.urdf") && e.contains("`arm`") && e.contains("no <inertial>"),
+        "{e}"
+    );
+    let out = modik(&["torque", u, "--q", "0", "--allow-missing-inertials"]);
+    assert!(out.status.success());
+    assert!(stderr(&out).contains("treated as massless"));
+}
+
+#[test]
+fn plan_json_has_the_optimum_matrix_and_agrees_with_exhaustive_search() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_file = dir.path().join("plan.json");
+    let plot = dir.path().join("plot.svg");
+    let out = modik(&[
+        "plan",
+        PUMA,
+        "--targets",
+        TWO_POINTS,
+        "--samples",
+        "20",
+        "--exhaustive",
+        "--format",
+        "json",
+        "--out",
+        out_file.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    let v = json_of(&out);
+    let file: Value = serde_json::from_str(&std::fs::read_to_string(&out_file).unwrap()).unwrap();
+    assert_eq!(v["cost"], file["cost"]);
+    let cost = v["cost"].as_f64().unwrap();
+    assert_eq!(v["exhaustive"]["cost"].as_f64(), Some(cost));
+    assert_eq!(v["exhaustive"]["paths"], 64);
+    // the optimum is the smallest entry of the 8×8 matrix, and it is the chosen pairing
+    let m: Vec<Vec<f64>> = serde_json::from_value(v["matrix"].clone()).unwrap();
+    assert_eq!(m.len(), 8);
+    let min = m.iter().flatten().fold(f64::INFINITY, |a, b| a.min(*b));
+    let max = m.iter().flatten().fold(0.0f64, |a, b| a.max(*b));
+    assert_eq!(min, cost);
+    assert_eq!(v["worst"]["cost"].as_f64(), Some(max));
+    let b: Vec<usize> = serde_json::from_value(v["branches"].clone()).unwrap();
+    assert_eq!(m[b[0]][b[1]], cost);
+    // the path is the chosen solutions, and each solves its pose (same solver as `solve`)
+    let path: Vec<Vec<f64>> = serde_json::from_value(v["path"].clone()).unwrap();
+    for (i, q) in path.iter().enumerate() {
+        let sols: Vec<Vec<f64>> =
+            serde_json::from_value(v["points"][i]["solutions"].clone()).unwrap();
+        assert_eq!(&sols[b[i]], q);
+    }
+    // segment costs per joint add up to the total
+    let seg = &v["segments"][0];
+    let per_joint: f64 = seg["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["energy"].as_f64().unwrap())
+        .sum();
+    assert!((per_joint - cost).abs() < 1e-9 * cost);
+    assert_eq!(seg["joints"][0]["name"], "joint1");
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert_eq!(svg.matches("<polyline").count(), 2 * 2 * 6);
+}
+
+#[test]
+fn plan_reports_effort_violations_of_a_fast_move() {
+    let v = json_of(&modik(&[
+        "plan",
+        PUMA,
+        "--targets",
+        TWO_POINTS,
+        "--duration",
+        "0.3",
+        "--samples",
+        "20",
+        "--cost",
+        "max-torque",
+        "--format",
+        "json",
+    ]));
+    let viol = v["segments"][0]["effort_violations"].as_array().unwrap();
+    assert!(v["effort_violations"].as_u64().unwrap() > 0);
+    for x in viol {
+        assert_eq!(x["limit"], 100.0);
+        assert!(x["peak"].as_f64().unwrap() > 100.0);
+    }
+    assert_eq!(v["cost_kind"], "max-torque");
+    assert_eq!(v["duration_policy"], "fixed");
+}
+
+#[test]
+fn plan_with_start_and_given_branches() {
+    let out = modik(&[
+        "plan",
+        PUMA,
+        "--targets",
+        TWO_POINTS,
+        "--start",
+        "0,-90,180,0,0,0",
+        "--degrees",
+        "--branches",
+        "1,1",
+        "--samples",
+        "10",
+        "--format",
+        "json",
+    ]);
+    let v = json_of(&out);
+    assert_eq!(v["segments"].as_array().unwrap().len(), 2);
+    assert!(v["segments"][0]["from_point"].is_null());
+    assert!(v.get("matrix").is_none());
+    let given = v["given"]["cost"].as_f64().unwrap();
+    assert!(given >= v["cost"].as_f64().unwrap());
+    assert_eq!(v["given"]["branches"], serde_json::json!([0, 0]));
+}
+
+#[test]
+fn an_unreachable_point_is_named_and_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let targets = dir.path().join("t.json");
+    std::fs::write(
+        &targets,
+        r#"{"poses": [{"position": [0.45, 0.25, 0.35], "quaternion": [0, 1, 0, 0]},
+                     {"position": [3.0, 0.0, 0.5], "quaternion": [0, 1, 0, 0]}]}"#,
+    )
+    .unwrap();
+    let out_file = dir.path().join("plan.json");
+    let out = modik(&[
+        "plan",
+        PUMA,
+        "--targets",
+        targets.to_str().unwrap(),
+        "--out",
+        out_file.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let e = stderr(&out);
+    assert!(
+        e.contains("pose 1") && e.contains("no IK solution") && e.contains("t.json"),
+        "{e}"
+    );
+    assert!(!Path::new(&out_file).exists());
+}
+
+#[test]
+fn bad_plan_arguments_are_errors_before_any_work() {
+    for (args, needle) in [
+        (vec!["--duration", "-1"], "--duration"),
+        (vec!["--samples", "0"], "--samples"),
+        (vec!["--start", "1,2"], "expected 6"),
+        (vec!["--start", "0,0,0,0,0,9"], "outside its limits"),
+        (vec!["--branches", "1"], "--branches"),
+        (vec!["--branches", "0,1"], "not a solution number"),
+        (vec!["--plot", "x.gif"], ".svg or .png"),
+        (vec!["--gravity", "0,0"], "--gravity"),
+    ] {
+        let mut all = vec!["plan", PUMA, "--targets", TWO_POINTS];
+        all.extend(args.iter());
+        let out = modik(&all);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        assert!(stderr(&out).contains(needle), "{args:?}: {}", stderr(&out));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let one = dir.path().join("one.json");
+    std::fs::write(&one, r#"{"poses": [{"position": [0.45, 0.25, 0.35]}]}"#).unwrap();
+    let out = modik(&["plan", PUMA, "--targets", one.to_str().unwrap()]);
+    assert!(stderr(&out).contains("two task points"), "{}", stderr(&out));
+    let out = modik(&["plan", PUMA, "--targets", "missing.json"]);
+    assert!(stderr(&out).contains("missing.json"));
+}
