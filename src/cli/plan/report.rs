@@ -63,6 +63,8 @@ struct PlanJson<'a> {
 struct PointJson<'a> {
     index: usize,
     solutions: &'a [Vec<f64>],
+    /// Smallest singular value of the Jacobian at each solution.
+    sigma_min: &'a [f64],
     chosen: usize,
     worst: usize,
     /// Colliding IK solutions left out (--collision).
@@ -267,6 +269,7 @@ pub(super) fn report(cfg: &PlanConfig, outcome: &Outcome) -> Result<()> {
             .map(|(i, p)| PointJson {
                 index: i,
                 solutions: p,
+                sigma_min: &outcome.sigma_min[i],
                 chosen: outcome.best.branches[i],
                 worst: outcome.worst.branches[i],
                 collisions_dropped: cfg.collision.as_ref().map(|_| outcome.dropped[i]),

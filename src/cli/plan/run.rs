@@ -16,11 +16,16 @@ use rayon::prelude::*;
 use super::config::PlanConfig;
 use crate::cli::targets::{Target, TargetSpec, pose_seed};
 
+/// The candidate joint vectors of one task point.
+type Candidates = Vec<Vec<f64>>;
+
 /// What a run found.
 #[derive(Debug)]
 pub(super) struct Outcome {
     /// Candidate joint vectors per task point (collision-free ones with --collision).
     pub(super) points: Vec<Vec<Vec<f64>>>,
+    /// σ_min of each candidate (distance from a singularity), aligned with `points`.
+    pub(super) sigma_min: Vec<Vec<f64>>,
     /// Colliding IK solutions left out per point.
     pub(super) dropped: Vec<usize>,
     pub(super) table: SegmentTable,
@@ -88,6 +93,7 @@ fn run_on_pool(cfg: &PlanConfig, problems: &[Problem<'_>]) -> Result<Outcome> {
             let set = modik_solver::solve(p, &opts)
                 .with_context(|| format!("targets file {file}: pose {i}"))?;
             let mut kept = Vec::with_capacity(set.solutions.len());
+            let mut sigma = Vec::with_capacity(set.solutions.len());
             let mut dropped = 0;
             for s in set.solutions {
                 let free = match &cfg.collision {
@@ -97,17 +103,19 @@ fn run_on_pool(cfg: &PlanConfig, problems: &[Problem<'_>]) -> Result<Outcome> {
                     None => true,
                 };
                 if free {
+                    sigma.push(s.sigma_min);
                     kept.push(s.q);
                 } else {
                     dropped += 1;
                 }
             }
             bar.inc(1);
-            Ok((kept, dropped))
+            Ok((kept, (sigma, dropped)))
         })
         .collect::<Result<Vec<_>>>();
     bar.finish_and_clear();
-    let (points, dropped): (Vec<Vec<Vec<f64>>>, Vec<usize>) = solved?.into_iter().unzip();
+    let (points, rest): (Vec<Candidates>, Vec<(Vec<f64>, usize)>) = solved?.into_iter().unzip();
+    let (sigma_min, dropped): (Vec<Vec<f64>>, Vec<usize>) = rest.into_iter().unzip();
     let ik_seconds = clock.elapsed().as_secs_f64();
     for (i, (p, d)) in points.iter().zip(&dropped).enumerate() {
         if p.is_empty() && *d > 0 {
@@ -195,6 +203,7 @@ fn run_on_pool(cfg: &PlanConfig, problems: &[Problem<'_>]) -> Result<Outcome> {
         .map(|b| (b.clone(), table.path_cost(b, cfg.cost)));
     Ok(Outcome {
         points,
+        sigma_min,
         dropped,
         table,
         best,

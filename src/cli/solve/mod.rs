@@ -15,7 +15,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 
-pub(crate) use args::SolveArgs;
+pub(crate) use args::{ModeArg, SolveArgs};
 
 /// Runs `modik solve`.
 pub(crate) fn run(args: &SolveArgs) -> Result<ExitCode> {
