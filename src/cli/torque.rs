@@ -44,7 +44,7 @@ pub(crate) struct ModelArgs {
         default_value = "0,0,-9.81"
     )]
     pub(crate) gravity: String,
-    /// Treat moving links without <inertial> as massless (each is named in a warning)
+    /// Treat moving links without `<inertial>` as massless (each is named in a warning)
     /// instead of failing.
     #[arg(long)]
     pub(crate) allow_missing_inertials: bool,

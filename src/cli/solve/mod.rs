@@ -2,7 +2,7 @@
 //! tools (DESIGN.md schema) and a picture with one panel per solution.
 //!
 //! The stages: [`args`] (what clap parses) → [`config`] (everything checked before the first
-//! solve) → [`run`] (the parallel solve, one [`run::PoseOutcome`] per pose) → [`report`]
+//! solve) → [`run`](mod@run) (the parallel solve, one [`run::PoseOutcome`] per pose) → [`report`]
 //! (JSON, table, notes) and [`panels`] (the picture).
 
 mod args;
