@@ -130,10 +130,14 @@ fn matrix_files_round_trip_and_obstacles_apply() {
         .concat(),
     );
     let srdf_text = std::fs::read_to_string(&srdf).unwrap();
-    assert_eq!(
-        srdf_text.matches("<disable_collisions").count(),
-        allowed(&first).len()
-    );
+    // the SRDF has every skipped pair, and the Never pairs the check still looks at
+    for (a, b) in allowed(&first) {
+        assert!(
+            srdf_text.contains(&format!(r#"link1="{a}" link2="{b}""#)),
+            "{a}–{b}: {srdf_text}"
+        );
+    }
+    assert!(srdf_text.matches("<disable_collisions").count() >= allowed(&first).len());
     let again = json(
         &[
             &["collide", ur5][..],
@@ -182,7 +186,8 @@ fn errors_are_messages_not_panics() {
         "--safety-margin",
         "-1",
     ]);
-    assert_eq!(out.status.code(), Some(1));
+    // a value clap's parser rejects is a usage error, as in `solve` (one parser for both)
+    assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--safety-margin"));
 
     let dir = tempfile::tempdir().unwrap();
@@ -229,4 +234,48 @@ fn zero_pose_of_every_shipped_assembly_is_free() {
         let v = json(&["collide", path, "--q", &zeros, "--format", "json"]);
         assert_eq!(v["collision_free"], true, "{path}: {}", v["pairs"]);
     }
+}
+
+/// Issue 14 defect: `--srdf` left out the never-colliding pairs unless
+/// `--disable-never-colliding`, so a MoveIt user got a different matrix. Every disabled pair
+/// is written with its reason, and modik's own check still looks at the `Never` pairs.
+#[test]
+fn srdf_lists_never_pairs_while_the_check_still_looks_at_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let srdf = dir.path().join("puma.srdf");
+    let puma = case("puma560");
+    let args = [
+        "collide",
+        puma.to_str().unwrap(),
+        "--q",
+        "0,0,0,0,0,0",
+        "--acm-samples",
+        "2000",
+        "--srdf",
+        srdf.to_str().unwrap(),
+    ];
+    let out = modik(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&srdf).unwrap();
+    assert!(
+        text.contains(r#"link1="base_link" link2="link2" reason="Never""#),
+        "{text}"
+    );
+    assert!(text.contains(r#"reason="Adjacent""#), "{text}");
+    let report = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        report.contains("still checked:") && report.contains("base_link–link2"),
+        "{report}"
+    );
+    // the same matrix with --disable-never-colliding: only the checking differs
+    let moveit = dir.path().join("moveit.srdf");
+    let mut args = args.to_vec();
+    args[7] = moveit.to_str().unwrap();
+    args.push("--disable-never-colliding");
+    assert!(modik(&args).status.success());
+    assert_eq!(std::fs::read_to_string(&moveit).unwrap(), text);
 }

@@ -644,3 +644,59 @@ fn a_closed_stdout_pipe_ends_quietly() {
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(!stderr(&out).contains("panicked"), "{}", stderr(&out));
 }
+
+/// Issue 14 defect: `solve --collision` on a URDF copied out of its package tree could not
+/// find the `package://` meshes that `collide` found; it now takes `--package-path` (and
+/// `ROS_PACKAGE_PATH`) as `collide` does, and the error lists every folder tried.
+#[test]
+fn solve_collision_finds_package_meshes_of_a_urdf_outside_its_package() {
+    let packages = root().join("crates/collision/tests/data");
+    let original = packages.join("modik_collision_test/urdf/puma560_mesh.urdf");
+    let dir = tempfile::tempdir().unwrap();
+    let copy = dir.path().join("puma560_mesh.urdf");
+    // every mesh as package://, none relative to the copy's folder
+    let text = std::fs::read_to_string(&original)
+        .unwrap()
+        .replace("\"../meshes/", "\"package://modik_collision_test/meshes/");
+    std::fs::write(&copy, text).unwrap();
+    let run = |extra: &[&str], ros: Option<&Path>| {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_modik"));
+        cmd.args(["solve", copy.to_str().unwrap(), "--xyz", "0.5,0.2,0.3"])
+            .args([
+                "--rpy",
+                "0,90,0",
+                "--degrees",
+                "--collision",
+                "--acm-samples",
+                "200",
+            ])
+            .args(["--format", "json"])
+            .args(extra)
+            .env_remove("ROS_PACKAGE_PATH");
+        if let Some(r) = ros {
+            cmd.env("ROS_PACKAGE_PATH", r);
+        }
+        cmd.output().unwrap()
+    };
+    let lost = run(&[], None);
+    assert!(!lost.status.success());
+    let err = stderr(&lost);
+    let tried = dir.path().join("modik_collision_test");
+    assert!(
+        err.contains("package `modik_collision_test` not found")
+            && err.contains(tried.to_str().unwrap()),
+        "{err}"
+    );
+    for found in [
+        run(&["--package-path", packages.to_str().unwrap()], None),
+        run(&[], Some(&packages)),
+    ] {
+        let v = json_of(&found);
+        let sols = v["poses"][0]["solutions"].as_array().unwrap();
+        assert!(!sols.is_empty());
+        assert!(sols.iter().all(|s| s["collision_free"].is_boolean()), "{v}");
+    }
+    // the folder is checked even when no collision check runs
+    let o = solve(&["--xyz", "0.5,0.2,0.3", "--package-path", "/no/such/folder"]);
+    assert!(stderr(&o).contains("--package-path /no/such/folder: not a folder"));
+}

@@ -36,6 +36,17 @@ pub(crate) struct LoadedRobot {
     pub(crate) chain: Chain,
 }
 
+impl LoadedRobot {
+    /// The robot file's folder (`.` for a bare file name): relative mesh names resolve
+    /// against it.
+    pub(crate) fn folder(&self) -> PathBuf {
+        match self.path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        }
+    }
+}
+
 /// Reads a robot file and builds the chain; errors name the file.
 pub(crate) fn load_robot(args: &ChainArgs) -> Result<LoadedRobot> {
     let path = &args.robot;

@@ -4,6 +4,7 @@
 pub(crate) mod assemble;
 pub(crate) mod bench;
 pub(crate) mod collide;
+pub(crate) mod collision_args;
 pub(crate) mod common;
 pub(crate) mod enumerate;
 pub(crate) mod fk;

@@ -1,12 +1,22 @@
 //! The allowed-collision matrix: link pairs that are never checked, and why.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
 use std::path::Path;
 
+use modik_kinematics::urdf_rs;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::Real;
 use crate::error::{Error, Result};
+use crate::self_collision::{CollisionOptions, Other, SelfCollision};
+
+/// Configurations drawn at a time when sampling: memory stays bounded however many samples
+/// are asked for.
+const SAMPLE_BLOCK: usize = 1 << 16;
 
 /// Why a link pair is not checked.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -19,6 +29,12 @@ pub enum Reason {
     /// In collision in every sampled configuration (e.g. overlapping housings of a wrist):
     /// checking it would reject every configuration.
     Always,
+    /// In collision in the default configuration (each joint at 0, or at the middle of its
+    /// limits when 0 is outside them), as MoveIt's setup assistant disables it, but not in
+    /// every sample. (MoveIt labels `Always` pairs `Default` too, since they collide there
+    /// as well; the pairs disabled are the same.) modik's own checks keep such a pair unless
+    /// `disable_never_colliding` is set: it does collide, in the default configuration.
+    Default,
     /// In collision in none of the sampled configurations. This is a *statistical* claim, not a
     /// proof: a pair that collides only in a small region of the joint space can be missed
     /// (see `CollisionOptions::disable_never_colliding`).
@@ -28,12 +44,21 @@ pub enum Reason {
 }
 
 impl Reason {
+    /// Whether modik checks pairs with this reason unless asked to skip what MoveIt skips
+    /// (`CollisionOptions::disable_never_colliding`): `Never` (a statistical claim) and
+    /// `Default` (a pair that does collide, at the default configuration).
+    #[must_use]
+    pub fn is_checked_unless_moveit(self) -> bool {
+        matches!(self, Reason::Never | Reason::Default)
+    }
+
     /// The SRDF `reason` attribute MoveIt writes for this reason, if any.
     #[must_use]
     pub fn srdf_name(self) -> Option<&'static str> {
         match self {
             Reason::Adjacent => Some("Adjacent"),
             Reason::Always => Some("Always"),
+            Reason::Default => Some("Default"),
             Reason::Never => Some("Never"),
             Reason::User => Some("User"),
             // MoveIt never lists links without geometry: they are not in its collision world.
@@ -57,8 +82,10 @@ pub struct AllowedPair {
 /// The allowed-collision matrix (ACM) of a chain: the link pairs collision checks skip.
 ///
 /// Built by [`SelfCollision::new`](crate::SelfCollision::new) as MoveIt's setup assistant
-/// does (adjacent links, links without geometry, pairs in collision in every or in none of
-/// `samples` seeded random configurations), saved and loaded as RON, exported as SRDF.
+/// does (adjacent links, links without geometry, pairs in collision in every sample, in the
+/// default configuration or in none of `samples` seeded random configurations), saved and
+/// loaded as RON, exported as SRDF. The `Never` pairs are always recorded; whether checks
+/// skip them is the checker's choice (`CollisionOptions::disable_never_colliding`).
 // unknown fields are errors: a misspelt `pairs` would check every pair silently
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -77,6 +104,231 @@ pub struct AllowedPairs {
 }
 
 impl AllowedPairs {
+    /// The matrix of `checker`'s links (built without one): the structural pairs, then
+    /// either the pairs of `options.allowed` or, when `options.acm_samples > 0`, the sampled
+    /// `Always`, `Default` and `Never` pairs; sorted in chain order.
+    pub(crate) fn build(
+        checker: &SelfCollision,
+        robot: &urdf_rs::Robot,
+        options: &CollisionOptions,
+    ) -> Result<AllowedPairs> {
+        let links = &checker.links;
+        let index: HashMap<&str, usize> = links
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.as_str(), i))
+            .collect();
+        let mut acm = AllowedPairs {
+            robot: checker.chain().name().to_string(),
+            samples: 0,
+            seed: options.seed,
+            safety_margin: options.safety_margin,
+            pairs: Vec::new(),
+        };
+        acm.insert_structural(checker, robot, &index);
+        match &options.allowed {
+            Some(given) => {
+                for p in &given.pairs {
+                    for l in [&p.a, &p.b] {
+                        if !index.contains_key(l.as_str()) {
+                            return Err(Error::UnknownLink {
+                                context: "the allowed-collision matrix".to_string(),
+                                link: l.clone(),
+                                known: links.join(", "),
+                            });
+                        }
+                    }
+                    acm.insert(&p.a, &p.b, p.reason);
+                }
+                acm.samples = given.samples;
+                acm.seed = given.seed;
+                acm.safety_margin = given.safety_margin;
+            }
+            None if options.acm_samples > 0 => acm.insert_sampled(checker, options)?,
+            None => {}
+        }
+        // chain order, so equal-depth contacts come out deterministically
+        acm.pairs
+            .sort_by_key(|p| (index[p.a.as_str()], index[p.b.as_str()]));
+        Ok(acm)
+    }
+
+    /// Adjacent pairs and pairs with a geometry-less link.
+    fn insert_structural(
+        &mut self,
+        checker: &SelfCollision,
+        robot: &urdf_rs::Robot,
+        index: &HashMap<&str, usize>,
+    ) {
+        let links = &checker.links;
+        let n = links.len();
+        let mut adjacent = vec![vec![false; n]; n];
+        for j in &robot.joints {
+            if let (Some(&p), Some(&c)) = (
+                index.get(j.parent.link.as_str()),
+                index.get(j.child.link.as_str()),
+            ) {
+                adjacent[p][c] = true;
+                adjacent[c][p] = true;
+            }
+        }
+        // As MoveIt: a link without geometry joins its neighbours to each other, so the
+        // links on either side of a bare frame (a flange, a tool0) count as adjacent.
+        for l in 0..n {
+            if checker.has_geometry(l) {
+                continue;
+            }
+            let neighbours: Vec<usize> = (0..n).filter(|&k| adjacent[l][k]).collect();
+            for &x in &neighbours {
+                for &y in &neighbours {
+                    if x != y {
+                        adjacent[x][y] = true;
+                    }
+                }
+            }
+        }
+        for (a, adjacent_to_a) in adjacent.iter().enumerate() {
+            for (b, &is_adjacent) in adjacent_to_a.iter().enumerate().skip(a + 1) {
+                let reason = if !checker.has_geometry(a) || !checker.has_geometry(b) {
+                    Reason::NoGeometry
+                } else if is_adjacent {
+                    Reason::Adjacent
+                } else {
+                    continue;
+                };
+                self.insert(&links[a], &links[b], reason);
+            }
+        }
+    }
+
+    /// Link pairs not (yet) in the matrix.
+    fn open_pairs(&self, links: &[String]) -> Vec<(usize, usize)> {
+        let n = links.len();
+        let mut out = Vec::new();
+        for a in 0..n {
+            for b in a + 1..n {
+                if !self.contains(&links[a], &links[b]) {
+                    out.push((a, b));
+                }
+            }
+        }
+        out
+    }
+
+    /// Adds the `Always`, `Default` and `Never` pairs over seeded random configurations.
+    fn insert_sampled(
+        &mut self,
+        checker: &SelfCollision,
+        options: &CollisionOptions,
+    ) -> Result<()> {
+        let links = &checker.links;
+        let candidates = self.open_pairs(links);
+        let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+        let joints = checker.chain().joints();
+        let n_samples = options.acm_samples;
+        let margin = checker.margin;
+        let mut counts = vec![(0usize, 0usize); candidates.len()];
+        let mut drawn = 0;
+        // drawn block by block from one RNG stream: the same samples as drawing all at once
+        while drawn < n_samples {
+            let block = SAMPLE_BLOCK.min(n_samples - drawn);
+            drawn += block;
+            let samples: Vec<Vec<Real>> = (0..block)
+                .map(|_| {
+                    joints
+                        .iter()
+                        .map(|j| {
+                            if j.upper > j.lower {
+                                rng.random_range(j.lower..=j.upper)
+                            } else {
+                                j.lower
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            // Counts are sums over samples, so the result does not depend on the thread count.
+            // per pair: samples in real contact (margin 0) and samples within the margin.
+            // "Always" must mean touching in every sample: a pair that is merely within a
+            // large safety margin everywhere could still penetrate, and would go unchecked.
+            let block_counts = samples
+                .par_chunks(256)
+                .map(|chunk| -> Result<Vec<(usize, usize)>> {
+                    let mut counts = vec![(0usize, 0usize); candidates.len()];
+                    for q in chunk {
+                        checker.place(q, |placed| -> Result<()> {
+                            for (k, &(a, b)) in candidates.iter().enumerate() {
+                                if checker.pair_hits(placed, a, Other::Link(b))? {
+                                    counts[k].1 += 1;
+                                    if margin <= 0.0
+                                        || checker.pair_hits_within(
+                                            placed,
+                                            a,
+                                            Other::Link(b),
+                                            0.0,
+                                        )?
+                                    {
+                                        counts[k].0 += 1;
+                                    }
+                                }
+                            }
+                            Ok(())
+                        })??;
+                    }
+                    Ok(counts)
+                })
+                .try_reduce(
+                    || vec![(0usize, 0usize); candidates.len()],
+                    |mut x, y| {
+                        x.iter_mut().zip(y).for_each(|(a, b)| {
+                            a.0 += b.0;
+                            a.1 += b.1;
+                        });
+                        Ok(x)
+                    },
+                )?;
+            counts.iter_mut().zip(block_counts).for_each(|(a, b)| {
+                a.0 += b.0;
+                a.1 += b.1;
+            });
+        }
+        // MoveIt's default state: every joint at 0, or mid-range when 0 is outside the limits
+        let default: Vec<Real> = joints
+            .iter()
+            .map(|j| {
+                if (j.lower..=j.upper).contains(&0.0) {
+                    0.0
+                } else {
+                    0.5 * (j.lower + j.upper)
+                }
+            })
+            .collect();
+        let at_default = checker.place(&default, |placed| -> Result<Vec<bool>> {
+            candidates
+                .iter()
+                .map(|&(a, b)| checker.pair_hits_within(placed, a, Other::Link(b), 0.0))
+                .collect()
+        })??;
+        for ((&(a, b), &(touching, near)), &default_hit) in
+            candidates.iter().zip(&counts).zip(&at_default)
+        {
+            let reason = if touching == n_samples {
+                Reason::Always
+            } else if default_hit {
+                Reason::Default
+            } else if near == 0 {
+                Reason::Never
+            } else {
+                continue;
+            };
+            self.insert(&links[a], &links[b], reason);
+        }
+        self.samples = n_samples;
+        self.seed = options.seed;
+        self.safety_margin = options.safety_margin;
+        Ok(())
+    }
+
     /// The reason the pair `(a, b)` (either order) is disabled, if it is.
     #[must_use]
     pub fn reason(&self, a: &str, b: &str) -> Option<Reason> {
@@ -172,7 +424,8 @@ impl AllowedPairs {
     }
 
     /// An SRDF document with one `<disable_collisions link1 link2 reason/>` per pair, as
-    /// MoveIt reads it. Pairs with a link without geometry are left out (MoveIt does not
+    /// MoveIt's setup assistant writes it: `Adjacent`, `Default`, `Always`, `Never` and
+    /// `User` pairs alike. Pairs with a link without geometry are left out (MoveIt does not
     /// list them).
     #[must_use]
     pub fn to_srdf(&self) -> String {
@@ -181,7 +434,7 @@ impl AllowedPairs {
         if self.samples > 0 {
             let _ = writeln!(
                 s,
-                "  <!-- Always/Never from {} random configurations, seed {}, safety margin {} m -->",
+                "  <!-- Always/Default/Never from {} random configurations, seed {}, safety margin {} m -->",
                 self.samples, self.seed, self.safety_margin
             );
         }
@@ -242,13 +495,15 @@ mod tests {
         a.insert("l1", "base", Reason::Never); // same pair: keeps Adjacent
         a.insert("l4", "l6", Reason::Always);
         a.insert("l2", "flange", Reason::NoGeometry);
+        a.insert("base", "l3", Reason::Never);
+        a.insert("l1", "l3", Reason::Default);
         a
     }
 
     #[test]
     fn insert_is_order_insensitive() {
         let a = sample();
-        assert_eq!(a.pairs.len(), 3);
+        assert_eq!(a.pairs.len(), 5);
         assert_eq!(a.reason("l1", "base"), Some(Reason::Adjacent));
         assert!(a.contains("l6", "l4"));
         assert!(!a.contains("l1", "l4"));
@@ -262,7 +517,8 @@ mod tests {
     }
 
     #[test]
-    fn srdf_lists_pairs_with_moveit_reasons() {
+    fn srdf_lists_every_disabled_pair_with_its_moveit_reason() {
+        // MoveIt's setup assistant writes the never-colliding pairs too (issue 14)
         let s = sample().to_srdf();
         assert!(s.contains("<robot name=\"r&amp;d\">"), "{s}");
         assert!(s.contains(r#"<disable_collisions link1="base" link2="l1" reason="Adjacent"/>"#));
@@ -271,7 +527,9 @@ mod tests {
             !s.contains("flange"),
             "pairs without geometry are not MoveIt's: {s}"
         );
-        assert_eq!(s.matches("<disable_collisions").count(), 2);
+        assert!(s.contains(r#"<disable_collisions link1="base" link2="l3" reason="Never"/>"#));
+        assert!(s.contains(r#"<disable_collisions link1="l1" link2="l3" reason="Default"/>"#));
+        assert_eq!(s.matches("<disable_collisions").count(), 4);
     }
 
     #[test]

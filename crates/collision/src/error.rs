@@ -26,8 +26,8 @@ pub enum Error {
     },
     /// A `package://NAME/…` mesh whose package is in none of the search paths.
     #[error(
-        "link `{link}`: cannot resolve `{filename}`: package `{package}` is not the URDF's folder, one of its parents, or under a package path ({})",
-        display_paths(.searched)
+        "link `{link}`: cannot resolve `{filename}`: package `{package}` not found (looked for {}; add the folder containing `{package}` to the package paths or ROS_PACKAGE_PATH)",
+        display_package_dirs(.searched, package)
     )]
     PackageNotFound {
         /// The link whose collision element names the mesh.
@@ -139,6 +139,19 @@ pub enum Error {
         /// Second link or obstacle.
         b: String,
     },
+}
+
+/// Every folder tried for a package: each search root that is itself named `package`, and
+/// `root/package` under each.
+fn display_package_dirs(roots: &[PathBuf], package: &str) -> String {
+    let mut tried = Vec::new();
+    for root in roots {
+        if root.file_name().is_some_and(|n| n == package) {
+            tried.push(root.clone());
+        }
+        tried.push(root.join(package));
+    }
+    display_paths(&tried)
 }
 
 fn display_paths(paths: &[PathBuf]) -> String {

@@ -7,13 +7,10 @@ use modik_kinematics::{Chain, MAX_MAGNITUDE, urdf_rs};
 use nalgebra::Isometry3;
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query;
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::Real;
-use crate::acm::{AllowedPairs, Reason};
+use crate::acm::{AllowedPair, AllowedPairs};
 use crate::bounds::segment_distance_squared;
 use crate::convert::pose_from_isometry;
 use crate::error::{Error, Result};
@@ -35,12 +32,17 @@ pub struct CollisionOptions {
     /// Two shapes closer than this count as colliding (m); the reported depth is then
     /// negative (default: 0, i.e. only touching or penetrating shapes collide).
     pub safety_margin: Real,
-    /// Random configurations sampled for the `Always`/`Never` pairs of the allowed-collision
-    /// matrix; 0 disables sampling (default: 10 000, as MoveIt's setup assistant).
+    /// Random configurations sampled for the `Always`/`Default`/`Never` pairs of the
+    /// allowed-collision matrix; 0 disables sampling (default: 10 000, as MoveIt's setup
+    /// assistant).
     pub acm_samples: usize,
     /// Seed of those samples (default: 0).
     pub seed: u64,
-    /// Disable pairs that collide in none of the samples, as MoveIt does (default: true).
+    /// Skip the pairs that collide in none of the samples (`Never`) and those that collide
+    /// in the default configuration but not in every sample (`Default`), as MoveIt does
+    /// (default: true). The matrix records them either way, so its RON and SRDF are MoveIt's;
+    /// with `false` they are checked, since either can collide at an IK solution (a
+    /// `Default` pair provably does, at the default configuration).
     ///
     /// "None of 10 000 samples" is not "never": a pair whose collisions fill less than about
     /// 1/10 000 of the joint space is missed with fair probability, and an IK solution may
@@ -49,7 +51,7 @@ pub struct CollisionOptions {
     pub disable_never_colliding: bool,
     /// A precomputed allowed-collision matrix (e.g. [`AllowedPairs::load_ron`]) used instead
     /// of sampling; adjacent and geometry-less pairs are added to it anyway, and its `Never`
-    /// pairs are dropped when `disable_never_colliding` is false (default: none).
+    /// pairs are checked when `disable_never_colliding` is false (default: none).
     pub allowed: Option<AllowedPairs>,
     /// Static obstacles in the chain's base frame (default: none).
     pub obstacles: Obstacles,
@@ -133,17 +135,20 @@ struct PlacedObstacle {
 #[derive(Debug, Clone)]
 pub struct SelfCollision {
     chain: Chain,
-    links: Vec<String>,
+    pub(crate) links: Vec<String>,
     /// `elements[ranges[i].0..ranges[i].1]` belong to link `i` (chain link order).
     ranges: Vec<(usize, usize)>,
     elements: Vec<Element>,
     allowed: AllowedPairs,
+    /// Whether the matrix's `Never` and `Default` pairs are skipped
+    /// (`disable_never_colliding`).
+    skip_never: bool,
     /// Link pairs that are checked, `a < b`.
     pairs: Vec<(usize, usize)>,
     obstacles: Vec<PlacedObstacle>,
     /// (link, obstacle) pairs that are checked.
     obstacle_pairs: Vec<(usize, usize)>,
-    margin: Real,
+    pub(crate) margin: Real,
 }
 
 /// The most random configurations [`SelfCollision::new`] samples for the allowed-collision
@@ -151,23 +156,19 @@ pub struct SelfCollision {
 /// an input error (a typo, or `usize::MAX`), not a longer run.
 pub const MAX_ACM_SAMPLES: usize = 10_000_000;
 
-/// Configurations drawn at a time when sampling: memory stays bounded however many samples
-/// are asked for.
-const SAMPLE_BLOCK: usize = 1 << 16;
-
 /// Link poses and element poses up to these counts live on the stack.
 const STACK_LINKS: usize = 32;
 const STACK_ELEMENTS: usize = 64;
 
 /// The second member of a checked pair.
 #[derive(Debug, Clone, Copy)]
-enum Other {
+pub(crate) enum Other {
     Link(usize),
     Obstacle(usize),
 }
 
 /// Shapes placed for one configuration.
-struct Placed<'a> {
+pub(crate) struct Placed<'a> {
     poses: &'a [Pose],
     /// Enclosing-capsule segments in the base frame.
     segs: &'a [[Vector; 2]],
@@ -281,109 +282,31 @@ impl SelfCollision {
             links,
             ranges,
             elements,
-            allowed: AllowedPairs {
-                robot: chain.name().to_string(),
-                samples: 0,
-                seed: options.seed,
-                safety_margin: options.safety_margin,
-                pairs: Vec::new(),
-            },
+            allowed: AllowedPairs::default(),
+            skip_never: options.disable_never_colliding,
             pairs: Vec::new(),
             obstacles,
             obstacle_pairs,
             margin: options.safety_margin,
         };
-        model.allowed = model.structural_pairs(robot);
-        match &options.allowed {
-            Some(given) => {
-                for p in &given.pairs {
-                    for l in [&p.a, &p.b] {
-                        if !index.contains_key(l.as_str()) {
-                            return Err(Error::UnknownLink {
-                                context: "the allowed-collision matrix".to_string(),
-                                link: l.clone(),
-                                known: model.links.join(", "),
-                            });
-                        }
-                    }
-                    if p.reason == Reason::Never && !options.disable_never_colliding {
-                        continue;
-                    }
-                    model.allowed.insert(&p.a, &p.b, p.reason);
-                }
-                model.allowed.samples = given.samples;
-                model.allowed.seed = given.seed;
-                model.allowed.safety_margin = given.safety_margin;
-            }
-            None if options.acm_samples > 0 => model.sample_pairs(options)?,
-            None => {}
-        }
-        model.pairs = model.candidate_pairs();
-        // chain order, so equal-depth contacts come out deterministically
-        model
-            .allowed
-            .pairs
-            .sort_by_key(|p| (index[p.a.as_str()], index[p.b.as_str()]));
+        model.allowed = AllowedPairs::build(&model, robot, options)?;
+        model.pairs = model.unskipped_pairs();
         Ok(model)
     }
 
-    /// Adjacent pairs and pairs with a geometry-less link.
-    fn structural_pairs(&self, robot: &urdf_rs::Robot) -> AllowedPairs {
-        let n = self.links.len();
-        let index: HashMap<&str, usize> = self
-            .links
-            .iter()
-            .enumerate()
-            .map(|(i, l)| (l.as_str(), i))
-            .collect();
-        let mut adjacent = vec![vec![false; n]; n];
-        for j in &robot.joints {
-            if let (Some(&p), Some(&c)) = (
-                index.get(j.parent.link.as_str()),
-                index.get(j.child.link.as_str()),
-            ) {
-                adjacent[p][c] = true;
-                adjacent[c][p] = true;
-            }
-        }
-        // As MoveIt: a link without geometry joins its neighbours to each other, so the
-        // links on either side of a bare frame (a flange, a tool0) count as adjacent.
-        for l in 0..n {
-            if self.has_geometry(l) {
-                continue;
-            }
-            let neighbours: Vec<usize> = (0..n).filter(|&k| adjacent[l][k]).collect();
-            for &x in &neighbours {
-                for &y in &neighbours {
-                    if x != y {
-                        adjacent[x][y] = true;
-                    }
-                }
-            }
-        }
-        let mut out = self.allowed.clone();
-        for (a, adjacent_to_a) in adjacent.iter().enumerate() {
-            for (b, &is_adjacent) in adjacent_to_a.iter().enumerate().skip(a + 1) {
-                let reason = if !self.has_geometry(a) || !self.has_geometry(b) {
-                    Reason::NoGeometry
-                } else if is_adjacent {
-                    Reason::Adjacent
-                } else {
-                    continue;
-                };
-                out.insert(&self.links[a], &self.links[b], reason);
-            }
-        }
-        out
+    pub(crate) fn has_geometry(&self, link: usize) -> bool {
+        let (s, e) = self.ranges[link];
+        e > s
     }
 
-    /// Link pairs not in the allowed-collision matrix.
-    fn candidate_pairs(&self) -> Vec<(usize, usize)> {
+    /// Link pairs outside the allowed-collision matrix, or in it as `Never`/`Default` when
+    /// those are not skipped: the pairs checked, in chain order.
+    fn unskipped_pairs(&self) -> Vec<(usize, usize)> {
         let n = self.links.len();
         let mut out = Vec::new();
         for a in 0..n {
             for b in a + 1..n {
-                if !self.allowed.contains(&self.links[a], &self.links[b]) {
+                if !self.skips(&self.links[a], &self.links[b]) {
                     out.push((a, b));
                 }
             }
@@ -391,96 +314,16 @@ impl SelfCollision {
         out
     }
 
-    /// Adds the `Always` and (optionally) `Never` pairs over seeded random configurations.
-    fn sample_pairs(&mut self, options: &CollisionOptions) -> Result<()> {
-        let candidates = self.candidate_pairs();
-        let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
-        let joints = self.chain.joints();
-        let n_samples = options.acm_samples;
-        let mut counts = vec![(0usize, 0usize); candidates.len()];
-        let mut drawn = 0;
-        // drawn block by block from one RNG stream: the same samples as drawing all at once
-        while drawn < n_samples {
-            let block = SAMPLE_BLOCK.min(n_samples - drawn);
-            drawn += block;
-            let samples: Vec<Vec<Real>> = (0..block)
-                .map(|_| {
-                    joints
-                        .iter()
-                        .map(|j| {
-                            if j.upper > j.lower {
-                                rng.random_range(j.lower..=j.upper)
-                            } else {
-                                j.lower
-                            }
-                        })
-                        .collect()
-                })
-                .collect();
-            // Counts are sums over samples, so the result does not depend on the thread count.
-            // per pair: samples in real contact (margin 0) and samples within the margin.
-            // "Always" must mean touching in every sample: a pair that is merely within a
-            // large safety margin everywhere could still penetrate, and would go unchecked.
-            let block_counts = samples
-                .par_chunks(256)
-                .map(|chunk| -> Result<Vec<(usize, usize)>> {
-                    let mut counts = vec![(0usize, 0usize); candidates.len()];
-                    for q in chunk {
-                        self.place(q, |placed| -> Result<()> {
-                            for (k, &(a, b)) in candidates.iter().enumerate() {
-                                if self.pair_hits(placed, a, Other::Link(b))? {
-                                    counts[k].1 += 1;
-                                    if self.margin <= 0.0
-                                        || self.pair_hits_within(placed, a, Other::Link(b), 0.0)?
-                                    {
-                                        counts[k].0 += 1;
-                                    }
-                                }
-                            }
-                            Ok(())
-                        })??;
-                    }
-                    Ok(counts)
-                })
-                .try_reduce(
-                    || vec![(0usize, 0usize); candidates.len()],
-                    |mut x, y| {
-                        x.iter_mut().zip(y).for_each(|(a, b)| {
-                            a.0 += b.0;
-                            a.1 += b.1;
-                        });
-                        Ok(x)
-                    },
-                )?;
-            counts.iter_mut().zip(block_counts).for_each(|(a, b)| {
-                a.0 += b.0;
-                a.1 += b.1;
-            });
+    /// Whether the link pair `a`–`b` (either order) is skipped.
+    fn skips(&self, a: &str, b: &str) -> bool {
+        match self.allowed.reason(a, b) {
+            Some(r) => !r.is_checked_unless_moveit() || self.skip_never,
+            None => false,
         }
-        for (&(a, b), &(touching, near)) in candidates.iter().zip(&counts) {
-            let reason = if touching == n_samples {
-                Reason::Always
-            } else if near == 0 && options.disable_never_colliding {
-                Reason::Never
-            } else {
-                continue;
-            };
-            let (a, b) = (self.links[a].clone(), self.links[b].clone());
-            self.allowed.insert(&a, &b, reason);
-        }
-        self.allowed.samples = n_samples;
-        self.allowed.seed = options.seed;
-        self.allowed.safety_margin = options.safety_margin;
-        Ok(())
-    }
-
-    fn has_geometry(&self, link: usize) -> bool {
-        let (s, e) = self.ranges[link];
-        e > s
     }
 
     /// Places every element for `q` and runs `f` on the placement.
-    fn place<R>(&self, q: &[Real], f: impl FnOnce(&Placed<'_>) -> R) -> Result<R> {
+    pub(crate) fn place<R>(&self, q: &[Real], f: impl FnOnce(&Placed<'_>) -> R) -> Result<R> {
         let n_links = self.links.len();
         let n_el = self.elements.len();
         let mut link_stack = [Isometry3::identity(); STACK_LINKS];
@@ -571,12 +414,12 @@ impl SelfCollision {
     }
 
     /// Whether `a` and `b` are at most the margin apart (no depth: cheaper).
-    fn pair_hits(&self, placed: &Placed<'_>, a: usize, b: Other) -> Result<bool> {
+    pub(crate) fn pair_hits(&self, placed: &Placed<'_>, a: usize, b: Other) -> Result<bool> {
         self.pair_hits_within(placed, a, b, self.margin)
     }
 
     /// Whether any shape pair of `a` and `b` is closer than `margin`.
-    fn pair_hits_within(
+    pub(crate) fn pair_hits_within(
         &self,
         placed: &Placed<'_>,
         a: usize,
@@ -671,10 +514,28 @@ impl SelfCollision {
         &self.chain
     }
 
-    /// The allowed-collision matrix in use.
+    /// The allowed-collision matrix: every disabled pair with its reason, including the
+    /// `Never` and `Default` pairs, which are checked anyway unless
+    /// `disable_never_colliding` was set (see [`SelfCollision::skipped_pairs`]).
     #[must_use]
     pub fn allowed(&self) -> &AllowedPairs {
         &self.allowed
+    }
+
+    /// The pairs of the matrix the checks skip, in chain order: all of them, but for the
+    /// `Never` and `Default` pairs when `disable_never_colliding` is off.
+    pub fn skipped_pairs(&self) -> impl Iterator<Item = &AllowedPair> + '_ {
+        self.allowed
+            .pairs
+            .iter()
+            .filter(|p| !p.reason.is_checked_unless_moveit() || self.skip_never)
+    }
+
+    /// Whether the matrix's `Never` and `Default` pairs are skipped
+    /// (`disable_never_colliding`).
+    #[must_use]
+    pub fn skips_never_pairs(&self) -> bool {
+        self.skip_never
     }
 
     /// The link pairs that are checked, in chain order.

@@ -29,7 +29,7 @@ fn saved_matrix_reloads_into_the_same_checker() {
 }
 
 #[test]
-fn loaded_never_pairs_are_dropped_when_the_rule_is_off() {
+fn loaded_never_pairs_are_checked_when_the_rule_is_off() {
     let with_rule = checker(&case("puma560"), CollisionOptions::default());
     let never = with_rule.allowed().counts()[&Reason::Never];
     assert!(never > 0);
@@ -41,7 +41,15 @@ fn loaded_never_pairs_are_dropped_when_the_rule_is_off() {
             ..Default::default()
         },
     );
-    assert_eq!(strict.allowed().counts().get(&Reason::Never), None);
+    // the matrix keeps them (its SRDF is MoveIt's), the checks do not skip them
+    assert_eq!(strict.allowed(), with_rule.allowed());
+    assert_eq!(
+        strict
+            .skipped_pairs()
+            .filter(|p| p.reason == Reason::Never)
+            .count(),
+        0
+    );
     assert_eq!(
         strict.checked_pairs().len(),
         with_rule.checked_pairs().len() + never

@@ -204,5 +204,8 @@ fn unknown_package_lists_no_empty_search_path() {
     let e = SelfCollision::new(&robot, &chain, &options)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("nopkg") && e.ends_with("(.)"), "{e}");
+    assert!(
+        e.contains("(looked for ./nopkg;") && !e.contains(", ;"),
+        "{e}"
+    );
 }

@@ -229,6 +229,7 @@ fn convex_prisms_contain_the_cylinders_they_replace() {
         &mesh_urdf(),
         CollisionOptions {
             allowed: Some(cylinders.allowed().clone()),
+            disable_never_colliding: false,
             ..Default::default()
         },
     );

@@ -352,13 +352,9 @@ fn never_colliding_rule_is_explicit_and_optional() {
         !never.is_empty(),
         "gen6r has pairs that never collide in 10 000 samples"
     );
-    assert!(
-        without
-            .allowed()
-            .pairs
-            .iter()
-            .all(|p| p.reason != Reason::Never)
-    );
+    // the matrix is the same either way; only the skipped pairs differ
+    assert_eq!(without.allowed(), with_rule.allowed());
+    assert!(without.skipped_pairs().all(|p| p.reason != Reason::Never));
     let checked = without.checked_pairs();
     for (a, b) in &never {
         assert!(
@@ -372,10 +368,11 @@ fn never_colliding_rule_is_explicit_and_optional() {
 #[test]
 fn never_colliding_pairs_can_hide_rare_collisions() {
     // The hazard the option exists for: a pair that collides only in a narrow band of
-    // joint values (|q1| < 0.02 rad, 0.6 % of the range) escapes a small sample, gets
-    // disabled as "never colliding", and its collision then goes unreported.
+    // joint values (|q1 - 1| < 0.02 rad, 0.6 % of the range) escapes a small sample, gets
+    // disabled as "never colliding", and its collision then goes unreported. (The band is
+    // away from the default configuration q = 0, where it would be a `Default` pair.)
     let urdf = r#"<robot name="rare">
-      <link name="base"><collision><origin xyz="0.5 0 0" rpy="0 0 0"/>
+      <link name="base"><collision><origin xyz="0.2701511529 0.4207354924 0" rpy="0 0 0"/>
         <geometry><sphere radius="0.005"/></geometry></collision></link>
       <link name="arm"><collision><origin xyz="-5 0 0" rpy="0 0 0"/>
         <geometry><sphere radius="0.01"/></geometry></collision></link>
@@ -395,7 +392,7 @@ fn never_colliding_pairs_can_hide_rare_collisions() {
         disable_never_colliding,
         ..Default::default()
     };
-    let q = [0.0, 0.0];
+    let q = [1.0, 0.0];
     let rule = SelfCollision::new(&robot, &chain, &few(true)).unwrap();
     assert_eq!(rule.allowed().reason("base", "tip"), Some(Reason::Never));
     assert!(
@@ -504,4 +501,50 @@ fn long_chains_beyond_the_stack_buffers_work() {
     }
     assert!(!sc.is_collision_free(&q).unwrap());
     assert_eq!(sc.first_contact(&q).unwrap().as_ref(), report.first());
+}
+
+#[test]
+fn pairs_touching_in_the_default_configuration_are_default_pairs() {
+    // issue 14: MoveIt disables pairs in collision at the default configuration with
+    // reason="Default"; here base and tip overlap for |q1| < ~0.2 rad only
+    let urdf = r#"<robot name="home">
+      <link name="base"><collision><origin xyz="0.5 0 0" rpy="0 0 0"/>
+        <geometry><sphere radius="0.05"/></geometry></collision></link>
+      <link name="arm"><collision><origin xyz="-5 0 0" rpy="0 0 0"/>
+        <geometry><sphere radius="0.01"/></geometry></collision></link>
+      <link name="tip"><collision><origin xyz="0.5 0 0" rpy="0 0 0"/>
+        <geometry><sphere radius="0.05"/></geometry></collision></link>
+      <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/>
+        <axis xyz="0 0 1"/><limit lower="-3.14159" upper="3.14159" effort="1" velocity="1"/></joint>
+      <joint name="j2" type="prismatic"><parent link="arm"/><child link="tip"/>
+        <axis xyz="0 0 1"/><limit lower="0" upper="0.001" effort="1" velocity="1"/></joint>
+    </robot>"#;
+    let robot = urdf_rs::read_from_string(urdf).unwrap();
+    let chain = modik_kinematics::Chain::from_urdf(&robot, None, None).unwrap();
+    let options = |disable_never_colliding| CollisionOptions {
+        acm_samples: 500,
+        disable_never_colliding,
+        ..Default::default()
+    };
+    let strict = SelfCollision::new(&robot, &chain, &options(false)).unwrap();
+    assert_eq!(
+        strict.allowed().reason("base", "tip"),
+        Some(Reason::Default)
+    );
+    assert!(
+        strict
+            .allowed()
+            .to_srdf()
+            .contains(r#"link2="tip" reason="Default""#)
+    );
+    // the pair does collide (at q = 0): modik's own checks keep it unless told to skip
+    // what MoveIt skips
+    assert!(!strict.check(&[0.0, 0.0]).unwrap().is_collision_free());
+    let moveit = SelfCollision::new(&robot, &chain, &options(true)).unwrap();
+    assert!(
+        moveit
+            .skipped_pairs()
+            .any(|p| p.a == "base" && p.b == "tip")
+    );
+    assert!(moveit.check(&[0.0, 0.0]).unwrap().is_collision_free());
 }

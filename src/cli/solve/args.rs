@@ -7,7 +7,8 @@ use std::path::PathBuf;
 use clap::{ArgGroup, Args, ValueEnum};
 use modik_solver::Mode;
 
-use crate::cli::common::{ChainArgs, parse_margin};
+use crate::cli::collision_args::CollisionArgs;
+use crate::cli::common::ChainArgs;
 
 /// Arguments of `modik solve`.
 #[derive(Debug, Args)]
@@ -87,19 +88,15 @@ pub(crate) struct SolveArgs {
     #[arg(long, value_name = "INDEX", default_value_t = 0, requires = "picture")]
     pub(crate) picture_pose: usize,
     /// Check every solution for self-collision with the URDF collision geometry: JSON gets
-    /// `collision_free`, the table and picture the first colliding pair.
+    /// `collision_free`, the table and picture the first colliding pair. --safety-margin,
+    /// --obstacles, --acm and --disable-never-colliding imply it.
     #[arg(long)]
     pub(crate) collision: bool,
     /// Keep only the collision-free solutions (implies --collision).
     #[arg(long)]
     pub(crate) collision_free_only: bool,
-    /// Static obstacles in the base frame (RON, see modik-collision's `Obstacles`), checked
-    /// too (implies --collision).
-    #[arg(long, value_name = "FILE.ron")]
-    pub(crate) obstacles: Option<PathBuf>,
-    /// Shapes closer than this collide (m; default 0; implies --collision).
-    #[arg(long, value_name = "M", value_parser = parse_margin, allow_hyphen_values = true)]
-    pub(crate) safety_margin: Option<f64>,
+    #[command(flatten)]
+    pub(crate) collision_args: CollisionArgs,
 }
 
 /// `--mode` values.

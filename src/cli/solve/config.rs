@@ -7,13 +7,13 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail};
-use modik_collision::{CollisionOptions, Obstacles, SelfCollision};
 use modik_kinematics::Chain;
 use modik_kinematics::nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use modik_solver::{Problem, SolveOptions};
 
 use super::args::{SolveArgs, SolveFormat};
-use crate::cli::common::{LoadedRobot, collision_context, load_robot, parse_fixed};
+use crate::cli::collision_args::CollisionSetup;
+use crate::cli::common::{LoadedRobot, load_robot, parse_fixed};
 use crate::cli::picture::PictureFormat;
 use crate::cli::targets::{
     Target, TargetSpec, check_magnitude, check_position, quaternion_from_wxyz, read_targets,
@@ -54,13 +54,6 @@ pub(crate) struct PictureRequest {
     pub(crate) format: PictureFormat,
     /// Index of the pose drawn.
     pub(crate) pose: usize,
-}
-
-/// The collision checker and the obstacles it knows (the picture draws them).
-#[derive(Debug)]
-pub(crate) struct CollisionSetup {
-    pub(crate) checker: SelfCollision,
-    pub(crate) obstacles: Obstacles,
 }
 
 impl SolveConfig {
@@ -320,33 +313,16 @@ fn problem<'a>(chain: &'a Chain, spec: &TargetSpec) -> Result<Problem<'a>> {
 /// The self-collision checker (and the obstacles it knows) when any collision option is
 /// given; built before solving so a bad obstacle file or mesh stops the run early.
 fn collision_setup(args: &SolveArgs, robot: &LoadedRobot) -> Result<Option<CollisionSetup>> {
-    let wanted = args.collision
-        || args.collision_free_only
-        || args.obstacles.is_some()
-        || args.safety_margin.is_some();
-    if !wanted {
+    let c = &args.collision_args;
+    if !(args.collision || args.collision_free_only || c.asks_for_checking()) {
+        // the paths are checked anyway: a typo there should not wait for --collision
+        c.package_paths()?;
         return Ok(None);
     }
-    let obstacles = match &args.obstacles {
-        Some(p) => Obstacles::from_ron_file(p).context("--obstacles")?,
-        None => Obstacles::default(),
-    };
-    let urdf_dir = match robot.path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let options = CollisionOptions {
-        urdf_dir,
-        safety_margin: args.safety_margin.unwrap_or(0.0),
-        // a pair that collided in none of the sampled configurations can still collide at
-        // an IK solution; a false "collision free" costs more than checking the pair
-        disable_never_colliding: false,
-        obstacles: obstacles.clone(),
-        ..CollisionOptions::default()
-    };
-    let checker = SelfCollision::new(&robot.urdf, &robot.chain, &options)
-        .with_context(|| collision_context(&robot.path, args.obstacles.as_deref()))?;
-    Ok(Some(CollisionSetup { checker, obstacles }))
+    // a pair that collided in none of the sampled configurations can still collide at an
+    // IK solution; a false "collision free" costs more than checking the pair, so solve
+    // checks it unless --disable-never-colliding says otherwise
+    c.build(robot).map(Some)
 }
 
 #[cfg(test)]
