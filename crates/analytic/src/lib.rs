@@ -38,8 +38,8 @@ pub use error::{Error, Result};
 pub use poe::Screw;
 pub use solve::{Analytic, AnalyticSet, AnalyticSolution, Options};
 
-/// The scalar type.
-pub type Real = f64;
+/// The scalar type: modik-kinematics' one `Real`, re-exported.
+pub use modik_kinematics::Real;
 
 #[cfg(test)]
 pub(crate) mod test_chains {

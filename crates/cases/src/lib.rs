@@ -20,8 +20,8 @@ use modik_kinematics::{Chain, Joint};
 use modik_solver::{Problem, same_configuration};
 use serde::Deserialize;
 
-/// The scalar type.
-pub type Real = f64;
+/// The scalar type: modik-kinematics' one `Real`, re-exported.
+pub use modik_kinematics::Real;
 
 /// Matching tolerance per joint (rad, modulo 2π) used by the case files' README.
 pub const MATCH_TOL: Real = 1e-3;

@@ -62,8 +62,8 @@ pub use self_collision::{
     CollisionOptions, CollisionReport, Contact, MAX_ACM_SAMPLES, SelfCollision,
 };
 
-/// The one scalar type of modik.
-pub type Real = f64;
+/// The scalar type: modik-kinematics' one `Real`, re-exported.
+pub use modik_kinematics::Real;
 
 /// Compile-time proof that one checker can be shared by rayon threads.
 const _: () = {

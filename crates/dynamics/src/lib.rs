@@ -62,8 +62,8 @@ pub use trajectory::{
     shortest_duration,
 };
 
-/// The scalar type.
-pub type Real = f64;
+/// The scalar type: modik-kinematics' one `Real`, re-exported.
+pub use modik_kinematics::Real;
 
 /// The largest magnitude of a mass (kg), inertia (kg·m²), inertial offset (m) or gravity
 /// component (m/s²) accepted: far beyond any robot, small enough that torques stay finite.

@@ -10,7 +10,7 @@
 use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
 use crate::Real;
-use crate::chain::{Joint, JointKind, LinkFrame};
+use crate::joint::{Joint, JointKind, LinkFrame};
 
 /// A rigid transform as rotation matrix and translation.
 #[derive(Debug, Clone, Copy, PartialEq)]

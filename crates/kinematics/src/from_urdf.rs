@@ -4,8 +4,9 @@ use std::collections::HashMap;
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::chain::{Chain, Joint, JointKind, LinkFrame};
+use crate::chain::Chain;
 use crate::error::{Error, Result};
+use crate::joint::{Joint, JointKind, LinkFrame};
 use crate::{MAX_MAGNITUDE, Real};
 
 /// Converts a URDF `<origin xyz rpy>` to an isometry.

@@ -26,11 +26,13 @@ mod compiled;
 mod error;
 mod fk;
 mod from_urdf;
+mod joint;
 mod pose_error;
 
-pub use chain::{Chain, Joint, JointKind, LinkFrame};
+pub use chain::Chain;
 pub use error::{Error, Result};
 pub use from_urdf::isometry_from_urdf_pose;
+pub use joint::{Joint, JointKind, LinkFrame};
 pub use pose_error::{Objective, PoseError, pose_error, rotation_angle};
 
 /// The one scalar type of modik.

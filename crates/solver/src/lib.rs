@@ -61,8 +61,8 @@ pub use solve::{solve, solve_with};
 
 pub use modik_kinematics::Chain;
 
-/// The scalar type.
-pub type Real = f64;
+/// The scalar type: modik-kinematics' one `Real`, re-exported.
+pub use modik_kinematics::Real;
 
 /// Small chains for the unit tests.
 #[cfg(test)]
