@@ -57,6 +57,11 @@ pub(crate) struct BenchArgs {
     /// Default: the paper's 7-DOF KC, unlocked and with its first joint locked.
     #[arg(long, default_value = "assemblies/canadarm2_like.urdf")]
     pub(crate) extra: Vec<PathBuf>,
+    /// Folder of near-singular cases (one sub-folder per robot, `tests/data/near_singular`):
+    /// recall, extra points and time per distance δ from the singular surface, and whether
+    /// the exactly singular poses (δ = 0) are flagged. Empty string: skip.
+    #[arg(long, default_value = "tests/data/near_singular")]
+    pub(crate) near_singular: PathBuf,
 }
 
 fn parse_mode(s: &str) -> Result<Mode> {
@@ -206,6 +211,9 @@ pub(crate) fn run(args: &BenchArgs) -> Result<ExitCode> {
         }
         for path in &args.extra {
             extra_chain(path)?;
+        }
+        if !args.near_singular.as_os_str().is_empty() {
+            near_singular(&args.near_singular, &modes, args.runs)?;
         }
         Ok(())
     })?;
@@ -387,6 +395,101 @@ fn extra_chain(path: &PathBuf) -> Result<()> {
                     set.stats.seconds
                 );
             }
+        }
+    }
+    Ok(())
+}
+
+/// The near-singular row of issue 9: per mode and distance δ from the singular surface,
+/// recall and the points that are no solution (extra: approximations; dups: a branch twice),
+/// against `tests/data/near_singular` with roots closer than 1e-4 rad counted as one.
+fn near_singular(dir: &std::path::Path, modes: &[Mode], runs: u64) -> Result<()> {
+    let mut robots: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("--near-singular {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join("cases.json").is_file())
+        .collect();
+    robots.sort();
+    let mut loaded = Vec::new();
+    for r in &robots {
+        loaded.push(CaseSet::load(r).with_context(|| r.display().to_string())?);
+    }
+    out!(
+        "\nnear-singular poses ({}; PUMA 560, UR5, arm4, 7-DOF canadarm2_like with j4 locked), single thread",
+        dir.display()
+    );
+    out!(
+        "{:<10} {:>7} {:>5} {:>9} {:>5} {:>5} {:>9} {:>9}",
+        "mode",
+        "delta",
+        "poses",
+        "recall",
+        "extra",
+        "dups",
+        "median ms",
+        "p95 ms"
+    );
+    for &mode in modes {
+        let mut deltas: Vec<f64> = Vec::new();
+        for (cases, _) in &loaded {
+            for p in &cases.poses {
+                if let Some(d) = p.delta.filter(|d| !deltas.contains(d)) {
+                    deltas.push(d);
+                }
+            }
+        }
+        deltas.sort_by(|a, b| b.total_cmp(a));
+        for delta in deltas {
+            let (mut m, mut ms, mut poses, mut flagged) = (Match::default(), Vec::new(), 0, 0);
+            for (cases, chain) in &loaded {
+                for pose in cases.poses.iter().filter(|p| p.delta == Some(delta)) {
+                    let problem = pose.problem(chain)?;
+                    poses += 1;
+                    for run in 0..runs {
+                        let opts = SolveOptions {
+                            mode,
+                            seed: 1 + run,
+                            ..SolveOptions::default()
+                        };
+                        let (set, t) = timed(&problem, &opts)?;
+                        ms.push(t);
+                        if delta == 0.0 {
+                            flagged += usize::from(
+                                set.continuum || set.solutions.iter().any(|s| s.singular),
+                            );
+                            continue;
+                        }
+                        let found: Vec<Vec<f64>> =
+                            set.solutions.iter().map(|s| s.q.clone()).collect();
+                        let one = modik_cases::compare_grouped(
+                            chain.joints(),
+                            &pose.solutions,
+                            &found,
+                            1e-4,
+                        );
+                        m.matched += one.matched;
+                        m.truth += one.truth;
+                        m.extra += one.extra;
+                        m.duplicates += one.duplicates;
+                    }
+                }
+            }
+            let recall = if delta == 0.0 {
+                format!("{flagged}/{} flagged", poses as u64 * runs)
+            } else {
+                format!("{:.4}", m.matched as f64 / m.truth.max(1) as f64)
+            };
+            out!(
+                "{:<10} {:>7.0e} {:>5} {:>9} {:>5} {:>5} {:>9.2} {:>9.2}",
+                mode.as_str(),
+                delta,
+                poses,
+                recall,
+                m.extra,
+                m.duplicates,
+                percentile(&mut ms, 0.5),
+                percentile(&mut ms, 0.95)
+            );
         }
     }
     Ok(())

@@ -6,6 +6,7 @@ use rayon::prelude::*;
 
 use crate::Real;
 use crate::cluster::wrap_pi;
+use crate::family::{self, FAMILY_SIGMA, Family};
 use crate::observe::Observe;
 use crate::params::RefineParams;
 use crate::problem::Problem;
@@ -22,8 +23,10 @@ const KNOWN_EXIT_SIGMA: Real = 1e-3;
 /// Two polished points of one root differ by rounding only; farther apart (but within the
 /// identity tolerance) they are two roots, a near-double root.
 const POLISH_NOISE: Real = 1e-9;
-/// A global solution whose polished E_P (m) or E_O (rad) stays above this is flagged
-/// singular: Gauss–Newton could not reach the root to working precision.
+/// A point whose polished E_P (m, per metre of reach) or E_O (rad) stays above this is no
+/// root but a near-miss: Gauss–Newton reaches every root, however ill-conditioned, to
+/// 1e-15 … 1e-13 (measured on both case sets), while the valley of a near-singular pose
+/// has stationary points of the residual at 1e-9 … 1e-6 that pass the user's tolerance.
 const UNPOLISHED: Real = 1e-10;
 /// Local optima closer than this (rad or m per joint) are one optimum: refinement stalls
 /// short of the exact stationary point.
@@ -47,6 +50,12 @@ pub(crate) struct Collector<'a, 'o> {
     /// Per solution: two distinct polished roots fell within the identity tolerance.
     merged_roots: Vec<bool>,
     pub(crate) stats: RunStats,
+    /// Polished points within the tolerances that are no roots (see [`UNPOLISHED`]), and
+    /// the largest E_P among them.
+    near_misses: usize,
+    worst_near_miss: Real,
+    /// [`UNPOLISHED`] scaled by the chain's reach (rounding grows with the lengths).
+    polish_floor: Real,
     /// Sentences for [`SolutionSet::notes`].
     pub(crate) notes: Vec<String>,
     /// Sum and count of E^J over converged centres.
@@ -75,6 +84,9 @@ impl<'a, 'o> Collector<'a, 'o> {
             merged_roots: Vec::new(),
             stats: RunStats::default(),
             notes: Vec::new(),
+            near_misses: 0,
+            worst_near_miss: 0.0,
+            polish_floor: UNPOLISHED * problem.chain().link_lengths().iter().sum::<Real>().max(1.0),
             correction: (0.0, 0),
             best_centre: Real::INFINITY,
             full: problem.full_buffer(),
@@ -176,8 +188,14 @@ impl<'a, 'o> Collector<'a, 'o> {
         let error = self
             .problem
             .error_of_pose(&self.problem.chain().fk_unchecked(&q));
-        let converged = error.position <= self.params.position_tol
+        let within = error.position <= self.params.position_tol
             && error.orientation <= self.params.orientation_tol;
+        let polished = error.position <= self.polish_floor && error.orientation <= UNPOLISHED;
+        let converged = within && polished;
+        if within && !polished {
+            self.near_misses += 1;
+            self.worst_near_miss = self.worst_near_miss.max(error.position);
+        }
         let kind = if converged {
             SolutionKind::Global
         } else {
@@ -226,6 +244,25 @@ impl<'a, 'o> Collector<'a, 'o> {
         }
     }
 
+    /// The singular families through the solutions (none for a redundant problem, whose
+    /// solutions are a continuum anyway).
+    fn singular_families(&self) -> Vec<Family> {
+        let problem = self.problem;
+        let mut families: Vec<Family> = Vec::new();
+        if problem.is_redundant() {
+            return families;
+        }
+        for s in &self.solutions {
+            if s.sigma_min > FAMILY_SIGMA || families.iter().any(|f| f.contains(problem, &s.q)) {
+                continue;
+            }
+            if let Some(f) = family::trace(problem, self.params, s) {
+                families.push(f);
+            }
+        }
+        families
+    }
+
     pub(crate) fn finish(mut self) -> SolutionSet {
         let objective = *self.problem.objective();
         let score = |s: &Solution| objective.eval(&s.error);
@@ -252,13 +289,40 @@ impl<'a, 'o> Collector<'a, 'o> {
             self.local.retain(|_| !*k.next().unwrap_or(&true));
         }
         let problem = self.problem;
-        let (mut unpolished, mut twins) = (0usize, 0usize);
+        let mut flags = Vec::with_capacity(self.solutions.len());
         for (s, &merged) in self.solutions.iter_mut().zip(&self.merged_roots) {
             s.sigma_min = problem.sigma_min(&s.q);
-            let rough = s.error.position > UNPOLISHED || s.error.orientation > UNPOLISHED;
-            s.singular = s.sigma_min <= SINGULAR_SIGMA || merged || rough;
-            unpolished += usize::from(rough);
-            twins += usize::from(merged);
+            s.singular = s.sigma_min <= SINGULAR_SIGMA || merged;
+            flags.push(merged);
+        }
+        // the points found on a singular family give way to spread samples of it
+        let families = self.singular_families();
+        let mut twins = 0usize;
+        let mut kept = Vec::with_capacity(self.solutions.len());
+        for (s, merged) in std::mem::take(&mut self.solutions).into_iter().zip(flags) {
+            if !families.iter().any(|f| f.contains(problem, &s.q)) {
+                twins += usize::from(merged);
+                kept.push(s);
+            }
+        }
+        self.solutions = kept;
+        for f in &families {
+            let samples = f.samples(family::SAMPLES);
+            self.notes.push(format!(
+                "{}; the {} solutions listed for it are samples of the family",
+                f.cause,
+                samples.len()
+            ));
+            for q in samples {
+                let error = problem.error_of_pose(&problem.chain().fk_unchecked(&q));
+                self.solutions.push(Solution {
+                    sigma_min: problem.sigma_min(&q),
+                    q,
+                    error,
+                    kind: SolutionKind::Global,
+                    singular: true,
+                });
+            }
         }
         for s in &mut self.local {
             s.sigma_min = problem.sigma_min(&s.q);
@@ -271,11 +335,12 @@ impl<'a, 'o> Collector<'a, 'o> {
                 twins, self.params.same_angle
             ));
         }
-        if unpolished > 0 {
+        if self.near_misses > 0 {
             self.notes.push(format!(
-                "{} solution(s) could not be polished below {UNPOLISHED:e} (ill-conditioned \
-                 beyond double precision near a singularity), marked singular",
-                unpolished
+                "{} refined point(s) met the tolerances but stalled at E_P up to {:.1e} m when \
+                 polished: near-misses in the valley of a near-singular pose, not solutions \
+                 (the best are listed as local optima)",
+                self.near_misses, self.worst_near_miss
             ));
         }
         // sort on values rounded to 1e-6: equal joints that differ by refinement noise
@@ -290,7 +355,7 @@ impl<'a, 'o> Collector<'a, 'o> {
             self.stats.joint_correction = Some(self.correction.0 / self.correction.1 as Real);
         }
         SolutionSet {
-            continuum: self.problem.is_redundant(),
+            continuum: self.problem.is_redundant() || !families.is_empty(),
             solutions: self.solutions,
             local_optima: self.local,
             notes: self.notes,

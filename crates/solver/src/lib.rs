@@ -31,6 +31,7 @@
 mod cluster;
 mod collect;
 mod error;
+mod family;
 mod fast;
 mod niching;
 mod observe;

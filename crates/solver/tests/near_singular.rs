@@ -59,3 +59,172 @@ fn near_singular_fast_mode_finds_every_solution_and_nothing_else() {
         assert_eq!((hit, wrong), (total, 0), "{robot}");
     }
 }
+
+#[test]
+fn exactly_singular_poses_are_flagged() {
+    for robot in ["puma560", "ur5", "arm4", "canadarm2_like_j4_locked"] {
+        let (cases, chain) = load(robot);
+        for pose in cases.poses.iter().filter(|p| p.delta == Some(0.0)) {
+            let set = solve(&pose.problem(&chain).unwrap(), &SolveOptions::default()).unwrap();
+            let singular = set.solutions.iter().filter(|s| s.singular).count();
+            eprintln!(
+                "{robot} pose {} ({}): {} solutions, {singular} singular, continuum {}, notes {:?}",
+                pose.index,
+                pose.moved_joint.as_deref().unwrap_or("?"),
+                set.solutions.len(),
+                set.continuum,
+                set.notes
+            );
+            assert!(set.continuum || singular > 0, "{robot} pose {}", pose.index);
+        }
+    }
+}
+
+fn robot(path: &str) -> Chain {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(path);
+    Chain::from_urdf_str(&std::fs::read_to_string(p).unwrap(), None, None).unwrap()
+}
+
+/// Every solution satisfies FK to the tolerance, lies in limits, and no two non-singular
+/// ones are the same branch (within 1e-3 rad per joint).
+fn check_set(
+    chain: &Chain,
+    target: &modik_kinematics::nalgebra::Isometry3<f64>,
+    set: &modik_solver::SolutionSet,
+) {
+    for s in &set.solutions {
+        let e = modik_kinematics::pose_error(target, &chain.fk(&s.q).unwrap());
+        assert!(e.position <= 1e-6 && e.orientation <= 1e-6, "{e:?}");
+        assert!(chain.within_limits(&s.q, 1e-12));
+    }
+    for (i, a) in set.solutions.iter().enumerate() {
+        for b in &set.solutions[..i] {
+            let same = modik_solver::same_configuration(chain.joints(), &a.q, &b.q, 1e-3, 1e-3);
+            assert!(
+                !same || (a.singular && b.singular),
+                "one branch twice: {:?} {:?}",
+                a.q,
+                b.q
+            );
+        }
+    }
+}
+
+#[test]
+fn puma_elbow_1e_4_from_singular_reports_no_valley_points_as_solutions() {
+    // issue 9: ~250 points were returned, 7 of 8 true solutions missed
+    let (cases, _) = modik_cases::CaseSet::load(
+        &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/cases/puma560"),
+    )
+    .unwrap();
+    let chain = robot("tests/data/cases/puma560/robot.urdf");
+    // the elbow is stretched at q3 = π/2 + atan(a3/d4)
+    let q3s = 1.617_774_243_144_134;
+    let mut q = cases.poses[0].q_generating.clone().unwrap();
+    q[2] = q3s;
+    let problem = |q: &[f64]| modik_solver::Problem::new(&chain, chain.fk(q).unwrap()).unwrap();
+    assert!(problem(&q).sigma_min(&q) < 1e-9);
+    q[2] = q3s + 1e-4;
+    let target = chain.fk(&q).unwrap();
+    for mode in [Mode::Fast, Mode::Paper] {
+        let opts = SolveOptions {
+            mode,
+            ..SolveOptions::default()
+        };
+        let set = solve(&problem(&q), &opts).unwrap();
+        check_set(&chain, &target, &set);
+        // this elbow surface is a tangency of joint3's scan line (σ_min ∝ δ², see
+        // tests/data/near_singular/README.md): what refinement reaches there are stationary
+        // points of a flat valley at E_P ≈ 1e-6, near-misses, not solutions (once ~250 were
+        // reported as solutions); they are said to be
+        assert!(
+            set.solutions.len() <= 8,
+            "{mode:?}: {}",
+            set.solutions.len()
+        );
+        assert!(
+            set.solutions.len() == 8 || set.notes.iter().any(|n| n.contains("near-misses")),
+            "{mode:?}: {:?}",
+            set.notes
+        );
+    }
+}
+
+#[test]
+fn ur5_with_q5_zero_is_a_flagged_wrist_family() {
+    // issue 9: 307 solutions and no continuum flag
+    let chain = robot("tests/data/cases/ur5/robot.urdf");
+    let q = [0.3, -1.0, 1.2, -0.5, 0.0, 0.7];
+    let target = chain.fk(&q).unwrap();
+    let set = solve(
+        &modik_solver::Problem::new(&chain, target).unwrap(),
+        &SolveOptions::default(),
+    )
+    .unwrap();
+    eprintln!("{} solutions {:?}", set.solutions.len(), set.notes);
+    check_set(&chain, &target, &set);
+    assert!(set.continuum);
+    assert!(
+        set.notes.iter().any(|n| n
+            .starts_with("wrist singular: joints 4 (wrist_1_joint) and 6 (wrist_3_joint) aligned")),
+        "{:?}",
+        set.notes
+    );
+    assert!(set.solutions.len() <= 32, "{}", set.solutions.len());
+}
+
+#[test]
+fn seven_dof_arm_with_the_elbow_locked_near_straight() {
+    // issue 9: 45 points returned where 2 are real; paper mode missed both
+    let chain = robot("assemblies/canadarm2_like.urdf");
+    let mut q = vec![0.4, -0.7, 0.9, 0.05, -0.6, 0.8, -0.3];
+    let target = chain.fk(&q).unwrap();
+    let problem = modik_solver::Problem::new(&chain, target)
+        .unwrap()
+        .with_lock("j4", 0.05)
+        .unwrap();
+    let fast = solve(&problem, &SolveOptions::default()).unwrap();
+    let paper = solve(
+        &problem,
+        &SolveOptions {
+            mode: Mode::Paper,
+            ..SolveOptions::default()
+        },
+    )
+    .unwrap();
+    eprintln!(
+        "fast {} paper {} {:?}",
+        fast.solutions.len(),
+        paper.solutions.len(),
+        fast.notes
+    );
+    check_set(&chain, &target, &fast);
+    check_set(&chain, &target, &paper);
+    q[3] = 0.05;
+    for set in [&fast, &paper] {
+        assert!(
+            set.solutions
+                .iter()
+                .any(|s| modik_solver::same_configuration(chain.joints(), &s.q, &q, 1e-8, 1e-8))
+        );
+    }
+    // paper mode's post-processing polishes too: the same branches
+    let m = modik_cases::compare_grouped(
+        chain.joints(),
+        &fast
+            .solutions
+            .iter()
+            .map(|s| s.q.clone())
+            .collect::<Vec<_>>(),
+        &paper
+            .solutions
+            .iter()
+            .map(|s| s.q.clone())
+            .collect::<Vec<_>>(),
+        1e-6,
+    );
+    assert_eq!((m.extra, m.duplicates), (0, 0), "{m:?}");
+    assert!(m.matched * 10 >= m.truth * 9, "paper found {m:?}");
+}
