@@ -215,6 +215,7 @@ pub(crate) fn run(args: &BenchArgs) -> Result<ExitCode> {
         if !args.near_singular.as_os_str().is_empty() {
             near_singular(&args.near_singular, &modes, args.runs)?;
         }
+        refine_methods(&loaded, &args.near_singular, args.runs, args.poses)?;
         Ok(())
     })?;
     Ok(ExitCode::SUCCESS)
@@ -489,6 +490,93 @@ fn near_singular(dir: &std::path::Path, modes: &[Mode], runs: u64) -> Result<()>
                 m.duplicates,
                 percentile(&mut ms, 0.5),
                 percentile(&mut ms, 0.95)
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Levenberg–Marquardt beside the paper's quasi-Newton (argmin L-BFGS on eq. 8), both
+/// followed by the same polish, in fast mode on the regular and the near-singular poses.
+fn refine_methods(
+    loaded: &[(String, CaseSet, Chain)],
+    near: &std::path::Path,
+    runs: u64,
+    max_poses: Option<usize>,
+) -> Result<()> {
+    use modik_solver::RefineMethod;
+    let mut sets: Vec<(String, &CaseSet, &Chain, f64)> = loaded
+        .iter()
+        .map(|(n, c, ch)| (n.clone(), c, ch, 1e-3))
+        .collect();
+    let mut near_sets = Vec::new();
+    if !near.as_os_str().is_empty() {
+        let mut dirs: Vec<PathBuf> = std::fs::read_dir(near)
+            .with_context(|| format!("--near-singular {}", near.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.join("cases.json").is_file())
+            .collect();
+        dirs.sort();
+        for d in dirs {
+            near_sets.push(CaseSet::load(&d).with_context(|| d.display().to_string())?);
+        }
+    }
+    for (cases, chain) in &near_sets {
+        sets.push((format!("ns:{}", cases.robot), cases, chain, 1e-4));
+    }
+    out!("\nrefinement method (fast mode, single thread; ns: near-singular poses with delta > 0)");
+    out!(
+        "{:<30} {:<20} {:>5} {:>9} {:>5} {:>9} {:>10}",
+        "cases",
+        "refine",
+        "poses",
+        "recall",
+        "wrong",
+        "median ms",
+        "FK evals"
+    );
+    for (name, cases, chain, tol) in sets {
+        let poses: Vec<_> = cases
+            .poses
+            .iter()
+            .filter(|p| p.reachable && p.delta != Some(0.0))
+            .take(max_poses.unwrap_or(usize::MAX))
+            .collect();
+        for method in [RefineMethod::LevenbergMarquardt, RefineMethod::QuasiNewton] {
+            let (mut m, mut ms, mut fk) = (Match::default(), Vec::new(), 0u64);
+            for pose in &poses {
+                let problem = pose.problem(chain)?;
+                for run in 0..runs {
+                    let mut opts = SolveOptions {
+                        seed: 1 + run,
+                        ..SolveOptions::default()
+                    };
+                    opts.refine.method = method;
+                    let (set, t) = timed(&problem, &opts)?;
+                    ms.push(t);
+                    fk += set.stats.fk_evaluations;
+                    let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
+                    let one =
+                        modik_cases::compare_grouped(chain.joints(), &pose.solutions, &found, tol);
+                    m.matched += one.matched;
+                    m.truth += one.truth;
+                    m.extra += one.extra;
+                    m.duplicates += one.duplicates;
+                }
+            }
+            let label = match method {
+                RefineMethod::LevenbergMarquardt => "levenberg_marquardt",
+                _ => "quasi_newton",
+            };
+            out!(
+                "{:<30} {:<20} {:>5} {:>9.4} {:>5} {:>9.2} {:>10.0}",
+                name,
+                label,
+                poses.len(),
+                m.matched as f64 / m.truth.max(1) as f64,
+                m.extra + m.duplicates,
+                percentile(&mut ms, 0.5),
+                fk as f64 / (poses.len() as u64 * runs).max(1) as f64
             );
         }
     }

@@ -59,7 +59,7 @@ fn null_direction(problem: &Problem<'_>, q: &[Real]) -> (Real, Vec<Real>) {
         return (0.0, vec![0.0; m]);
     }
     let (k, s) = svd.singular_values.argmin();
-    ((s), (0..m).map(|c| v_t[(k, c)]).collect())
+    (s, (0..m).map(|c| v_t[(k, c)]).collect())
 }
 
 /// The family through the singular solution `sol`, or `None` when it is an isolated
@@ -83,7 +83,7 @@ pub(crate) fn trace(
                 .zip(x)
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, Real::max);
-        (r.converged && moved >= 0.25 * STEP && moved <= 2.0 * STEP).then_some(r.x)
+        (r.converged && (0.25 * STEP..=2.0 * STEP).contains(&moved)).then_some(r.x)
     };
     step(&mut refiner, &x0, &v0)?;
     let mut halves: Vec<Vec<Vec<Real>>> = Vec::new();

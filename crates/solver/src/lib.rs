@@ -38,6 +38,7 @@ mod observe;
 mod params;
 mod postprocess;
 mod problem;
+mod quasi_newton;
 mod refine;
 mod sbx;
 mod solution;
@@ -49,7 +50,7 @@ pub use niching::{Niching, Termination};
 pub use observe::Observe;
 pub use params::{
     FastParams, GaParams, MAX_COUNT, MAX_DERIVED_BUSINESSMEN, MAX_FK_BUDGET, MAX_GENERATIONS, Mode,
-    RefineParams, SolveOptions,
+    RefineMethod, RefineParams, SolveOptions,
 };
 pub use problem::{MAX_TARGET_DISTANCE, Problem};
 pub use refine::{Refined, Refiner};

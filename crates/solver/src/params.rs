@@ -229,6 +229,22 @@ pub struct RefineParams {
     pub same_angle: Real,
     /// ... and every prismatic joint by ≤ this (default: 1e-6 m).
     pub same_distance: Real,
+    /// How a start is brought into its solution's basin before the machine-precision
+    /// polish (default: Levenberg–Marquardt; see the README's refinement table).
+    pub method: RefineMethod,
+}
+
+/// The refinement method of [`RefineParams::method`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum RefineMethod {
+    /// Damped Gauss–Newton on the 6-D residual with the exact Jacobian, with the stall
+    /// rule and the known-basin exit (default).
+    #[default]
+    LevenbergMarquardt,
+    /// The paper's choice: argmin's L-BFGS on the scalar objective of eq. 8, up to
+    /// `max_iters` iterations, then the same polish.
+    QuasiNewton,
 }
 
 impl RefineParams {
@@ -266,6 +282,7 @@ impl Default for RefineParams {
             max_iters: 60,
             same_angle: 1e-4,
             same_distance: 1e-6,
+            method: RefineMethod::LevenbergMarquardt,
         }
     }
 }

@@ -13,8 +13,9 @@ use modik_kinematics::PoseError;
 use modik_kinematics::nalgebra::{DMatrix, DVector, Matrix6xX, Vector3};
 
 use crate::Real;
-use crate::params::RefineParams;
+use crate::params::{RefineMethod, RefineParams};
 use crate::problem::Problem;
+use crate::quasi_newton;
 use crate::solution::same_configuration;
 
 /// Accepted steps over which the cost must at least halve (times [`STALL_RATIO`]).
@@ -178,8 +179,18 @@ impl Refiner {
         let rows = if problem.is_position_only() { 3 } else { 6 };
         let tight_p = params.position_tol * 1e-3;
         let tight_o = params.orientation_tol * 1e-3;
-        self.x.copy_from_slice(x0);
         let mut evals = 0u64;
+        let mut max_iters = max_iters;
+        if params.method == RefineMethod::QuasiNewton {
+            // eq. 8 by L-BFGS instead of the damped Gauss–Newton loop below; the polish
+            // after that loop is the same
+            let (x, spent) = quasi_newton::lbfgs(problem, x0, max_iters);
+            self.x.copy_from_slice(&x);
+            evals += spent;
+            max_iters = 0;
+        } else {
+            self.x.copy_from_slice(x0);
+        }
         let mut lambda = 1e-3;
 
         problem.scatter(&self.x, &mut self.full);

@@ -32,8 +32,9 @@ pub struct Solution {
     /// ([`Problem::sigma_min`]): distance from a singular configuration; branches with a
     /// larger value move the tip with smaller joint rates.
     pub sigma_min: Real,
-    /// A singular solution: σ_min at or below [`SINGULAR_SIGMA`] (a double root, two
-    /// branches meeting).
+    /// A singular solution: σ_min at or below [`SINGULAR_SIGMA`], a double root (two
+    /// polished branches within the identity tolerance, reported once) or a sample of a
+    /// singular family (see [`SolutionSet::continuum`]).
     pub singular: bool,
 }
 
@@ -74,8 +75,9 @@ pub struct SolutionSet {
     pub solutions: Vec<Solution>,
     /// The best distinct local optima (at most 8), best first.
     pub local_optima: Vec<Solution>,
-    /// True when the problem is redundant (more free joints than task constraints): the
-    /// solutions are then distinct samples of a continuum, not the complete set.
+    /// True when the problem is redundant (more free joints than task constraints) or the
+    /// pose is singular with a family of solutions through it: the solutions are then
+    /// samples of a continuum, not the complete set (the notes name a singular family).
     pub continuum: bool,
     /// What a user should know about this set, one sentence each (e.g. a GA size that was
     /// capped, a singular family).

@@ -83,3 +83,22 @@ fn fast_mode_arm4_recall() {
 fn paper_mode_puma560_finds_all_eight() {
     check_recall("puma560", Mode::Paper, 3, 0.99);
 }
+
+#[test]
+fn quasi_newton_refinement_finds_the_puma560_solutions() {
+    // the paper's refinement (argmin L-BFGS on eq. 8) followed by the same polish
+    let (cases, chain) = common::load("puma560");
+    let mut opts = SolveOptions::default();
+    opts.refine.method = modik_solver::RefineMethod::QuasiNewton;
+    for pose in cases.poses.iter().filter(|p| p.reachable).take(3) {
+        let set = solve(&Problem::new(&chain, pose.target()).unwrap(), &opts).unwrap();
+        let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
+        let m = compare(chain.joints(), &pose.solutions, &found);
+        assert_eq!(
+            (m.matched, m.extra, m.duplicates),
+            (m.truth, 0, 0),
+            "pose {}",
+            pose.index
+        );
+    }
+}
