@@ -2,9 +2,20 @@
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 mod cli;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_command_definition_is_consistent() {
+        // clap's own checks (duplicate flags, conflicts naming unknown args) for every command
+        Args::command().debug_assert();
+    }
+}
 
 /// Inverse kinematics workbench for modular and reconfigurable robots: finds every IK
 /// solution of a pose for any URDF serial chain.
@@ -36,6 +47,10 @@ enum Command {
     Plan(cli::plan::PlanArgs),
     /// Inverse dynamics of one joint state: the joint torques (RNEA from URDF inertials).
     Torque(cli::torque::TorqueArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    Completions(cli::shell::CompletionsArgs),
+    /// Print the man page of modik or of one command (roff; `modik man solve | man -l -`).
+    Man(cli::shell::ManArgs),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +65,8 @@ fn main() -> ExitCode {
         Command::Enumerate(a) => cli::enumerate::run(&a),
         Command::Plan(a) => cli::plan::run(&a),
         Command::Torque(a) => cli::torque::run(&a),
+        Command::Completions(a) => cli::shell::completions(&a, Args::command()),
+        Command::Man(a) => cli::shell::man(&a, Args::command()),
     };
     match result {
         Ok(code) => code,

@@ -567,7 +567,7 @@ fn solve_params_with_absurd_values_are_rejected() {
     let p = puma();
     for (body, needle) in [
         (
-            "(ga: Some((businessmen: 18446744073709551615)))",
+            "(mode: paper, ga: Some((businessmen: 18446744073709551615)))",
             "ga.businessmen",
         ),
         (

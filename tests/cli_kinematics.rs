@@ -463,3 +463,56 @@ fn closed_stdout_is_not_a_panic() {
         assert!(o.status.success(), "{args:?}: {err}");
     }
 }
+
+/// Issue 14 defect: `modik info` columns shifted with long joint names (example-robot-data
+/// names such as `panda_joint1` or talos' `arm_left_1_joint` are longer than the old fixed
+/// width), and limits such as -0.0001 rad printed `-0.0°`.
+#[test]
+fn info_columns_do_not_shift_with_long_joint_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = temp_urdf(
+        &dir,
+        "long.urdf",
+        r#"<robot name="long"><link name="a"/><link name="b"/><link name="c"/>
+           <joint name="a_very_long_joint_name_from_a_real_robot" type="revolute">
+             <parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+             <limit lower="-0.0001" upper="1" effort="1" velocity="1"/></joint>
+           <joint name="j2" type="prismatic"><parent link="b"/><child link="c"/>
+             <origin xyz="0 0 0.5"/><axis xyz="1 0 0"/>
+             <limit lower="0" upper="0.2" effort="1" velocity="1"/></joint></robot>"#,
+    );
+    let text = ok(&["info", &p]);
+    let lines: Vec<&str> = text.lines().skip(2).take(3).collect();
+    let column = |line: &str, word: &str| line.find(word).map(|b| line[..b].chars().count());
+    let kind = column(lines[0], "kind").unwrap();
+    assert_eq!(column(lines[1], "revolute"), Some(kind), "{text}");
+    assert_eq!(column(lines[2], "prismatic"), Some(kind), "{text}");
+    // right-aligned columns end in the same place
+    let end = |l: &str| l.trim_end().chars().count();
+    assert_eq!(end(lines[0]), end(lines[1]), "{text}");
+    assert_eq!(end(lines[1]), end(lines[2]), "{text}");
+    assert!(!text.contains("-0.0"), "{text}");
+    assert!(text.contains("[0.0°, 57.3°]"), "{text}");
+}
+
+#[test]
+fn completions_and_man_pages_are_generated_from_the_parser() {
+    let bash = ok(&["completions", "bash"]);
+    assert!(
+        bash.contains("--package-path") && bash.contains("solve"),
+        "{bash}"
+    );
+    let zsh = ok(&["completions", "zsh"]);
+    assert!(zsh.starts_with("#compdef modik"), "{zsh}");
+    let man = ok(&["man"]);
+    assert!(
+        man.contains(".TH modik") && man.contains("collide"),
+        "{man}"
+    );
+    let solve = ok(&["man", "solve"]);
+    assert!(
+        solve.contains(".TH modik-solve") && solve.contains("package\\-path"),
+        "{solve}"
+    );
+    fails_with(&["man", "slove"], &["no command `slove`", "solve"]);
+}

@@ -308,8 +308,14 @@ fn out_is_written_atomically_and_never_over_a_file_without_force() {
     ];
     let first = solve(&args);
     assert!(first.status.success(), "{}", stderr(&first));
-    // not a terminal and no --format: the JSON goes to the file only
-    assert_eq!(stdout(&first), "");
+    // issue 14 defect: with --out the whole table was printed too (12.7 MB for 300 poses);
+    // without --format stdout gets a summary, on a terminal and on a pipe alike
+    let summary = stdout(&first);
+    assert!(
+        summary.starts_with("puma560: 1 pose, 8 solutions") && summary.contains(f),
+        "{summary}"
+    );
+    assert!(summary.lines().count() <= 3, "{summary}");
     let written = std::fs::read_to_string(&file).unwrap();
     let _: Results = serde_json::from_str(&written).unwrap();
 
@@ -699,4 +705,25 @@ fn solve_collision_finds_package_meshes_of_a_urdf_outside_its_package() {
     // the folder is checked even when no collision check runs
     let o = solve(&["--xyz", "0.5,0.2,0.3", "--package-path", "/no/such/folder"]);
     assert!(stderr(&o).contains("--package-path /no/such/folder: not a folder"));
+}
+
+/// Issue 14 defect: the echoed target printed `-0.00°` for a roll that rounds to zero.
+#[test]
+fn echoed_pose_never_prints_negative_zero() {
+    let o = solve(&[
+        "--xyz",
+        "0.5,-0.00001,0.3",
+        "--rpy",
+        "-0.0001,90,0",
+        "--degrees",
+        "--format",
+        "table",
+    ]);
+    let text = stdout(&o);
+    let line = text.lines().find(|l| l.starts_with("pose 0:")).unwrap();
+    assert_eq!(
+        line,
+        "pose 0: xyz (0.5000, 0.0000, 0.3000) m, rpy (0.00°, 90.00°, 0.00°)"
+    );
+    assert!(!text.contains(" -0.000 "), "{text}");
 }

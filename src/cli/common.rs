@@ -202,6 +202,16 @@ pub(crate) fn is_closed_stdout(e: &anyhow::Error) -> bool {
     })
 }
 
+/// `v` with `precision` decimals, without the sign of a value that rounds to zero: `-1e-17`
+/// and `-0.0001` print as `0.00`, not `-0.00`.
+pub(crate) fn fixed(v: f64, precision: usize) -> String {
+    let s = format!("{v:.precision$}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
+        _ => s,
+    }
+}
+
 /// Parses `a,b,c` into finite numbers; `what` names the option in errors.
 pub(crate) fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
     text.split(',')
@@ -227,4 +237,19 @@ pub(crate) fn parse_fixed<const N: usize>(text: &str, what: &str) -> Result<[f64
             v.len()
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_drops_the_sign_of_zero() {
+        assert_eq!(fixed(-1e-17, 2), "0.00");
+        assert_eq!(fixed(-0.0, 1), "0.0");
+        assert_eq!(fixed(-0.004, 2), "0.00");
+        assert_eq!(fixed(-0.005001, 2), "-0.01");
+        assert_eq!(fixed(-3.0, 0), "-3");
+        assert_eq!(fixed(2.5, 3), "2.500");
+    }
 }

@@ -7,7 +7,7 @@ use anyhow::Result;
 use clap::Args;
 use serde_json::json;
 
-use super::common::{ChainArgs, Format, load_robot, print_stdout};
+use super::common::{ChainArgs, Format, fixed, load_robot, print_stdout};
 use modik_kinematics::Chain;
 
 /// Arguments of `modik info`.
@@ -15,7 +15,7 @@ use modik_kinematics::Chain;
 pub(crate) struct InfoArgs {
     #[command(flatten)]
     pub(crate) chain: ChainArgs,
-    /// Output format.
+    /// Output format (text, on a terminal and on a pipe alike).
     #[arg(long, value_enum, default_value = "text")]
     pub(crate) format: Format,
 }
@@ -49,37 +49,72 @@ fn info_text(chain: &Chain, path: &std::path::Path) -> String {
         chain.tip_link(),
         chain.dof()
     );
-    let _ = writeln!(
-        s,
-        "{:>2}  {:<16} {:<10} {:>24}  {:>19}  {:>8}",
-        "#", "joint", "kind", "axis", "limits", "link (m)"
-    );
-    for (i, j) in chain.joints().iter().enumerate() {
-        let limits = if j.kind.is_rotational() {
-            format!(
-                "[{:.1}°, {:.1}°]",
-                j.lower.to_degrees(),
-                j.upper.to_degrees()
-            )
-        } else {
-            format!("[{:.3}, {:.3}] m", j.lower, j.upper)
-        };
-        let _ = writeln!(
-            s,
-            "{:>2}  {:<16} {:<10} {:>24}  {:>19}  {:>8.4}",
-            i + 1,
-            j.name,
-            j.kind.as_str(),
-            format!("({:.3}, {:.3}, {:.3})", j.axis.x, j.axis.y, j.axis.z),
-            limits,
-            lengths[i]
-        );
+    // every cell first, then the widths: a long joint name widens its column instead of
+    // pushing the rest of its row out of line
+    let rows: Vec<[String; 6]> = chain
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let limits = if j.kind.is_rotational() {
+                format!(
+                    "[{}°, {}°]",
+                    fixed(j.lower.to_degrees(), 1),
+                    fixed(j.upper.to_degrees(), 1)
+                )
+            } else {
+                format!("[{}, {}] m", fixed(j.lower, 3), fixed(j.upper, 3))
+            };
+            [
+                (i + 1).to_string(),
+                j.name.clone(),
+                j.kind.as_str().to_string(),
+                format!(
+                    "({}, {}, {})",
+                    fixed(j.axis.x, 3),
+                    fixed(j.axis.y, 3),
+                    fixed(j.axis.z, 3)
+                ),
+                limits,
+                fixed(lengths[i], 4),
+            ]
+        })
+        .collect();
+    let header = ["#", "joint", "kind", "axis", "limits", "link (m)"];
+    let width = |c: usize| {
+        rows.iter()
+            .map(|r| r[c].chars().count())
+            .chain([header[c].chars().count()])
+            .max()
+            .unwrap_or(0)
+    };
+    let w: Vec<usize> = (0..header.len()).map(width).collect();
+    let line = |cells: [&str; 6]| {
+        format!(
+            "{:>w0$}  {:<w1$}  {:<w2$}  {:>w3$}  {:>w4$}  {:>w5$}",
+            cells[0],
+            cells[1],
+            cells[2],
+            cells[3],
+            cells[4],
+            cells[5],
+            w0 = w[0],
+            w1 = w[1],
+            w2 = w[2],
+            w3 = w[3],
+            w4 = w[4],
+            w5 = w[5]
+        )
+    };
+    let _ = writeln!(s, "{}", line(header));
+    for r in &rows {
+        let _ = writeln!(s, "{}", line([&r[0], &r[1], &r[2], &r[3], &r[4], &r[5]]));
     }
     let _ = writeln!(
         s,
-        "    tip offset {:.4} m;  λ_KC (sum of link lengths) = {:.4} m",
-        lengths[chain.dof()],
-        chain.lambda_kc()
+        "    tip offset {} m;  λ_KC (sum of link lengths) = {} m",
+        fixed(lengths[chain.dof()], 4),
+        fixed(chain.lambda_kc(), 4)
     );
     s
 }

@@ -11,6 +11,7 @@ pub(crate) mod fk;
 pub(crate) mod info;
 pub(crate) mod picture;
 pub(crate) mod plan;
+pub(crate) mod shell;
 pub(crate) mod solve;
 pub(crate) mod targets;
 pub(crate) mod torque;

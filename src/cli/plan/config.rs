@@ -118,12 +118,9 @@ impl PlanConfig {
                 contact.b
             );
         }
-        let terminal = std::io::IsTerminal::is_terminal(&std::io::stdout());
-        let format = args.format.unwrap_or(if terminal || args.out.is_some() {
-            PlanFormat::Table
-        } else {
-            PlanFormat::Json
-        });
+        // one rule for every command (README "Output on a pipe"): stdout does not depend
+        // on being a terminal
+        let format = args.format.unwrap_or(PlanFormat::Table);
         Ok(PlanConfig {
             robot,
             model,

@@ -73,8 +73,7 @@ pub(crate) struct PlanArgs {
     pub(crate) threads: Option<usize>,
     #[command(flatten)]
     pub(crate) model: ModelArgs,
-    /// Output format on stdout (default: table; JSON when --out is not given and stdout is
-    /// not a terminal).
+    /// Output format on stdout (default: table, on a terminal and on a pipe alike).
     #[arg(long, value_enum)]
     pub(crate) format: Option<PlanFormat>,
     /// Torques and power over time of the optimal and the worst path: FILE.svg or FILE.png.

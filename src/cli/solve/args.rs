@@ -68,14 +68,15 @@ pub(crate) struct SolveArgs {
     /// ... and E_O ≤ this (rad; default 1e-6).
     #[arg(long, value_name = "RAD", value_parser = parse_tolerance, allow_hyphen_values = true)]
     pub(crate) orientation_tol: Option<f64>,
-    /// Output format on stdout (default: table on a terminal, JSON otherwise).
+    /// Output format on stdout (default: table; with --out a short summary, the results
+    /// being in the file). The same on a terminal and on a pipe.
     #[arg(long, value_enum)]
     pub(crate) format: Option<SolveFormat>,
     /// Show joint values in radians in the table (JSON is always radians).
     #[arg(long)]
     pub(crate) radians: bool,
     /// Write the results JSON to this file (atomically; never over an existing file
-    /// without --force). stdout then shows the table only when asked or on a terminal.
+    /// without --force). stdout then shows a summary unless --format asks for more.
     #[arg(long, value_name = "FILE")]
     pub(crate) out: Option<PathBuf>,
     /// Allow --out and --picture to replace existing files.

@@ -3,7 +3,6 @@
 //! and the collision checker. Everything that can be wrong is found here, before the first
 //! solve (ripgrep's `LowArgs` → `HiArgs`).
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail};
@@ -41,10 +40,21 @@ pub(crate) struct SolveConfig {
     pub(crate) collision_free_only: bool,
     /// Worker threads (0: one per core).
     pub(crate) threads: usize,
-    /// What stdout shows (`None`: nothing, the JSON went to `--out`).
-    pub(crate) stdout: Option<SolveFormat>,
+    /// What stdout shows.
+    pub(crate) stdout: Stdout,
     /// `--radians`: joint values of the table in radians.
     pub(crate) radians: bool,
+}
+
+/// What `modik solve` prints on stdout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Stdout {
+    /// The table (the default, and `--format table`).
+    Table,
+    /// The results JSON (`--format json`).
+    Json,
+    /// A few lines of totals (the default with `--out`).
+    Summary,
 }
 
 /// The picture to draw: file, format and pose.
@@ -90,15 +100,13 @@ impl SolveConfig {
             None => None,
         };
         let collision = collision_setup(args, &robot)?;
-        let format = args.format.unwrap_or(if std::io::stdout().is_terminal() {
-            SolveFormat::Table
-        } else {
-            SolveFormat::Json
-        });
-        // with --out the JSON is in the file; stdout repeats it only when asked to
-        let stdout = match format {
-            SolveFormat::Json if out.is_some() && args.format.is_none() => None,
-            f => Some(f),
+        // one rule for every command: stdout does not depend on being a terminal
+        let stdout = match (args.format, &out) {
+            (Some(SolveFormat::Table), _) => Stdout::Table,
+            (Some(SolveFormat::Json), _) => Stdout::Json,
+            // the results are in the file: a table of 300 poses helps nobody on a terminal
+            (None, Some(_)) => Stdout::Summary,
+            (None, None) => Stdout::Table,
         };
         Ok(SolveConfig {
             robot,
@@ -349,7 +357,7 @@ mod tests {
         assert!(e.contains("not a valid SolveOptions"), "{e}");
         let e = format!(
             "{:#}",
-            parse_params("(ga: Some((r_cluster: 0.0)))").unwrap_err()
+            parse_params("(mode: paper, ga: Some((r_cluster: 0.0)))").unwrap_err()
         );
         assert!(e.contains("r_cluster"), "{e}");
         let e = format!(

@@ -9,6 +9,7 @@ use modik_collision::Obstacles;
 use super::config::SolveConfig;
 use super::report::{contact_cell, describe_target, small};
 use super::run::PoseOutcome;
+use crate::cli::common::fixed;
 use crate::cli::picture::{self, Panel};
 use crate::cli::targets::pose_seed;
 
@@ -39,9 +40,9 @@ pub(super) fn picture_svg(
                     .zip(chain.joints())
                     .map(|(v, j)| {
                         if j.kind.is_rotational() {
-                            format!("{:.1}°", v.to_degrees())
+                            format!("{}°", fixed(v.to_degrees(), 1))
                         } else {
-                            format!("{v:.3} m")
+                            format!("{} m", fixed(*v, 3))
                         }
                     })
                     .collect();

@@ -8,11 +8,10 @@ use modik_collision::Contact;
 use modik_kinematics::{Chain, JointKind};
 use modik_solver::SolutionSet;
 
-use super::args::SolveFormat;
-use super::config::SolveConfig;
+use super::config::{SolveConfig, Stdout};
 use super::panels;
 use super::run::PoseOutcome;
-use crate::cli::common::print_stdout;
+use crate::cli::common::{fixed, print_stdout};
 use crate::cli::picture::{self, PictureFormat};
 use crate::cli::targets::{PoseResult, Results, SolutionRecord, StatsRecord, Target, TargetSpec};
 
@@ -35,10 +34,60 @@ pub(crate) fn emit(config: &SolveConfig, outcomes: &[PoseOutcome]) -> Result<()>
         eprintln!("wrote {}", request.file.path().display());
     }
     match config.stdout {
-        Some(SolveFormat::Table) => print_stdout(&table(config, &results, outcomes)),
-        Some(SolveFormat::Json) => print_stdout(&json),
-        None => Ok(()),
+        Stdout::Table => print_stdout(&table(config, &results, outcomes)),
+        Stdout::Json => print_stdout(&json),
+        Stdout::Summary => print_stdout(&summary(config, &results)),
     }
+}
+
+/// The totals of a run whose results went to `--out`: poses, solutions, the poses without
+/// any, and where the rest is.
+fn summary(config: &SolveConfig, results: &Results) -> String {
+    let poses = &results.poses;
+    let solutions: usize = poses.iter().map(|p| p.solutions.len()).sum();
+    let local: usize = poses.iter().map(|p| p.local_optima.len()).sum();
+    let empty: Vec<String> = poses
+        .iter()
+        .filter(|p| p.solutions.is_empty())
+        .map(|p| p.index.to_string())
+        .collect();
+    let continuum = poses.iter().filter(|p| p.continuum).count();
+    let seconds: f64 = poses.iter().map(|p| p.seconds).sum();
+    let mut s = format!(
+        "{}: {} pose{}, {solutions} solution{}, {local} local optim{} ({seconds:.3} s solving)\n",
+        results.robot,
+        poses.len(),
+        if poses.len() == 1 { "" } else { "s" },
+        if solutions == 1 { "" } else { "s" },
+        if local == 1 { "um" } else { "a" },
+    );
+    if continuum > 0 {
+        let _ = writeln!(
+            s,
+            "  {continuum} pose(s) with a continuum of solutions (samples)"
+        );
+    }
+    if !empty.is_empty() {
+        const SHOWN: usize = 20;
+        let more = if empty.len() > SHOWN {
+            format!(", … ({} in all)", empty.len())
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            s,
+            "  no solution: pose {}{more}",
+            empty[..empty.len().min(SHOWN)].join(", ")
+        );
+    }
+    if let Some(out) = &config.out {
+        let _ = writeln!(
+            s,
+            "  results in {} (--format table or json prints them here too)",
+            out.path().display()
+        );
+    }
+    s
 }
 
 /// The results JSON of the run (DESIGN.md schema).
@@ -152,15 +201,20 @@ pub(super) fn small(v: f64, digits: usize) -> String {
 
 pub(super) fn describe_target(spec: &TargetSpec) -> String {
     let p = spec.target.position();
-    let xyz = format!("xyz ({:.4}, {:.4}, {:.4}) m", p.x, p.y, p.z);
+    let xyz = format!(
+        "xyz ({}, {}, {}) m",
+        fixed(p.x, 4),
+        fixed(p.y, 4),
+        fixed(p.z, 4)
+    );
     match &spec.target {
         Target::Pose(t) => {
             let (r, pi, y) = t.rotation.euler_angles();
             format!(
-                "{xyz}, rpy ({:.2}°, {:.2}°, {:.2}°)",
-                r.to_degrees(),
-                pi.to_degrees(),
-                y.to_degrees()
+                "{xyz}, rpy ({}°, {}°, {}°)",
+                fixed(r.to_degrees(), 2),
+                fixed(pi.to_degrees(), 2),
+                fixed(y.to_degrees(), 2)
             )
         }
         Target::Position(_) => format!("{xyz}, orientation free"),
@@ -243,7 +297,7 @@ fn table(config: &SolveConfig, results: &Results, outcomes: &[PoseOutcome]) -> S
     let row = |label: &str, r: &SolutionRecord| {
         let mut line = format!("  {label:>4}");
         for (v, j) in r.q.iter().zip(joints) {
-            let _ = write!(line, " {:>9.3}", joint_value(j.kind, *v, radians));
+            let _ = write!(line, " {:>9}", fixed(joint_value(j.kind, *v, radians), 3));
         }
         // a singular solution (double root, singular family, unpolishable) is starred
         let sigma = format!(
@@ -273,7 +327,7 @@ fn table(config: &SolveConfig, results: &Results, outcomes: &[PoseOutcome]) -> S
                         .find(|j| &j.name == n)
                         .map_or(JointKind::Prismatic, |j| j.kind);
                     let u = if kind.is_rotational() { unit } else { "m" };
-                    format!("{n} = {:.3} {u}", joint_value(kind, *v, radians))
+                    format!("{n} = {} {u}", fixed(joint_value(kind, *v, radians), 3))
                 })
                 .collect();
             let _ = writeln!(s, "  locked: {}", locks.join(", "));
