@@ -245,3 +245,35 @@ fn bad_plan_arguments_are_errors_before_any_work() {
     let out = modik(&["plan", PUMA, "--targets", "missing.json"]);
     assert!(stderr(&out).contains("missing.json"));
 }
+
+#[test]
+fn plan_is_the_same_for_any_thread_count_and_collision_checks_run() {
+    let run = |threads: &str, extra: &[&str]| {
+        let mut args = vec![
+            "plan",
+            PUMA,
+            "--targets",
+            TWO_POINTS,
+            "--samples",
+            "8",
+            "--threads",
+            threads,
+            "--format",
+            "json",
+        ];
+        args.extend(extra);
+        json_of(&modik(&args))
+    };
+    let (a, b) = (run("1", &[]), run("2", &[]));
+    for key in ["cost", "path", "branches", "matrix", "segments", "worst"] {
+        assert_eq!(a[key], b[key], "{key}");
+    }
+    let c = run("2", &["--collision"]);
+    for p in c["points"].as_array().unwrap() {
+        let kept = p["solutions"].as_array().unwrap().len();
+        let dropped = p["collisions_dropped"].as_u64().unwrap() as usize;
+        assert_eq!(kept + dropped, 8);
+    }
+    // the chosen segment is feasible: its samples were checked and are collision free
+    assert!(c["segments"][0]["cost"].as_f64().is_some());
+}

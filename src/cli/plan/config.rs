@@ -3,12 +3,12 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use modik_collision::{CollisionOptions, Obstacles, SelfCollision};
+use modik_collision::SelfCollision;
 use modik_dynamics::{CostKind, DurationPolicy, Dynamics, MAX_DURATION, PlanOptions};
 use modik_solver::SolveOptions;
 
 use super::{PlanArgs, PlanFormat};
-use crate::cli::common::{LoadedRobot, collision_context, load_robot, parse_list};
+use crate::cli::common::{LoadedRobot, load_robot, parse_list};
 use crate::cli::targets::{TargetSpec, read_targets};
 use crate::cli::write::OutputFile;
 
@@ -97,14 +97,12 @@ impl PlanConfig {
                 Ok((OutputFile::check(p, args.force, "--plot")?, format))
             })
             .transpose()?;
-        let wanted = args.collision || args.obstacles.is_some() || args.safety_margin.is_some();
+        let wanted = args.collision || args.collision_options.asks_for_checking();
         let (collision, obstacles) = if wanted {
-            let (c, n) = collision_checker(
-                &robot,
-                args.obstacles.as_deref(),
-                args.safety_margin.unwrap_or(0.0),
-            )?;
-            (Some(c), n)
+            // built before any solve, so a bad mesh or obstacle file stops the run early
+            let setup = args.collision_options.build(&robot)?;
+            let n = setup.obstacles.obstacles.len();
+            (Some(setup.checker), n)
         } else {
             (None, 0)
         };
@@ -217,34 +215,4 @@ fn parse_branches(text: &str, points: usize) -> Result<Vec<usize>> {
         bail!("--branches: {} numbers for {points} task points", b.len());
     }
     Ok(b)
-}
-
-/// The self-collision checker with the obstacles, built before any solve so a bad mesh or
-/// obstacle file stops the run early.
-fn collision_checker(
-    robot: &LoadedRobot,
-    obstacles: Option<&Path>,
-    safety_margin: f64,
-) -> Result<(SelfCollision, usize)> {
-    let obs = match obstacles {
-        Some(p) => Obstacles::from_ron_file(p).context("--obstacles")?,
-        None => Obstacles::default(),
-    };
-    let count = obs.obstacles.len();
-    let urdf_dir = match robot.path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let options = CollisionOptions {
-        urdf_dir,
-        safety_margin,
-        // a pair never seen colliding in the sampled configurations can still collide on a
-        // trajectory; a false "feasible" costs more than checking the pair
-        disable_never_colliding: false,
-        obstacles: obs,
-        ..CollisionOptions::default()
-    };
-    let checker = SelfCollision::new(&robot.urdf, &robot.chain, &options)
-        .with_context(|| collision_context(&robot.path, obstacles))?;
-    Ok((checker, count))
 }

@@ -52,15 +52,12 @@ pub(crate) struct PlanArgs {
     #[arg(long)]
     pub(crate) exhaustive: bool,
     /// Keep only collision-free IK solutions, and make a segment whose samples collide
-    /// (self, or with --obstacles) infeasible.
+    /// (self, or with --obstacles) infeasible. Implied by --obstacles, --safety-margin,
+    /// --acm and --disable-never-colliding.
     #[arg(long)]
     pub(crate) collision: bool,
-    /// Static obstacles (RON, as `modik solve --obstacles`; implies --collision).
-    #[arg(long, value_name = "FILE.ron")]
-    pub(crate) obstacles: Option<PathBuf>,
-    /// Shapes closer than this collide (m; default 0; implies --collision).
-    #[arg(long, value_name = "M", value_parser = super::common::parse_margin, allow_hyphen_values = true)]
-    pub(crate) safety_margin: Option<f64>,
+    #[command(flatten)]
+    pub(crate) collision_options: super::collision_args::CollisionArgs,
     /// IK algorithm, as `modik solve --mode`.
     #[arg(long, value_enum, default_value = "fast")]
     pub(crate) mode: super::solve::ModeArg,
