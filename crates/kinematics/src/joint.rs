@@ -35,7 +35,7 @@ impl JointKind {
     }
 }
 
-/// One movable joint of a [`Chain`].
+/// One movable joint of a [`Chain`](crate::Chain).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Joint {
     /// URDF joint name.
