@@ -727,3 +727,30 @@ fn echoed_pose_never_prints_negative_zero() {
     );
     assert!(!text.contains(" -0.000 "), "{text}");
 }
+
+/// Issue 14 defect: a continuum pose drew 16 panels ("solution 1 of 187") without saying
+/// the set is a continuum and the rest are left out.
+#[test]
+fn continuum_picture_says_it_is_a_continuum_and_how_many_are_left_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("c.svg");
+    // position only: three free joints more than constraints
+    let o = solve(&[
+        "--xyz",
+        "0.5,0.2,0.3",
+        "--picture",
+        svg.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let v = json_of(&o);
+    assert_eq!(v["poses"][0]["continuum"], true);
+    let n = v["poses"][0]["solutions"].as_array().unwrap().len();
+    assert!(n > 16, "{n}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains(&format!("16 of the {n} samples drawn, {} left out", n - 16))
+            && text.contains("a continuum"),
+        "{text}"
+    );
+}

@@ -410,6 +410,29 @@ fn floor_grid(footprint: &[Point3<f64>]) -> (f64, Vec<Segment>) {
     (step, lines)
 }
 
+/// Characters of 10.5 px text that fit across a panel (about 5.9 px each, with margins).
+const DETAIL_CHARS: usize = 50;
+
+/// The detail text of a panel in lines that fit its width: split at ` · `, then at spaces.
+fn detail_lines(detail: &str) -> Vec<String> {
+    let mut lines = Vec::new();
+    for part in detail.split(" · ") {
+        let mut line = String::new();
+        for word in part.split(' ') {
+            if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > DETAIL_CHARS {
+                lines.push(std::mem::take(&mut line));
+                line.push_str("  ");
+            }
+            if !line.trim().is_empty() {
+                line.push(' ');
+            }
+            line.push_str(word);
+        }
+        lines.push(line);
+    }
+    lines
+}
+
 /// Draws the panels as one SVG document. `header` lines go on top.
 pub(crate) fn draw_svg(
     robot: &LoadedRobot,
@@ -487,7 +510,14 @@ pub(crate) fn draw_svg(
         .map(|p| value_lines(p).len())
         .max()
         .unwrap_or(1);
-    let caption_h = 24.0 + 15.0 * caption_lines as f64 + 16.0;
+    // the detail (errors, the colliding pair) wraps inside the panel instead of running
+    // past its right edge
+    let detail_count = panels
+        .iter()
+        .map(|p| detail_lines(&p.detail).len())
+        .max()
+        .unwrap_or(1);
+    let caption_h = 24.0 + 15.0 * caption_lines as f64 + 13.0 * detail_count as f64 + 3.0;
     let panel_h = caption_h + PANEL_DRAW_H;
     let n = panels.len().max(1);
     let cols = n.min(COLUMNS);
@@ -571,13 +601,16 @@ pub(crate) fn draw_svg(
                 escape(line)
             );
         }
-        let _ = writeln!(
-            svg,
-            r##"<text x="{:.1}" y="{:.1}" font-size="10.5" fill="#666">{}</text>"##,
-            x0 + 10.0,
-            y0 + caption_h - 6.0,
-            escape(&panel.detail)
-        );
+        let lines = detail_lines(&panel.detail);
+        for (k, line) in lines.iter().enumerate() {
+            let _ = writeln!(
+                svg,
+                r##"<text x="{:.1}" y="{:.1}" font-size="10.5" fill="#666">{}</text>"##,
+                x0 + 10.0,
+                y0 + caption_h - 6.0 - 13.0 * (lines.len() - 1 - k) as f64,
+                escape(line)
+            );
+        }
         for (a, c) in &grid {
             let (a, c) = (map(view.project(a)), map(view.project(c)));
             let _ = writeln!(
@@ -683,6 +716,26 @@ pub(crate) fn svg_to_png(svg: &str) -> Result<Vec<u8>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn colliding_pair_label_wraps_inside_the_panel() {
+        // issue 14 defect: the label ran past the panel's right edge
+        let detail = "E_P 1.2e-16 m, E_O 3.4e-16 rad · collision: panda_link5_collision_sphere x \
+                      panda_hand_tcp_collision_box_with_a_long_name";
+        let lines = detail_lines(detail);
+        assert!(lines.len() >= 3, "{lines:?}");
+        for l in &lines {
+            let longest_word = l.split(' ').map(str::len).max().unwrap_or(0);
+            assert!(
+                l.chars().count() <= DETAIL_CHARS.max(longest_word + 2),
+                "{l}"
+            );
+        }
+        assert_eq!(
+            lines.join(" ").split_whitespace().count(),
+            detail.split_whitespace().count() - 1
+        );
+    }
 
     #[test]
     fn hull_of_a_square_with_inner_points() {

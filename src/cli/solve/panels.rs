@@ -97,6 +97,22 @@ pub(super) fn picture_svg(
             )
         },
     ];
+    let mut header = header;
+    // 16 panels of 187 must not read as "the solutions": say what the rest is
+    let drawn = list.len().min(picture::MAX_PANELS);
+    if set.continuum && count > 0 {
+        header.push(format!(
+            "a continuum: the solutions are samples of a family (more free joints than task \
+             constraints); {drawn} of the {count} samples drawn, {} left out",
+            count - drawn
+        ));
+    } else if list.len() > drawn {
+        header.push(format!(
+            "the first {drawn} of {} drawn, {} left out (all are in the JSON)",
+            list.len(),
+            list.len() - drawn
+        ));
+    }
     let none = Obstacles::default();
     let obstacles = config.collision.as_ref().map_or(&none, |c| &c.obstacles);
     picture::draw_svg(robot, &spec.target, &header, &panels, obstacles)
