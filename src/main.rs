@@ -51,6 +51,10 @@ enum Command {
     Completions(cli::shell::CompletionsArgs),
     /// Print the man page of modik or of one command (roff; `modik man solve | man -l -`).
     Man(cli::shell::ManArgs),
+    /// Sweep KCs × task points: reach, IK and collision-free counts, ranked; resumable, sharded.
+    Sweep(Box<cli::sweep::SweepArgs>),
+    /// Merge the output folders of a sharded sweep into the tables of one run.
+    SweepMerge(cli::sweep::SweepMergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -67,6 +71,8 @@ fn main() -> ExitCode {
         Command::Torque(a) => cli::torque::run(&a),
         Command::Completions(a) => cli::shell::completions(&a, Args::command()),
         Command::Man(a) => cli::shell::man(&a, Args::command()),
+        Command::Sweep(a) => cli::sweep::run(&a),
+        Command::SweepMerge(a) => cli::sweep::run_merge(&a),
     };
     match result {
         Ok(code) => code,

@@ -13,6 +13,7 @@ pub(crate) mod picture;
 pub(crate) mod plan;
 pub(crate) mod shell;
 pub(crate) mod solve;
+pub(crate) mod sweep;
 pub(crate) mod targets;
 pub(crate) mod torque;
 pub(crate) mod write;

@@ -1,0 +1,306 @@
+//! Where the KCs come from: the catalog enumerator (streamed) or a list of robot files.
+
+use std::path::{Path, PathBuf};
+
+use modik_catalog::{
+    Catalog, Enumeration, Inventory, KinematicSignature, Rules, SIGNATURE_TOLERANCE,
+};
+use modik_kinematics::nalgebra::{Isometry3, Point3, Unit};
+use modik_kinematics::{Chain, JointKind, urdf_rs};
+
+use crate::Real;
+use crate::error::{Error, Result, io};
+
+/// The candidate KCs of a sweep, in a deterministic order: `kc` in the tables is the
+/// 1-based position in this stream (for the catalog, the same number `modik enumerate`
+/// gives the assembly: `a000042` is kc 42).
+#[derive(Debug, Clone)]
+pub enum CandidateSource {
+    /// Every distinct serial assembly of an inventory (the enumerator's order), streamed:
+    /// memory does not grow with the count.
+    Catalog {
+        /// The module catalog.
+        catalog: Catalog,
+        /// The catalog's folder (mesh files of its modules are relative to it).
+        catalog_dir: PathBuf,
+        /// Modules on the shelf.
+        inventory: Inventory,
+        /// Enumeration rules (`modik enumerate`'s options).
+        rules: Rules,
+        /// Only the first N assemblies of the stream.
+        limit: Option<u64>,
+    },
+    /// Robot files, in the order given.
+    Robots(Vec<RobotSource>),
+}
+
+/// One robot file of [`CandidateSource::Robots`]: a URDF or a module assembly (`.ron`).
+#[derive(Debug, Clone)]
+pub struct RobotSource {
+    /// The file as given.
+    pub path: PathBuf,
+    /// The URDF text (the file, or the assembly's export): what `--export-top` writes.
+    pub urdf_text: String,
+    /// Parsed URDF.
+    pub urdf: urdf_rs::Robot,
+    /// The chain (root link to the single leaf).
+    pub chain: Chain,
+    /// `modules` column: the assembly's module names, or the URDF's robot name (the
+    /// ranking's "fewer modules" counts its words).
+    pub modules: String,
+    /// `clockings` column: the assembly's turns, empty for a URDF.
+    pub clockings: String,
+    /// `class` column: the kinematic class label of `modik enumerate`.
+    pub class: String,
+}
+
+fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(io("cannot read", path))
+}
+
+impl RobotSource {
+    /// Reads a URDF or an assembly `.ron` (with the catalog it names); errors name the
+    /// file.
+    pub fn from_file(path: &Path) -> Result<RobotSource> {
+        let in_file = |e: Error| Error::Candidate {
+            kc: 0,
+            name: path.display().to_string(),
+            source: Box::new(e),
+        };
+        if path.extension().is_some_and(|e| e == "ron") {
+            let (assembly, catalog) = modik_catalog::load_assembly(path, None)?;
+            let robot = assembly.assemble(&catalog).map_err(|e| in_file(e.into()))?;
+            let urdf_text = robot.to_urdf_string();
+            let urdf = robot.to_urdf().map_err(|e| in_file(e.into()))?;
+            let chain = Chain::from_urdf(&urdf, None, None).map_err(|e| in_file(e.into()))?;
+            let class = KinematicSignature::of(&robot, SIGNATURE_TOLERANCE)
+                .map_err(|e| in_file(e.into()))?
+                .class_id();
+            let clockings = assembly
+                .parts
+                .iter()
+                .skip(1)
+                .map(|p| format!("{:?}", p.turn))
+                .collect::<Vec<_>>()
+                .join(" ");
+            Ok(RobotSource {
+                path: path.to_path_buf(),
+                urdf_text,
+                urdf,
+                modules: robot.module_names().join(" "),
+                clockings,
+                class,
+                chain,
+            })
+        } else {
+            let urdf_text = read_text(path)?;
+            let urdf = urdf_rs::read_from_string(&urdf_text).map_err(|e| {
+                Error::Invalid(format!("{}: not a valid URDF: {e}", path.display()))
+            })?;
+            let chain = Chain::from_urdf(&urdf, None, None).map_err(|e| in_file(e.into()))?;
+            Ok(RobotSource {
+                path: path.to_path_buf(),
+                modules: urdf.name.clone(),
+                clockings: String::new(),
+                class: class_of_chain(&chain),
+                urdf_text,
+                urdf,
+                chain,
+            })
+        }
+    }
+}
+
+/// The kinematic class label of any chain: the signature of its axis lines at q = 0.
+#[must_use]
+pub fn class_of_chain(chain: &Chain) -> String {
+    let mut frame = Isometry3::identity();
+    let axes: Vec<_> = chain
+        .joints()
+        .iter()
+        .map(|j| {
+            frame *= j.origin;
+            let kind = match j.kind {
+                JointKind::Revolute => modik_catalog::JointType::Revolute,
+                JointKind::Continuous => modik_catalog::JointType::Continuous,
+                JointKind::Prismatic => modik_catalog::JointType::Prismatic,
+            };
+            (
+                Point3::from(frame.translation.vector),
+                Unit::new_normalize(frame.rotation * j.axis.into_inner()),
+                kind,
+            )
+        })
+        .collect();
+    let tool = frame * chain.tip_offset();
+    KinematicSignature::from_axes(&axes, &tool, SIGNATURE_TOLERANCE).class_id()
+}
+
+/// Sum of the URDF links' inertial masses (kg).
+#[must_use]
+pub fn urdf_mass(urdf: &urdf_rs::Robot) -> Real {
+    urdf.links.iter().map(|l| l.inertial.mass.value).sum()
+}
+
+/// One KC of the stream before it is built.
+#[derive(Debug, Clone)]
+pub(crate) enum Item {
+    Catalog(modik_catalog::Candidate),
+    Robot(usize),
+}
+
+/// The stream of (kc, item), kc from 1.
+pub(crate) enum Stream<'a> {
+    Catalog {
+        walk: Enumeration<'a>,
+        left: Option<u64>,
+    },
+    Robots {
+        next: usize,
+        count: usize,
+    },
+}
+
+impl<'a> Stream<'a> {
+    pub(crate) fn new(source: &'a CandidateSource) -> Result<Stream<'a>> {
+        Ok(match source {
+            CandidateSource::Catalog {
+                catalog,
+                inventory,
+                rules,
+                limit,
+                ..
+            } => Stream::Catalog {
+                walk: Enumeration::new(catalog, inventory, rules.clone())?,
+                left: *limit,
+            },
+            CandidateSource::Robots(r) => Stream::Robots {
+                next: 0,
+                count: r.len(),
+            },
+        })
+    }
+}
+
+impl Iterator for Stream<'_> {
+    type Item = (u64, Item);
+
+    fn next(&mut self) -> Option<(u64, Item)> {
+        match self {
+            Stream::Catalog { walk, left } => {
+                if *left == Some(0) {
+                    return None;
+                }
+                let c = walk.next()?;
+                if let Some(l) = left {
+                    *l -= 1;
+                }
+                Some((c.id, Item::Catalog(c)))
+            }
+            Stream::Robots { next, count } => {
+                if *next >= *count {
+                    return None;
+                }
+                *next += 1;
+                Some((*next as u64, Item::Robot(*next - 1)))
+            }
+        }
+    }
+}
+
+/// A KC ready for the filter chain.
+#[derive(Debug)]
+pub(crate) struct Built {
+    pub(crate) modules: String,
+    pub(crate) clockings: String,
+    pub(crate) class: String,
+    pub(crate) mass: Real,
+    pub(crate) urdf: urdf_rs::Robot,
+    pub(crate) urdf_dir: PathBuf,
+    pub(crate) chain: Chain,
+}
+
+/// The URDF name of catalog KC `kc` (as `modik enumerate --out` names it).
+pub(crate) fn catalog_robot_name(catalog: &Catalog, kc: u64) -> String {
+    format!("{}_a{kc:06}", catalog.name())
+}
+
+pub(crate) fn build(source: &CandidateSource, kc: u64, item: &Item) -> Result<Built> {
+    match (source, item) {
+        (
+            CandidateSource::Catalog {
+                catalog,
+                catalog_dir,
+                ..
+            },
+            Item::Catalog(c),
+        ) => {
+            let robot = c.assemble(catalog, &catalog_robot_name(catalog, kc));
+            let urdf = robot.to_urdf()?;
+            let chain = Chain::from_urdf(&urdf, None, None)?;
+            let class = KinematicSignature::of(&robot, SIGNATURE_TOLERANCE)?.class_id();
+            Ok(Built {
+                modules: c.module_names(catalog).join(" "),
+                clockings: c
+                    .clockings()
+                    .iter()
+                    .map(u32::to_string)
+                    .collect::<Vec<_>>()
+                    .join(" "),
+                class,
+                mass: urdf_mass(&urdf),
+                urdf,
+                urdf_dir: catalog_dir.clone(),
+                chain,
+            })
+        }
+        (CandidateSource::Robots(r), Item::Robot(i)) => {
+            let r = &r[*i];
+            Ok(Built {
+                modules: r.modules.clone(),
+                clockings: r.clockings.clone(),
+                class: r.class.clone(),
+                mass: urdf_mass(&r.urdf),
+                urdf: r.urdf.clone(),
+                urdf_dir: r
+                    .path
+                    .parent()
+                    .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+                chain: r.chain.clone(),
+            })
+        }
+        _ => unreachable!("items come from the stream of the same source"),
+    }
+}
+
+/// The URDF text of KC `kc` (for `--export-top`), walking the stream to it.
+pub(crate) fn urdf_text_of(source: &CandidateSource, kcs: &[u64]) -> Result<Vec<(u64, String)>> {
+    let mut want: Vec<u64> = kcs.to_vec();
+    want.sort_unstable();
+    let mut out = Vec::new();
+    match source {
+        CandidateSource::Robots(r) => {
+            for &kc in &want {
+                out.push((kc, r[(kc - 1) as usize].urdf_text.clone()));
+            }
+        }
+        CandidateSource::Catalog { catalog, .. } => {
+            let mut next = want.iter().peekable();
+            for (kc, item) in Stream::new(source)? {
+                let Some(&&w) = next.peek() else { break };
+                if kc == w {
+                    let Item::Catalog(c) = item else {
+                        unreachable!("a catalog stream")
+                    };
+                    out.push((
+                        kc,
+                        c.assemble(catalog, &catalog_robot_name(catalog, kc))
+                            .to_urdf_string(),
+                    ));
+                    next.next();
+                }
+            }
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,282 @@
+//! The filter chain of one KC: reach bound → IK (through the cache) → FK check on the KC's
+//! own chain → collision-free count.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use modik_collision::{CollisionOptions, Obstacles, SelfCollision};
+use modik_kinematics::{Chain, JointKind, PoseError, pose_error};
+use modik_solver::{Problem, SolveOptions, solve};
+
+use crate::Real;
+use crate::candidates::Built;
+use crate::error::Result;
+use crate::key::{ChainKey, point_seed};
+use crate::table::{KcRow, PointRow};
+use crate::task::{Target, Task};
+use crate::{CollisionSettings, SweepOptions};
+
+/// Slack of the reach bound (m) on top of the solver's position tolerance: the bound is
+/// computed from rounded URDF numbers.
+const REACH_SLACK: Real = 1e-9;
+
+/// The most distant point the tip can reach from the first joint's origin: the link lengths
+/// after the first joint (λ-style) plus the travel of prismatic joints. Revolute joint `k`
+/// turns about an axis through its origin, so the next origin stays at a fixed distance; a
+/// prismatic joint adds at most its travel.
+#[must_use]
+pub fn max_reach(chain: &Chain) -> Real {
+    let joints = chain.joints();
+    let links: Real = joints
+        .iter()
+        .skip(1)
+        .map(|j| j.origin.translation.vector.norm())
+        .sum::<Real>()
+        + chain.tip_offset().translation.vector.norm();
+    let travel: Real = joints
+        .iter()
+        .filter(|j| j.kind == JointKind::Prismatic)
+        .map(|j| j.lower.abs().max(j.upper.abs()))
+        .sum();
+    links + travel
+}
+
+/// One solved (key, point): joint vectors in chain order.
+#[derive(Debug)]
+pub(crate) struct Solved {
+    solutions: Vec<Solution>,
+    continuum: bool,
+}
+
+#[derive(Debug)]
+struct Solution {
+    q: Vec<Real>,
+    sigma_min: Option<Real>,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub(crate) struct SolveKey {
+    chain: Arc<ChainKey>,
+    point: u32,
+    /// Locked joints (index, value bits).
+    locks: Vec<(u32, u64)>,
+}
+
+/// Counters of one process's run (not part of the tables: they depend on the schedule).
+#[derive(Debug, Default)]
+pub(crate) struct Counters {
+    pub(crate) lookups: AtomicU64,
+    pub(crate) misses: AtomicU64,
+    pub(crate) fk_rejected: AtomicU64,
+    pub(crate) kcs: AtomicU64,
+}
+
+pub(crate) struct Evaluator<'a> {
+    task: &'a Task,
+    targets: Vec<Target>,
+    obstacles: Obstacles,
+    seed: u64,
+    solve: SolveOptions,
+    collision: &'a CollisionSettings,
+    deterministic: bool,
+    cache: quick_cache::sync::Cache<SolveKey, Arc<Solved>>,
+    pub(crate) counters: Counters,
+}
+
+impl std::fmt::Debug for Evaluator<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Evaluator")
+            .field("points", &self.targets.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> Evaluator<'a> {
+    pub(crate) fn new(task: &'a Task, options: &'a SweepOptions) -> Evaluator<'a> {
+        Evaluator {
+            task,
+            targets: (0..task.points.len())
+                .map(|i| task.target_in_base(i))
+                .collect(),
+            obstacles: task.obstacles_in_base(),
+            seed: options.seed,
+            solve: options.solve.clone(),
+            collision: &options.collision,
+            deterministic: options.deterministic_timings,
+            cache: quick_cache::sync::Cache::new(options.cache_entries.max(1)),
+            counters: Counters::default(),
+        }
+    }
+
+    fn solve_key(
+        &self,
+        key: &ChainKey,
+        point: u32,
+        locks: &[(usize, Real)],
+        target: &Target,
+    ) -> Result<Solved> {
+        let chain = key.canonical_chain();
+        let mut problem = match target {
+            Target::Pose(t) => Problem::new(&chain, *t)?,
+            Target::Position(p) => Problem::position_only(&chain, *p)?,
+        };
+        for &(i, v) in locks {
+            problem = match problem.with_lock(&format!("q{}", i + 1), v) {
+                Ok(p) => p,
+                // a lock outside this KC's limits, or one that locks every joint: this KC
+                // cannot do the point as asked
+                Err(_) => {
+                    return Ok(Solved {
+                        solutions: Vec::new(),
+                        continuum: false,
+                    });
+                }
+            };
+        }
+        let options = SolveOptions {
+            seed: point_seed(self.seed, key.id(), point),
+            ..self.solve.clone()
+        };
+        let set = solve(&problem, &options)?;
+        Ok(Solved {
+            continuum: set.continuum,
+            solutions: set
+                .solutions
+                .iter()
+                .map(|s| Solution {
+                    q: s.q.clone(),
+                    sigma_min: sigma_min_of(s),
+                })
+                .collect(),
+        })
+    }
+
+    fn checker(&self, built: &Built) -> Result<SelfCollision> {
+        let options = CollisionOptions {
+            mesh: self.collision.mesh,
+            package_paths: self.collision.package_paths.clone(),
+            urdf_dir: built.urdf_dir.clone(),
+            safety_margin: self.collision.safety_margin,
+            acm_samples: self.collision.acm_samples,
+            seed: 0,
+            // as `modik solve --collision`: a false "collision free" costs more than a check
+            disable_never_colliding: false,
+            allowed: None,
+            obstacles: self.obstacles.clone(),
+        };
+        Ok(SelfCollision::new(&built.urdf, &built.chain, &options)?)
+    }
+
+    /// The rows of one KC.
+    pub(crate) fn evaluate(&self, kc: u64, built: &Built) -> Result<(KcRow, Vec<PointRow>)> {
+        let chain = &built.chain;
+        let key = Arc::new(ChainKey::of(chain));
+        let first = chain
+            .joints()
+            .first()
+            .map(|j| j.origin.translation.vector)
+            .unwrap_or_default();
+        let reach = max_reach(chain);
+        let tol_p = self.solve.refine.position_tol;
+        let tol_o = self.solve.refine.orientation_tol;
+        let mut checker: Option<SelfCollision> = None;
+        let mut rows = Vec::with_capacity(self.targets.len());
+        for (i, target) in self.targets.iter().enumerate() {
+            let start = Instant::now();
+            let point = i as u32;
+            let mut row = PointRow {
+                kc,
+                point,
+                reach_ok: (target.position() - first).norm()
+                    <= reach + tol_p + REACH_SLACK * (1.0 + reach),
+                solutions: 0,
+                collision_free: 0,
+                continuum: false,
+                best_sigma_min: None,
+                seconds: 0.0,
+            };
+            if row.reach_ok {
+                let locks: Vec<(usize, Real)> = self.task.points[i]
+                    .locks
+                    .iter()
+                    .filter_map(|(name, v)| chain.joint_index(name).map(|j| (j, *v)))
+                    .collect();
+                let skey = SolveKey {
+                    chain: Arc::clone(&key),
+                    point,
+                    locks: locks
+                        .iter()
+                        .map(|&(j, v)| (j as u32, v.to_bits()))
+                        .collect(),
+                };
+                self.counters.lookups.fetch_add(1, Ordering::Relaxed);
+                let solved = self.cache.get_or_insert_with(&skey, || {
+                    self.counters.misses.fetch_add(1, Ordering::Relaxed);
+                    self.solve_key(&key, point, &locks, target).map(Arc::new)
+                })?;
+                row.continuum = solved.continuum;
+                // the cache solved the canonical chain: check every solution on this KC
+                let verified: Vec<&Solution> = solved
+                    .solutions
+                    .iter()
+                    .filter(|s| {
+                        let ok = chain.fk(&s.q).is_ok_and(|pose| {
+                            let e = match target {
+                                Target::Pose(t) => pose_error(t, &pose),
+                                Target::Position(p) => PoseError {
+                                    position: (pose.translation.vector - p).norm(),
+                                    orientation: 0.0,
+                                },
+                            };
+                            e.position <= tol_p && e.orientation <= tol_o
+                        });
+                        if !ok {
+                            self.counters.fk_rejected.fetch_add(1, Ordering::Relaxed);
+                        }
+                        ok
+                    })
+                    .collect();
+                row.solutions = verified.len() as u32;
+                if !verified.is_empty() {
+                    if checker.is_none() {
+                        checker = Some(self.checker(built)?);
+                    }
+                    let c = checker.as_ref().expect("just built");
+                    for s in verified {
+                        if c.is_collision_free(&s.q)? {
+                            row.collision_free += 1;
+                            if let Some(x) = s.sigma_min {
+                                row.best_sigma_min =
+                                    Some(row.best_sigma_min.map_or(x, |b: Real| b.max(x)));
+                            }
+                        }
+                    }
+                }
+            }
+            if !self.deterministic {
+                row.seconds = start.elapsed().as_secs_f64();
+            }
+            rows.push(row);
+        }
+        self.counters.kcs.fetch_add(1, Ordering::Relaxed);
+        let kc_row = KcRow {
+            kc,
+            modules: built.modules.clone(),
+            clockings: built.clockings.clone(),
+            dof: u8::try_from(chain.dof()).unwrap_or(u8::MAX),
+            class: built.class.clone(),
+            points_reached: rows.iter().filter(|r| r.collision_free > 0).count() as u32,
+            min_collision_free: rows.iter().map(|r| r.collision_free).min().unwrap_or(0),
+            total_collision_free: rows.iter().map(|r| u64::from(r.collision_free)).sum(),
+            mass: built.mass,
+            rank: 0,
+        };
+        Ok((kc_row, rows))
+    }
+}
+
+/// σ_min of a solution, once the solver reports it (issue 9); `None` until then.
+fn sigma_min_of(_s: &modik_solver::Solution) -> Option<Real> {
+    None
+}

@@ -1,0 +1,242 @@
+//! The IK cache key: an exact, normalised description of a chain's kinematics.
+//!
+//! Two chains have the same forward kinematics for every joint vector when their joint
+//! screws and their tip pose at q = 0 agree (the product-of-exponentials form
+//! `T(q) = e^{ξ₁q₁}···e^{ξₙqₙ}·M`). The key stores, per joint, its kind, limits, unit axis
+//! direction ω in the base frame and — for rotations — the point of the axis line closest
+//! to the base origin (a point on the line that does not depend on where the URDF put the
+//! joint frame), then M; every number is rounded to [`KEY_RESOLUTION`]. So assemblies that
+//! differ in clocking symmetries, in where along a rotation axis a link sits, or in
+//! geometry only, share one key; the cache solves each key once per task point.
+//!
+//! The IK is solved on the *canonical chain* built from the key itself
+//! ([`ChainKey::canonical_chain`]), so a key's solutions depend on the key alone — not on
+//! which assembly met it first, the thread, the shard or the resume point.
+
+use modik_kinematics::nalgebra::{
+    Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3,
+};
+use modik_kinematics::{Chain, Joint, JointKind};
+use sha2::{Digest, Sha256};
+
+use crate::Real;
+
+/// Resolution of the key's numbers: metres, radians and direction cosines are rounded to
+/// integer multiples of this.
+pub const KEY_RESOLUTION: Real = 1e-9;
+
+/// Numbers per joint in the key: kind, lower, upper, ω (3), point (3).
+const PER_JOINT: usize = 9;
+
+/// The normalised kinematics of a chain (see the module docs). Equality is exact equality
+/// of the rounded numbers.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct ChainKey {
+    words: Box<[i64]>,
+}
+
+fn quantise(x: Real) -> i64 {
+    // |x| ≤ 1e6 (MAX_MAGNITUDE) → |x / 1e-9| ≤ 1e15 < 2⁶³
+    (x / KEY_RESOLUTION).round() as i64
+}
+
+fn value(w: i64) -> Real {
+    w as Real * KEY_RESOLUTION
+}
+
+fn kind_code(k: JointKind) -> i64 {
+    match k {
+        JointKind::Revolute => 0,
+        JointKind::Continuous => 1,
+        JointKind::Prismatic => 2,
+    }
+}
+
+impl ChainKey {
+    /// The key of `chain`.
+    #[must_use]
+    pub fn of(chain: &Chain) -> ChainKey {
+        let mut words = Vec::with_capacity(PER_JOINT * chain.dof() + 12);
+        // q = 0: every joint motion is the identity, the frames are the origins' product
+        let mut frame = Isometry3::identity();
+        for j in chain.joints() {
+            frame *= j.origin;
+            let w = frame.rotation * j.axis.into_inner();
+            let p = match j.kind {
+                JointKind::Prismatic => Vector3::zeros(),
+                _ => {
+                    let o = frame.translation.vector;
+                    o - w * w.dot(&o)
+                }
+            };
+            words.push(kind_code(j.kind));
+            words.push(quantise(j.lower));
+            words.push(quantise(j.upper));
+            words.extend(w.iter().map(|&x| quantise(x)));
+            words.extend(p.iter().map(|&x| quantise(x)));
+        }
+        let m = frame * chain.tip_offset();
+        let r = m.rotation.to_rotation_matrix();
+        words.extend(r.matrix().iter().map(|&x| quantise(x)));
+        words.extend(m.translation.vector.iter().map(|&x| quantise(x)));
+        ChainKey {
+            words: words.into_boxed_slice(),
+        }
+    }
+
+    /// Number of joints.
+    #[must_use]
+    pub fn dof(&self) -> usize {
+        (self.words.len() - 12) / PER_JOINT
+    }
+
+    /// A stable 64-bit identity of the key (the first 8 bytes of its SHA-256): the "KC
+    /// identity" in the per-point seeds, the same on every machine and run.
+    #[must_use]
+    pub fn id(&self) -> u64 {
+        let mut h = Sha256::new();
+        for w in &self.words {
+            h.update(w.to_le_bytes());
+        }
+        let d = h.finalize();
+        u64::from_le_bytes(d[..8].try_into().expect("SHA-256 has 32 bytes"))
+    }
+
+    /// The chain whose kinematics the key describes: joint frames at the axis points with
+    /// the base's orientation, so that FK is exactly the product of exponentials of the
+    /// key's screws. Joints are named `q1`, `q2`, … .
+    #[must_use]
+    pub fn canonical_chain(&self) -> Chain {
+        let n = self.dof();
+        let mut joints = Vec::with_capacity(n);
+        let mut prev = Vector3::zeros();
+        for i in 0..n {
+            let w = &self.words[PER_JOINT * i..PER_JOINT * (i + 1)];
+            let kind = match w[0] {
+                0 => JointKind::Revolute,
+                1 => JointKind::Continuous,
+                _ => JointKind::Prismatic,
+            };
+            let axis = Unit::new_normalize(Vector3::new(value(w[3]), value(w[4]), value(w[5])));
+            let p = Vector3::new(value(w[6]), value(w[7]), value(w[8]));
+            // prismatic joints carry no point: keep the frame where it is
+            let p = if kind == JointKind::Prismatic {
+                prev
+            } else {
+                p
+            };
+            joints.push(Joint {
+                name: format!("q{}", i + 1),
+                kind,
+                axis,
+                origin: Isometry3::from_parts(
+                    Translation3::from(p - prev),
+                    UnitQuaternion::identity(),
+                ),
+                lower: value(w[1]),
+                upper: value(w[2]),
+                effort: 0.0,
+                velocity: 0.0,
+                child_link: format!("l{}", i + 1),
+            });
+            prev = p;
+        }
+        let t = &self.words[PER_JOINT * n..];
+        let r = Matrix3::from_iterator(t[..9].iter().map(|&x| value(x)));
+        let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+        let rot = UnitQuaternion::new_normalize(rot.into_inner());
+        let m = Isometry3::from_parts(
+            Translation3::new(value(t[9]), value(t[10]), value(t[11])),
+            rot,
+        );
+        let tip = Isometry3::from_parts(Translation3::from(-prev), UnitQuaternion::identity()) * m;
+        Chain::from_parts("canonical", "base", "tip", joints, tip, Vec::new())
+    }
+}
+
+/// The seed of (key, task point) in a run with seed `seed`: a hash of the three, so a
+/// point's IK does not depend on the order, thread, shard or resume point that reached it.
+#[must_use]
+pub fn point_seed(seed: u64, key_id: u64, point: u32) -> u64 {
+    let mut h = Sha256::new();
+    h.update(b"modik-sweep point seed");
+    h.update(seed.to_le_bytes());
+    h.update(key_id.to_le_bytes());
+    h.update(point.to_le_bytes());
+    let d = h.finalize();
+    u64::from_le_bytes(d[..8].try_into().expect("SHA-256 has 32 bytes"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const URDF: &str = r#"<robot name="r">
+      <link name="b"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="t"/>
+      <joint name="j1" type="revolute"><parent link="b"/><child link="l1"/>
+        <origin xyz="0 0 0.3" rpy="0.1 0 0"/><axis xyz="0 0 1"/>
+        <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+        <origin xyz="0.1 0.2 0.4" rpy="0 0.5 0.2"/><axis xyz="0 1 0"/>
+        <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+      <joint name="j3" type="prismatic"><parent link="l2"/><child link="l3"/>
+        <origin xyz="0.3 0 0" rpy="0 0 0.4"/><axis xyz="1 0 0"/>
+        <limit lower="0" upper="0.5" effort="1" velocity="1"/></joint>
+      <joint name="t" type="fixed"><parent link="l3"/><child link="t"/>
+        <origin xyz="0.05 0.1 0.2" rpy="0.3 0.2 0.1"/></joint></robot>"#;
+
+    #[test]
+    fn canonical_chain_has_the_same_fk_and_key() {
+        let chain = Chain::from_urdf_str(URDF, None, None).unwrap();
+        let key = ChainKey::of(&chain);
+        let canon = key.canonical_chain();
+        assert_eq!(ChainKey::of(&canon), key);
+        for q in [[0.0, 0.0, 0.0], [0.4, -1.2, 0.3], [2.9, 1.9, 0.01]] {
+            let a = chain.fk(&q).unwrap();
+            let b = canon.fk(&q).unwrap();
+            assert!((a.translation.vector - b.translation.vector).norm() < 1e-8);
+            assert!(a.rotation.angle_to(&b.rotation) < 1e-8);
+        }
+    }
+
+    fn two_joints(z1: f64, z2: f64, upper2: f64) -> Chain {
+        Chain::from_urdf_str(
+            &format!(
+                r#"<robot name="r"><link name="b"/><link name="l1"/><link name="l2"/>
+                <joint name="j1" type="revolute"><parent link="b"/><child link="l1"/>
+                  <origin xyz="0 0 {z1}"/><axis xyz="0 0 1"/>
+                  <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+                <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+                  <origin xyz="0.2 0 {z2}"/><axis xyz="0 1 0"/>
+                  <limit lower="-2" upper="{upper2}" effort="1" velocity="1"/></joint></robot>"#
+            ),
+            None,
+            None,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn sliding_a_frame_along_its_rotation_axis_keeps_the_key() {
+        // j1 turns about z: its frame at z = 0.3 or 0.1 (j2 placed back at z = 0.7) is the
+        // same kinematics, as two link modules swapped around a rot module are
+        let a = two_joints(0.3, 0.4, 2.0);
+        let b = two_joints(0.1, 0.6, 2.0);
+        assert_eq!(ChainKey::of(&a), ChainKey::of(&b));
+        assert_eq!(ChainKey::of(&a).id(), ChainKey::of(&b).id());
+        // j2 elsewhere, or other limits: another key
+        assert_ne!(ChainKey::of(&a), ChainKey::of(&two_joints(0.3, 0.5, 2.0)));
+        let c = two_joints(0.3, 0.4, 2.5);
+        assert_ne!(ChainKey::of(&a), ChainKey::of(&c));
+        assert_ne!(ChainKey::of(&a).id(), ChainKey::of(&c).id());
+    }
+
+    #[test]
+    fn point_seeds_differ_by_each_argument() {
+        let s = point_seed(1, 2, 3);
+        assert_ne!(s, point_seed(2, 2, 3));
+        assert_ne!(s, point_seed(1, 3, 3));
+        assert_ne!(s, point_seed(1, 2, 4));
+        assert_eq!(s, point_seed(1, 2, 3));
+    }
+}

@@ -1,0 +1,291 @@
+//! Which reconfiguration does the task: every candidate kinematic configuration (KC) of a
+//! module inventory (or a list of robot files) × every task point, through a filter chain,
+//! into two Parquet tables and a ranking.
+//!
+//! **Filter chain** (cheapest first, each stage counted in `manifest.json`):
+//! 1. *reach bound* — a KC whose maximal reach from its first joint ([`max_reach`]: link
+//!    lengths λ-style plus prismatic travel) is shorter than the distance to a task point
+//!    (in the base frame) cannot reach it: no IK;
+//! 2. *IK* — `modik_solver::solve` (fast mode unless told otherwise) with seed
+//!    [`point_seed`]`(seed, key id, point)`, through a bounded cache keyed on the chain's
+//!    exact normalised kinematics ([`ChainKey`]): kinematically equal KCs are solved once
+//!    per point, on the key's canonical chain, and every solution is FK-checked on each
+//!    KC's own chain;
+//! 3. *collision-free count* — self-collision and obstacles (modik-collision), per KC.
+//!
+//! **Scale.** The candidate stream is cut into chunks of [`SweepOptions::chunk_size`] KCs;
+//! chunk `c` belongs to shard `c mod count`. Chunks run in parallel (rayon) and each is
+//! written as part files by temp file + rename, so a run killed at any moment resumes
+//! ([`Sweep::run`] with `resume`) to exactly the tables of an uninterrupted run, and
+//! [`merge`] assembles the shards of a job array into the same tables as one process.
+//!
+//! ```
+//! use modik_sweep::{CandidateSource, RobotSource, Sweep, SweepOptions, Target, Task, TaskPoint};
+//! use modik_sweep::nalgebra::{Isometry3, Translation3, UnitQuaternion};
+//! let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+//! let robot = RobotSource::from_file(format!("{dir}/assemblies/puma_like.urdf").as_ref())?;
+//! // a pose the arm reaches: FK of a joint vector
+//! let pose = robot.chain.fk(&[0.3, -0.5, 0.8, 0.2, 0.6, -0.4])?;
+//! let task = Task::new(vec![TaskPoint { target: Target::Pose(pose), locks: vec![] }]);
+//! let sweep = Sweep::new(task, CandidateSource::Robots(vec![robot]), SweepOptions::default())?;
+//! let out = tempfile::tempdir()?;
+//! let report = sweep.run(out.path(), false, &())?;
+//! let points = modik_sweep::read_points(&out.path().join("points.parquet"))?;
+//! assert_eq!(points[0].solutions, 8); // a PUMA-like arm: 8 IK solutions
+//! assert_eq!(report.manifest.counts.kcs, 1);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod candidates;
+mod error;
+mod evaluate;
+mod key;
+mod manifest;
+mod rank;
+mod store;
+mod svg;
+mod table;
+mod task;
+
+use std::path::{Path, PathBuf};
+
+use modik_collision::MeshMode;
+use modik_solver::SolveOptions;
+use serde::{Deserialize, Serialize};
+
+pub use candidates::{CandidateSource, RobotSource, class_of_chain, urdf_mass};
+pub use error::{Error, Result};
+pub use evaluate::max_reach;
+pub use key::{ChainKey, KEY_RESOLUTION, point_seed};
+pub use manifest::{CacheStats, InputFile, Manifest, StageCounts, Timings};
+pub use rank::{RankKey, Ranking};
+pub use store::{RunReport, merge};
+pub use svg::heat_map_svg;
+pub use table::{KcRow, PointRow, read_kcs, read_points};
+pub use task::{Target, Task, TaskPoint, base_from_xyz_rpy};
+
+/// Re-export so users build poses with the same nalgebra.
+pub use modik_kinematics::nalgebra;
+
+/// The one scalar type.
+pub type Real = f64;
+
+/// Collision checking of the solutions (as `modik solve --collision`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CollisionSettings {
+    /// Shapes closer than this collide (m) (default: 0).
+    pub safety_margin: Real,
+    /// Random configurations per KC for the allowed-collision matrix (default: 10 000, as
+    /// `modik solve --collision`).
+    pub acm_samples: usize,
+    /// Meshes as convex hulls or triangle meshes (default: convex hull).
+    pub mesh: MeshMode,
+    /// Folders searched for `package://` meshes (default: none).
+    pub package_paths: Vec<PathBuf>,
+}
+
+impl Default for CollisionSettings {
+    fn default() -> Self {
+        CollisionSettings {
+            safety_margin: 0.0,
+            acm_samples: 10_000,
+            mesh: MeshMode::default(),
+            package_paths: Vec::new(),
+        }
+    }
+}
+
+/// Which part of the candidate stream a process runs: chunks `c` with `c mod count == index`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// This shard (from 0).
+    pub index: u64,
+    /// Number of shards (≥ 1).
+    pub count: u64,
+}
+
+impl Default for Shard {
+    fn default() -> Self {
+        Shard { index: 0, count: 1 }
+    }
+}
+
+/// How a sweep runs. `Default` is what `modik sweep` does without options.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SweepOptions {
+    /// Run seed; point seeds are derived from it (default: 1).
+    pub seed: u64,
+    /// IK options (default: fast mode); their `seed` is replaced by the point seeds.
+    pub solve: SolveOptions,
+    /// Collision checking.
+    pub collision: CollisionSettings,
+    /// KCs per chunk: the unit of part files, resume and sharding (default: 256).
+    pub chunk_size: u64,
+    /// This process's shard (default: the whole stream).
+    pub shard: Shard,
+    /// The ranking order (default: [`Ranking::default`]).
+    pub ranking: Ranking,
+    /// KCs in `top.csv` (default: 20).
+    pub top: usize,
+    /// Entries of the IK cache, (key, point) pairs (default: 16 384): memory stays bounded
+    /// however many KCs the sweep visits.
+    pub cache_entries: usize,
+    /// Write 0 in the `seconds` column, so that two runs' files are byte-identical
+    /// (default: false).
+    pub deterministic_timings: bool,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        SweepOptions {
+            seed: 1,
+            solve: SolveOptions::default(),
+            collision: CollisionSettings::default(),
+            chunk_size: 256,
+            shard: Shard::default(),
+            ranking: Ranking::default(),
+            top: 20,
+            cache_entries: 16_384,
+            deterministic_timings: false,
+        }
+    }
+}
+
+/// The largest chunk: one chunk's rows are held in memory.
+pub const MAX_CHUNK_SIZE: u64 = 1 << 20;
+
+impl SweepOptions {
+    /// Checks the ranges.
+    pub fn validate(&self) -> Result<()> {
+        if self.shard.count == 0 {
+            return Err(Error::InvalidOption {
+                option: "shard",
+                reason: "the shard count must be at least 1".into(),
+            });
+        }
+        if self.shard.index >= self.shard.count {
+            return Err(Error::InvalidOption {
+                option: "shard",
+                reason: format!(
+                    "shard index {} is not below the shard count {} (indices run from 0 to {})",
+                    self.shard.index,
+                    self.shard.count,
+                    self.shard.count - 1
+                ),
+            });
+        }
+        if !(1..=MAX_CHUNK_SIZE).contains(&self.chunk_size) {
+            return Err(Error::InvalidOption {
+                option: "chunk_size",
+                reason: format!(
+                    "must be from 1 to {MAX_CHUNK_SIZE}, got {}",
+                    self.chunk_size
+                ),
+            });
+        }
+        if self.ranking.0.is_empty() {
+            return Err(Error::InvalidOption {
+                option: "rank",
+                reason: "no ranking key".into(),
+            });
+        }
+        let m = self.collision.safety_margin;
+        if !(m.is_finite() && (0.0..=modik_kinematics::MAX_MAGNITUDE).contains(&m)) {
+            return Err(Error::InvalidOption {
+                option: "safety_margin",
+                reason: format!("must be finite and ≥ 0, got {m}"),
+            });
+        }
+        self.solve.validate()?;
+        Ok(())
+    }
+}
+
+/// What the caller wants to hear while a sweep runs (a progress bar); `()` ignores it.
+pub trait Progress: Sync {
+    /// The number of KCs this process will evaluate, when known.
+    fn total(&self, _kcs: Option<u64>) {}
+    /// `kcs` more KCs are done (or were found done when resuming).
+    fn advance(&self, _kcs: u64) {}
+}
+
+impl Progress for () {}
+
+/// A sweep: a task, a candidate stream and options, validated.
+#[derive(Debug)]
+pub struct Sweep {
+    task: Task,
+    candidates: CandidateSource,
+    options: SweepOptions,
+    inputs: Vec<InputFile>,
+}
+
+impl Sweep {
+    /// Validates the task, the options and the candidate stream (an empty stream is an
+    /// error).
+    pub fn new(task: Task, candidates: CandidateSource, options: SweepOptions) -> Result<Sweep> {
+        task.validate()?;
+        options.validate()?;
+        if candidates::Stream::new(&candidates)?.next().is_none() {
+            return Err(Error::Invalid(
+                "the candidate set is empty: no KC to sweep".into(),
+            ));
+        }
+        if let CandidateSource::Robots(r) = &candidates
+            && let Some(bad) = r.iter().find(|r| r.chain.dof() == 0)
+        {
+            return Err(Error::Invalid(format!(
+                "{}: the robot has no movable joint",
+                bad.path.display()
+            )));
+        }
+        Ok(Sweep {
+            task,
+            candidates,
+            options,
+            inputs: Vec::new(),
+        })
+    }
+
+    /// Records the input files (task, catalog, ...) with their content hashes: they go into
+    /// `manifest.json`, and a resume checks them.
+    #[must_use]
+    pub fn with_inputs(mut self, inputs: Vec<InputFile>) -> Sweep {
+        self.inputs = inputs;
+        self
+    }
+
+    /// The task.
+    #[must_use]
+    pub fn task(&self) -> &Task {
+        &self.task
+    }
+
+    /// The options.
+    #[must_use]
+    pub fn options(&self) -> &SweepOptions {
+        &self.options
+    }
+
+    /// Runs (or, with `resume`, continues) the sweep into `out`. A single shard writes the
+    /// final tables; one shard of several writes its part files and `manifest.json` for
+    /// [`merge`].
+    pub fn run(&self, out: &Path, resume: bool, progress: &dyn Progress) -> Result<RunReport> {
+        store::run(self, out, resume, progress)
+    }
+
+    /// Writes the URDFs of the given KCs into `dir` as `a000042.urdf` (catalog KCs are
+    /// assembled again; robot files are copied).
+    pub fn export_urdfs(&self, kcs: &[u64], dir: &Path) -> Result<Vec<PathBuf>> {
+        std::fs::create_dir_all(dir).map_err(error::io("cannot create", dir))?;
+        let mut paths = Vec::new();
+        for (kc, text) in candidates::urdf_text_of(&self.candidates, kcs)? {
+            let path = dir.join(format!("a{kc:06}.urdf"));
+            store::write_atomic(&path, text.as_bytes())?;
+            paths.push(path);
+        }
+        Ok(paths)
+    }
+}

@@ -1,0 +1,215 @@
+//! The ranking of KCs: a lexicographic order over columns of `kcs.parquet`.
+
+use std::cmp::Ordering;
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Error;
+use crate::table::KcRow;
+
+/// One criterion of the ranking, each with its natural direction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RankKey {
+    /// `reached`: more task points with a collision-free solution first (so KCs that reach
+    /// every point lead).
+    Reached,
+    /// `min-free`: more collision-free solutions at the worst task point first — the
+    /// robust choice.
+    MinFree,
+    /// `total-free`: more collision-free solutions in total first.
+    TotalFree,
+    /// `dof`: fewer joints first.
+    Dof,
+    /// `modules`: fewer modules first.
+    Modules,
+    /// `mass`: lighter first.
+    Mass,
+}
+
+impl RankKey {
+    /// Every key, with its name on the command line.
+    pub const ALL: [(RankKey, &'static str); 6] = [
+        (RankKey::Reached, "reached"),
+        (RankKey::MinFree, "min-free"),
+        (RankKey::TotalFree, "total-free"),
+        (RankKey::Dof, "dof"),
+        (RankKey::Modules, "modules"),
+        (RankKey::Mass, "mass"),
+    ];
+
+    fn compare(self, a: &Ranked, b: &Ranked) -> Ordering {
+        match self {
+            RankKey::Reached => b.points_reached.cmp(&a.points_reached),
+            RankKey::MinFree => b.min_free.cmp(&a.min_free),
+            RankKey::TotalFree => b.total_free.cmp(&a.total_free),
+            RankKey::Dof => a.dof.cmp(&b.dof),
+            RankKey::Modules => a.modules.cmp(&b.modules),
+            RankKey::Mass => a.mass.total_cmp(&b.mass),
+        }
+    }
+}
+
+impl fmt::Display for RankKey {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let name = RankKey::ALL
+            .iter()
+            .find(|(k, _)| k == self)
+            .map_or("?", |(_, n)| n);
+        f.write_str(name)
+    }
+}
+
+/// A ranking order: keys compared in turn, then the KC id (smaller first), so every KC gets
+/// a distinct rank.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Ranking(pub Vec<RankKey>);
+
+impl Default for Ranking {
+    /// All points reached first, then `min_collision_free` descending, then fewer DOF, fewer
+    /// modules, lower mass.
+    fn default() -> Self {
+        Ranking(vec![
+            RankKey::Reached,
+            RankKey::MinFree,
+            RankKey::Dof,
+            RankKey::Modules,
+            RankKey::Mass,
+        ])
+    }
+}
+
+impl fmt::Display for Ranking {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let names: Vec<String> = self.0.iter().map(ToString::to_string).collect();
+        f.write_str(&names.join(","))
+    }
+}
+
+impl FromStr for Ranking {
+    type Err = Error;
+
+    /// `reached,min-free,dof,modules,mass` (any subset, in any order, each at most once).
+    fn from_str(s: &str) -> Result<Ranking, Error> {
+        let mut keys = Vec::new();
+        for name in s.split(',').map(str::trim) {
+            let key = RankKey::ALL
+                .iter()
+                .find(|(_, n)| *n == name)
+                .map(|(k, _)| *k)
+                .ok_or_else(|| Error::InvalidOption {
+                    option: "rank",
+                    reason: format!(
+                        "unknown key `{name}` (keys: {})",
+                        RankKey::ALL.map(|(_, n)| n).join(", ")
+                    ),
+                })?;
+            if keys.contains(&key) {
+                return Err(Error::InvalidOption {
+                    option: "rank",
+                    reason: format!("key `{name}` given twice"),
+                });
+            }
+            keys.push(key);
+        }
+        Ok(Ranking(keys))
+    }
+}
+
+/// What the ranking looks at of one KC (compact: the whole sweep's KCs are sorted in memory).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Ranked {
+    pub(crate) kc: u64,
+    pub(crate) total_free: u64,
+    pub(crate) mass: f64,
+    pub(crate) points_reached: u32,
+    pub(crate) min_free: u32,
+    pub(crate) dof: u8,
+    pub(crate) modules: u16,
+}
+
+impl Ranked {
+    pub(crate) fn of(r: &KcRow) -> Ranked {
+        Ranked {
+            kc: r.kc,
+            total_free: r.total_collision_free,
+            mass: r.mass,
+            points_reached: r.points_reached,
+            min_free: r.min_collision_free,
+            dof: r.dof,
+            modules: u16::try_from(r.module_count()).unwrap_or(u16::MAX),
+        }
+    }
+}
+
+impl Ranking {
+    pub(crate) fn compare(&self, a: &Ranked, b: &Ranked) -> Ordering {
+        self.0
+            .iter()
+            .map(|k| k.compare(a, b))
+            .find(|o| o.is_ne())
+            .unwrap_or_else(|| a.kc.cmp(&b.kc))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(kc: u64, reached: u32, min_cf: u32, dof: u8, modules: &str, mass: f64) -> KcRow {
+        KcRow {
+            kc,
+            modules: modules.into(),
+            clockings: String::new(),
+            dof,
+            class: String::new(),
+            points_reached: reached,
+            min_collision_free: min_cf,
+            total_collision_free: u64::from(min_cf) * 3,
+            mass,
+            rank: 0,
+        }
+    }
+
+    #[test]
+    fn default_order_is_reached_robust_small_light() {
+        let rows = [
+            row(1, 2, 4, 6, "a b c", 3.0),
+            row(2, 3, 1, 6, "a b c", 3.0),
+            row(3, 3, 2, 6, "a b c d", 3.0),
+            row(4, 3, 2, 5, "a b c d e", 9.0),
+            row(5, 3, 2, 5, "a b c d e", 8.0),
+            row(6, 3, 2, 5, "a b c d e", 8.0),
+        ];
+        let mut r: Vec<Ranked> = rows.iter().map(Ranked::of).collect();
+        let ranking = Ranking::default();
+        r.sort_by(|a, b| ranking.compare(a, b));
+        let order: Vec<u64> = r.iter().map(|x| x.kc).collect();
+        assert_eq!(order, [5, 6, 4, 3, 2, 1]);
+    }
+
+    #[test]
+    fn rank_orders_parse_and_print() {
+        let r: Ranking = "mass, reached".parse().unwrap();
+        assert_eq!(r.0, [RankKey::Mass, RankKey::Reached]);
+        assert_eq!(
+            Ranking::default().to_string(),
+            "reached,min-free,dof,modules,mass"
+        );
+        assert!(
+            "reach"
+                .parse::<Ranking>()
+                .unwrap_err()
+                .to_string()
+                .contains("unknown key `reach`")
+        );
+        assert!(
+            "dof,dof"
+                .parse::<Ranking>()
+                .unwrap_err()
+                .to_string()
+                .contains("twice")
+        );
+    }
+}

@@ -1,0 +1,334 @@
+//! End-to-end behaviour of the library: ground truth, thread/shard/resume invariance, the
+//! IK cache, refusals.
+
+use std::path::{Path, PathBuf};
+
+use modik_catalog::{Catalog, Inventory, Rules};
+use modik_kinematics::Chain;
+use modik_sweep::nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use modik_sweep::{
+    CandidateSource, CollisionSettings, Error, RobotSource, Shard, Sweep, SweepOptions, Target,
+    Task, TaskPoint, merge, read_kcs, read_points,
+};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Poses of FK at seeded joint vectors of `chain` (reachable by construction).
+fn fk_task(chain: &Chain, qs: &[[f64; 6]]) -> Task {
+    Task::new(
+        qs.iter()
+            .map(|q| TaskPoint {
+                target: Target::Pose(chain.fk(q).unwrap()),
+                locks: vec![],
+            })
+            .collect(),
+    )
+}
+
+fn puma() -> RobotSource {
+    RobotSource::from_file(&repo().join("assemblies/puma_like.ron")).unwrap()
+}
+
+const QS: [[f64; 6]; 4] = [
+    [0.3, -0.5, 0.8, 0.2, 0.6, -0.4],
+    [-1.2, 0.4, -0.9, 1.1, -0.7, 2.0],
+    [2.2, -1.0, 0.3, -0.6, 1.3, 0.1],
+    [-0.4, 0.9, 1.4, 2.5, -1.1, -2.2],
+];
+
+#[test]
+fn puma_like_assembly_gets_the_ground_truth_count_on_every_point() {
+    let robot = puma();
+    let task = fk_task(&robot.chain, &QS);
+    let sweep = Sweep::new(
+        task,
+        CandidateSource::Robots(vec![robot]),
+        SweepOptions::default(),
+    )
+    .unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let report = sweep.run(out.path(), false, &()).unwrap();
+    let points = read_points(&out.path().join("points.parquet")).unwrap();
+    assert_eq!(points.len(), QS.len());
+    for p in &points {
+        assert!(p.reach_ok);
+        assert_eq!(
+            p.solutions, 8,
+            "point {}: a PUMA-like arm has 8 IK solutions",
+            p.point
+        );
+        assert!(p.collision_free <= p.solutions);
+        assert!(!p.continuum);
+    }
+    assert_eq!(report.manifest.counts.ik_solved, QS.len() as u64);
+    assert_eq!(report.manifest.cache.fk_rejected, 0);
+}
+
+fn wmrr(limit: u64, max_dof: usize) -> CandidateSource {
+    let catalog = Catalog::from_file(repo().join("modules/wmrr.ron")).unwrap();
+    let inventory =
+        Inventory::from_file(repo().join("crates/sweep/data/arm3_inventory.ron")).unwrap();
+    CandidateSource::Catalog {
+        catalog,
+        catalog_dir: repo().join("modules"),
+        inventory,
+        rules: Rules {
+            max_dof: Some(max_dof),
+            ..Rules::default()
+        },
+        limit: Some(limit),
+    }
+}
+
+/// A small task of the kind the catalog's 3-DOF arms reach: positions only.
+fn position_task() -> Task {
+    let pts = [
+        [0.25, 0.1, 0.45],
+        [0.1, -0.3, 0.35],
+        [0.6, 0.0, 0.2],
+        [3.0, 0.0, 0.0],
+    ];
+    Task::new(
+        pts.iter()
+            .map(|p| TaskPoint {
+                target: Target::Position((*p).into()),
+                locks: vec![],
+            })
+            .collect(),
+    )
+}
+
+fn options(chunk: u64) -> SweepOptions {
+    SweepOptions {
+        chunk_size: chunk,
+        deterministic_timings: true,
+        collision: CollisionSettings {
+            acm_samples: 500,
+            ..CollisionSettings::default()
+        },
+        ..SweepOptions::default()
+    }
+}
+
+fn bytes(dir: &Path, name: &str) -> Vec<u8> {
+    std::fs::read(dir.join(name)).unwrap()
+}
+
+fn run_in_pool(threads: usize, sweep: &Sweep, out: &Path) {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| sweep.run(out, false, &()).unwrap());
+}
+
+#[test]
+fn tables_do_not_depend_on_threads_shards_or_resume_and_merge_checks_its_shards() {
+    let sweep = Sweep::new(position_task(), wmrr(60, 3), options(7)).unwrap();
+    let one = tempfile::tempdir().unwrap();
+    let two = tempfile::tempdir().unwrap();
+    run_in_pool(1, &sweep, one.path());
+    run_in_pool(2, &sweep, two.path());
+    for f in ["points.parquet", "kcs.parquet", "top.csv"] {
+        assert_eq!(
+            bytes(one.path(), f),
+            bytes(two.path(), f),
+            "{f} differs between 1 and 2 threads"
+        );
+    }
+    let kcs = read_kcs(&one.path().join("kcs.parquet"), true).unwrap();
+    assert_eq!(kcs.len(), 60);
+    let mut ranks: Vec<u64> = kcs.iter().map(|k| k.rank).collect();
+    ranks.sort_unstable();
+    assert_eq!(ranks, (1..=60).collect::<Vec<_>>());
+    let points = read_points(&one.path().join("points.parquet")).unwrap();
+    assert!(
+        points.iter().any(|p| p.collision_free > 0),
+        "the task is reachable by some KC"
+    );
+    assert!(
+        points.iter().filter(|p| p.point == 3).all(|p| !p.reach_ok),
+        "3 m is beyond every KC"
+    );
+
+    // three shards, then the merge: the same bytes
+    let shards: Vec<tempfile::TempDir> = (0..3).map(|_| tempfile::tempdir().unwrap()).collect();
+    for (i, d) in shards.iter().enumerate() {
+        let mut o = options(7);
+        o.shard = Shard {
+            index: i as u64,
+            count: 3,
+        };
+        let s = Sweep::new(position_task(), wmrr(60, 3), o).unwrap();
+        let r = s.run(d.path(), false, &()).unwrap();
+        assert!(!r.manifest.tables);
+        assert!(!d.path().join("points.parquet").exists());
+    }
+    let dirs: Vec<PathBuf> = shards.iter().map(|d| d.path().to_path_buf()).collect();
+    let merged = tempfile::tempdir().unwrap();
+    let m = merge(&merged.path().join("all"), &dirs).unwrap();
+    assert_eq!(m.manifest.counts.kcs, 60);
+    for f in ["points.parquet", "kcs.parquet", "top.csv"] {
+        assert_eq!(
+            bytes(one.path(), f),
+            bytes(&merged.path().join("all"), f),
+            "{f}: merge differs"
+        );
+    }
+    // a missing shard, a shard given twice, a shard of another sweep
+    let e = merge(&merged.path().join("x"), &dirs[..2])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("missing shard 2"), "{e}");
+    let twice = [dirs[0].clone(), dirs[1].clone(), dirs[1].clone()];
+    let e = merge(&merged.path().join("y"), &twice)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("shard 1 is given twice"), "{e}");
+    let other = tempfile::tempdir().unwrap();
+    let mut o = options(7);
+    o.seed = 2;
+    o.shard = Shard { index: 2, count: 3 };
+    Sweep::new(position_task(), wmrr(60, 3), o)
+        .unwrap()
+        .run(other.path(), false, &())
+        .unwrap();
+    let mixed = [dirs[0].clone(), dirs[1].clone(), other.path().to_path_buf()];
+    let e = merge(&merged.path().join("z"), &mixed)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("different sweeps") && e.contains("seed: was 1, now 2"),
+        "{e}"
+    );
+
+    // resume: drop some finished chunks (as if killed), resume, same bytes
+    let parts = one.path().join("parts");
+    for name in [
+        "kcs-00000003.parquet",
+        "points-00000005.parquet",
+        "kcs-00000008.parquet",
+    ] {
+        std::fs::remove_file(parts.join(name)).unwrap();
+    }
+    std::fs::write(
+        parts.join(".points-00000005.parquet.abc.tmp"),
+        b"half a file",
+    )
+    .unwrap();
+    let r = sweep.run(one.path(), true, &()).unwrap();
+    assert_eq!(
+        r.evaluated,
+        7 + 7 + 4,
+        "chunks 3, 5 and 8 (the last, 4 KCs) run again"
+    );
+    for f in ["points.parquet", "kcs.parquet", "top.csv"] {
+        assert_eq!(
+            bytes(one.path(), f),
+            bytes(two.path(), f),
+            "{f} differs after resume"
+        );
+    }
+    assert!(!parts.join(".points-00000005.parquet.abc.tmp").exists());
+
+    // resuming with other options is refused, naming them; without --resume too
+    let mut o = options(7);
+    o.seed = 9;
+    o.chunk_size = 8;
+    let e = Sweep::new(position_task(), wmrr(60, 3), o)
+        .unwrap()
+        .run(one.path(), true, &())
+        .unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, Error::DifferentSweep { .. }));
+    assert!(
+        msg.contains("seed: was 1, now 9") && msg.contains("chunk size: was 7, now 8"),
+        "{msg}"
+    );
+    let e = sweep.run(one.path(), false, &()).unwrap_err().to_string();
+    assert!(e.contains("not empty") && e.contains("--resume"), "{e}");
+}
+
+#[test]
+fn the_cache_changes_nothing_but_the_work() {
+    // a stream with many kinematically equal KCs (rot modules are round, links swap)
+    let small = SweepOptions {
+        cache_entries: 1,
+        ..options(16)
+    };
+    let big = options(16);
+    let a = tempfile::tempdir().unwrap();
+    let b = tempfile::tempdir().unwrap();
+    let ra = Sweep::new(position_task(), wmrr(48, 2), small)
+        .unwrap()
+        .run(a.path(), false, &())
+        .unwrap();
+    let rb = Sweep::new(position_task(), wmrr(48, 2), big)
+        .unwrap()
+        .run(b.path(), false, &())
+        .unwrap();
+    assert!(
+        rb.manifest.cache.hit_rate > 0.2,
+        "hit rate {}",
+        rb.manifest.cache.hit_rate
+    );
+    assert!(rb.manifest.cache.misses < ra.manifest.cache.misses);
+    assert_eq!(
+        bytes(a.path(), "points.parquet"),
+        bytes(b.path(), "points.parquet")
+    );
+    assert_eq!(rb.manifest.cache.fk_rejected, 0);
+}
+
+#[test]
+fn bad_inputs_are_refused_before_the_sweep() {
+    let e = Sweep::new(
+        Task::new(vec![]),
+        CandidateSource::Robots(vec![puma()]),
+        SweepOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("no points"), "{e}");
+    let e = Sweep::new(
+        position_task(),
+        CandidateSource::Robots(vec![]),
+        SweepOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("candidate set is empty"), "{e}");
+    let mut o = SweepOptions::default();
+    o.shard = Shard { index: 4, count: 4 };
+    let e = Sweep::new(position_task(), CandidateSource::Robots(vec![puma()]), o)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("shard index 4 is not below the shard count 4"),
+        "{e}"
+    );
+    let e = RobotSource::from_file(Path::new("/nonexistent/robot.urdf"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("/nonexistent/robot.urdf"), "{e}");
+    // resuming into a folder that is no sweep's
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("notes.txt"), "mine").unwrap();
+    let far = Task::new(vec![TaskPoint {
+        target: Target::Pose(Isometry3::from_parts(
+            Translation3::new(9.0, 0.0, 0.0),
+            UnitQuaternion::identity(),
+        )),
+        locks: vec![],
+    }]);
+    let s = Sweep::new(
+        far,
+        CandidateSource::Robots(vec![puma()]),
+        SweepOptions::default(),
+    )
+    .unwrap();
+    let e = s.run(dir.path(), true, &()).unwrap_err().to_string();
+    assert!(e.contains("not a sweep folder"), "{e}");
+}

@@ -1,0 +1,136 @@
+//! The raw command-line arguments of `modik sweep` and `modik sweep-merge`.
+
+use std::path::PathBuf;
+
+use clap::{ArgGroup, Args};
+
+/// Arguments of `modik sweep`.
+#[derive(Debug, Args)]
+#[command(group(ArgGroup::new("candidates").required(true).args(["catalog", "robots"])))]
+pub(crate) struct SweepArgs {
+    /// The task: a targets file of `modik solve` (JSON: poses as position + quaternion or
+    /// matrix, optional per-pose `lock`).
+    #[arg(long, value_name = "FILE.json")]
+    pub(crate) targets: PathBuf,
+    /// Static obstacles in the task frame (RON, as `modik solve --obstacles`).
+    #[arg(long, value_name = "FILE.ron")]
+    pub(crate) obstacles: Option<PathBuf>,
+    /// The robot base in the task frame: x, y, z (m), roll, pitch, yaw (rad; degrees with
+    /// --degrees). Default: identity.
+    #[arg(long, value_name = "X,Y,Z,R,P,Y", allow_hyphen_values = true)]
+    pub(crate) base: Option<String>,
+    /// Read the --base angles in degrees.
+    #[arg(long)]
+    pub(crate) degrees: bool,
+
+    /// Candidates: every distinct assembly of this module catalog (with --inventory).
+    #[arg(long, value_name = "FILE.ron", requires = "inventory")]
+    pub(crate) catalog: Option<PathBuf>,
+    /// Modules on the shelf (RON map module → count), with --catalog.
+    #[arg(long, value_name = "FILE.ron", requires = "catalog")]
+    pub(crate) inventory: Option<PathBuf>,
+    /// Most joints per assembly (enumeration rule).
+    #[arg(long, value_name = "N", requires = "catalog")]
+    pub(crate) max_dof: Option<usize>,
+    /// Fewest joints per assembly (enumeration rule).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub(crate) min_dof: usize,
+    /// Also assemblies whose root is not a base module.
+    #[arg(long, requires = "catalog")]
+    pub(crate) optional_base: bool,
+    /// Also assemblies that do not end with a tool module.
+    #[arg(long, requires = "catalog")]
+    pub(crate) optional_tool: bool,
+    /// No two link modules directly connected.
+    #[arg(long, requires = "catalog")]
+    pub(crate) no_adjacent_links: bool,
+    /// Orientations tried for continuous clockings (2π/N apart).
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub(crate) continuous_steps: u32,
+    /// Only the first N assemblies of the enumeration.
+    #[arg(long, value_name = "N", requires = "catalog")]
+    pub(crate) limit: Option<u64>,
+    /// Candidates: these URDF files and/or module assemblies (.ron), in this order.
+    #[arg(long, value_name = "FILE", num_args = 1..)]
+    pub(crate) robots: Vec<PathBuf>,
+
+    /// Output folder: points.parquet, kcs.parquet, top.csv, manifest.json (and parts/).
+    #[arg(long, value_name = "DIR")]
+    pub(crate) out: PathBuf,
+    /// Continue the interrupted sweep in --out (same inputs and options).
+    #[arg(long)]
+    pub(crate) resume: bool,
+    /// Run seed; the seed of each (KC, point) is derived from it.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub(crate) seed: u64,
+    /// IK mode.
+    #[arg(long, value_enum, default_value_t = Mode::Fast)]
+    pub(crate) mode: Mode,
+    /// Worker threads (default: one per core). Tables do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub(crate) threads: Option<usize>,
+    /// Ranking order, lexicographic: keys from reached, min-free, total-free, dof, modules,
+    /// mass.
+    #[arg(
+        long,
+        value_name = "KEYS",
+        default_value = "reached,min-free,dof,modules,mass"
+    )]
+    pub(crate) rank: String,
+    /// KCs in top.csv (and in the --report heat map).
+    #[arg(long, value_name = "K", default_value_t = 20)]
+    pub(crate) top: usize,
+    /// Write the URDFs of the best K KCs into DIR/urdf/.
+    #[arg(long, value_name = "K")]
+    pub(crate) export_top: Option<usize>,
+    /// Heat map of the --top KCs × task points (collision-free counts), SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    pub(crate) report: Option<PathBuf>,
+    /// This process's shard (default: $SLURM_ARRAY_TASK_ID − $SLURM_ARRAY_TASK_MIN, or
+    /// $JOB_COMPLETION_INDEX, else 0).
+    #[arg(long, value_name = "I")]
+    pub(crate) shard_index: Option<u64>,
+    /// Number of shards (default: $SLURM_ARRAY_TASK_COUNT, else 1).
+    #[arg(long, value_name = "N")]
+    pub(crate) shard_count: Option<u64>,
+    /// KCs per chunk (part file, resume and shard unit).
+    #[arg(long, value_name = "N", default_value_t = 256)]
+    pub(crate) chunk_size: u64,
+    /// Entries of the IK cache ((chain, point) pairs).
+    #[arg(long, value_name = "N", default_value_t = 16_384)]
+    pub(crate) cache_entries: usize,
+    /// Shapes closer than this collide (m).
+    #[arg(long, value_name = "M", default_value_t = 0.0)]
+    pub(crate) safety_margin: f64,
+    /// Random configurations per KC for the allowed-collision matrix (as `modik solve
+    /// --collision`: 10 000).
+    #[arg(long, value_name = "N", default_value_t = 10_000)]
+    pub(crate) acm_samples: usize,
+    /// Write 0 in the `seconds` column: two runs' tables are then byte-identical.
+    #[arg(long)]
+    pub(crate) deterministic_timings: bool,
+}
+
+/// IK modes (modik-solver).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum Mode {
+    /// Refinement restarts with a completion rule (default).
+    Fast,
+    /// The paper's niching GA.
+    Paper,
+    /// Plain multistart.
+    Multistart,
+}
+
+/// Arguments of `modik sweep-merge`.
+#[derive(Debug, Args)]
+pub(crate) struct SweepMergeArgs {
+    /// Output folder of the merged tables (missing or empty).
+    pub(crate) out: PathBuf,
+    /// The --out folders of every shard.
+    #[arg(required = true)]
+    pub(crate) shards: Vec<PathBuf>,
+    /// Heat map of the top KCs × task points, SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    pub(crate) report: Option<PathBuf>,
+}

@@ -1,0 +1,214 @@
+//! Arguments → a validated sweep: every file read and checked before the first KC runs.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use modik_catalog::{Catalog, Inventory, Rules};
+use modik_collision::Obstacles;
+use modik_solver::{Mode as SolveMode, SolveOptions};
+use modik_sweep::{
+    CandidateSource, CollisionSettings, InputFile, RobotSource, Shard, Sweep, SweepOptions, Target,
+    Task, TaskPoint, base_from_xyz_rpy,
+};
+
+use super::args::{Mode, SweepArgs};
+use crate::cli::common::{parse_fixed, parse_margin};
+use crate::cli::targets::{self, read_targets};
+
+/// What `modik sweep` runs.
+#[derive(Debug)]
+pub(crate) struct SweepConfig {
+    pub(crate) sweep: Sweep,
+    pub(crate) out: PathBuf,
+    pub(crate) resume: bool,
+    pub(crate) threads: Option<usize>,
+    pub(crate) export_top: Option<usize>,
+    pub(crate) report: Option<PathBuf>,
+}
+
+/// The most worker threads: more is a typo.
+const MAX_THREADS: usize = 4096;
+
+/// An environment variable as a number, if set; a value that is no number is an error
+/// naming the variable.
+fn env_number(name: &str) -> Result<Option<u64>> {
+    match std::env::var(name) {
+        Ok(v) => v
+            .trim()
+            .parse()
+            .map(Some)
+            .with_context(|| format!("environment variable {name}=`{v}` is not a whole number")),
+        Err(_) => Ok(None),
+    }
+}
+
+/// `--shard-index/--shard-count`, defaulting to the job array's environment: Slurm sets
+/// SLURM_ARRAY_TASK_ID (offset by SLURM_ARRAY_TASK_MIN, so `--array=1-4` works too) and
+/// SLURM_ARRAY_TASK_COUNT; a Kubernetes Indexed Job sets JOB_COMPLETION_INDEX (its count
+/// must be given with --shard-count).
+pub(crate) fn shard_from(index: Option<u64>, count: Option<u64>) -> Result<Shard> {
+    let slurm_id = env_number("SLURM_ARRAY_TASK_ID")?;
+    let (env_index, env_count) = if let Some(id) = slurm_id {
+        let min = env_number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+        let Some(i) = id.checked_sub(min) else {
+            bail!("SLURM_ARRAY_TASK_ID={id} is below SLURM_ARRAY_TASK_MIN={min}");
+        };
+        (Some(i), env_number("SLURM_ARRAY_TASK_COUNT")?)
+    } else {
+        (env_number("JOB_COMPLETION_INDEX")?, None)
+    };
+    let index = index.or(env_index).unwrap_or(0);
+    let Some(count) = count
+        .or(env_count)
+        .or(if env_index.is_some() { None } else { Some(1) })
+    else {
+        bail!(
+            "shard index {index} comes from JOB_COMPLETION_INDEX: give the number of shards \
+             with --shard-count (the Job's completions)"
+        );
+    };
+    if count == 0 {
+        bail!("--shard-count must be at least 1");
+    }
+    if index >= count {
+        bail!(
+            "shard index {index} is not below the shard count {count} (indices run from 0 to {})",
+            count - 1
+        );
+    }
+    Ok(Shard { index, count })
+}
+
+fn task(args: &SweepArgs, inputs: &mut Vec<InputFile>) -> Result<Task> {
+    let specs = read_targets(&args.targets)?;
+    inputs.push(InputFile::read("task", &args.targets)?);
+    let points = specs
+        .into_iter()
+        .map(|s| TaskPoint {
+            target: match s.target {
+                targets::Target::Pose(t) => Target::Pose(t),
+                targets::Target::Position(p) => Target::Position(p),
+            },
+            locks: s.locks,
+        })
+        .collect();
+    let mut task = Task::new(points);
+    if let Some(b) = &args.base {
+        let mut v = parse_fixed::<6>(b, "--base")?;
+        for (i, x) in v.iter().enumerate() {
+            let what = if i < 3 { "coordinate" } else { "angle" };
+            targets::check_magnitude(*x, what, if i < 3 { "m" } else { "rad" })
+                .context("--base")?;
+        }
+        if args.degrees {
+            for a in &mut v[3..] {
+                *a = a.to_radians();
+            }
+        }
+        task.base = base_from_xyz_rpy(v);
+    }
+    if let Some(o) = &args.obstacles {
+        task.obstacles =
+            Obstacles::from_ron_file(o).with_context(|| format!("obstacles {}", o.display()))?;
+        inputs.push(InputFile::read("obstacles", o)?);
+    }
+    Ok(task)
+}
+
+fn candidates(args: &SweepArgs, inputs: &mut Vec<InputFile>) -> Result<CandidateSource> {
+    if let (Some(catalog_path), Some(inventory_path)) = (&args.catalog, &args.inventory) {
+        let catalog = Catalog::from_file(catalog_path)?;
+        let inventory = Inventory::from_file(inventory_path)?;
+        inputs.push(InputFile::read("catalog", catalog_path)?);
+        inputs.push(InputFile::read("inventory", inventory_path)?);
+        if args.limit == Some(0) {
+            bail!("--limit must be at least 1");
+        }
+        let rules = Rules {
+            min_dof: args.min_dof,
+            max_dof: args.max_dof,
+            require_base: !args.optional_base,
+            require_tool: !args.optional_tool,
+            no_adjacent_links: args.no_adjacent_links,
+            continuous_steps: args.continuous_steps,
+            keep_symmetric_duplicates: false,
+        };
+        // the enumerator checks the rules against the inventory before the sweep starts
+        modik_catalog::Enumeration::new(&catalog, &inventory, rules.clone()).with_context(
+            || {
+                format!(
+                    "{} with {}",
+                    catalog_path.display(),
+                    inventory_path.display()
+                )
+            },
+        )?;
+        let catalog_dir = catalog_path
+            .parent()
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+        return Ok(CandidateSource::Catalog {
+            catalog,
+            catalog_dir,
+            inventory,
+            rules,
+            limit: args.limit,
+        });
+    }
+    let mut robots = Vec::with_capacity(args.robots.len());
+    for path in &args.robots {
+        robots.push(RobotSource::from_file(path)?);
+        inputs.push(InputFile::read("robot", path)?);
+    }
+    Ok(CandidateSource::Robots(robots))
+}
+
+pub(crate) fn config(args: &SweepArgs) -> Result<SweepConfig> {
+    if args.threads == Some(0) || args.threads.is_some_and(|t| t > MAX_THREADS) {
+        bail!("--threads must be from 1 to {MAX_THREADS}");
+    }
+    let margin = parse_margin(&args.safety_margin.to_string())
+        .map_err(|e| anyhow::anyhow!("--safety-margin {e}"))?;
+    if let Some(r) = &args.report {
+        if r.extension().is_none_or(|e| e != "svg") {
+            bail!(
+                "--report {}: the heat map is an SVG file (FILE.svg)",
+                r.display()
+            );
+        }
+        crate::cli::write::OutputFile::check(r, true, "--report")?;
+    }
+    let mut inputs = Vec::new();
+    let task = task(args, &mut inputs)?;
+    let candidates = candidates(args, &mut inputs)?;
+    let options = SweepOptions {
+        seed: args.seed,
+        solve: SolveOptions {
+            mode: match args.mode {
+                Mode::Fast => SolveMode::Fast,
+                Mode::Paper => SolveMode::Paper,
+                Mode::Multistart => SolveMode::Multistart,
+            },
+            ..SolveOptions::default()
+        },
+        collision: CollisionSettings {
+            safety_margin: margin,
+            acm_samples: args.acm_samples,
+            ..CollisionSettings::default()
+        },
+        chunk_size: args.chunk_size,
+        shard: shard_from(args.shard_index, args.shard_count)?,
+        ranking: args.rank.parse()?,
+        top: args.top,
+        cache_entries: args.cache_entries,
+        deterministic_timings: args.deterministic_timings,
+    };
+    let sweep = Sweep::new(task, candidates, options)?.with_inputs(inputs);
+    Ok(SweepConfig {
+        sweep,
+        out: args.out.clone(),
+        resume: args.resume,
+        threads: args.threads,
+        export_top: args.export_top,
+        report: args.report.clone(),
+    })
+}

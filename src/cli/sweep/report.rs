@@ -1,0 +1,143 @@
+//! What `modik sweep` prints and draws.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use modik_sweep::RunReport;
+
+use crate::cli::common::print_stdout;
+
+/// The best `k` KCs of a finished sweep folder, by rank.
+pub(crate) fn best_kcs(out: &Path, k: usize) -> Result<Vec<u64>> {
+    let mut rows = modik_sweep::read_kcs(&out.join("kcs.parquet"), true)?;
+    rows.sort_by_key(|r| r.rank);
+    Ok(rows.into_iter().take(k).map(|r| r.kc).collect())
+}
+
+pub(crate) fn write_heat_map(path: &Path, outcome: &RunReport) -> Result<()> {
+    if !outcome.manifest.tables {
+        anyhow::bail!(
+            "--report: this is shard {} of {}: draw the heat map after `modik sweep-merge`",
+            outcome.manifest.shard.index,
+            outcome.manifest.shard.count
+        );
+    }
+    let svg = modik_sweep::heat_map_svg(
+        &outcome.top,
+        &outcome.top_points,
+        outcome.manifest.task_points as u32,
+    );
+    crate::cli::write::OutputFile::check(path, true, "--report")?.write(svg.as_bytes())
+}
+
+pub(crate) fn print_summary(
+    out: &Path,
+    outcome: &RunReport,
+    exported: &[PathBuf],
+    seconds: f64,
+    report: Option<&Path>,
+) -> Result<()> {
+    let m = &outcome.manifest;
+    let c = &m.counts;
+    let mut s = String::new();
+    let pct = |a: u64, b: u64| {
+        if b == 0 {
+            0.0
+        } else {
+            100.0 * a as f64 / b as f64
+        }
+    };
+    if m.tables {
+        let _ = writeln!(
+            s,
+            "sweep: {} KCs × {} task points = {} pairs -> {}",
+            c.kcs,
+            m.task_points,
+            c.pairs,
+            out.display()
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "sweep shard {} of {}: {} of {} KCs × {} task points -> {} (merge the shards with `modik sweep-merge`)",
+            m.shard.index,
+            m.shard.count,
+            c.kcs,
+            m.candidates,
+            m.task_points,
+            out.display()
+        );
+    }
+    let _ = writeln!(
+        s,
+        "  beyond reach            {:>12} pairs ({:.1} %)",
+        c.reach_rejected,
+        pct(c.reach_rejected, c.pairs)
+    );
+    let _ = writeln!(s, "  through IK              {:>12} pairs", c.ik_solved);
+    let _ = writeln!(
+        s,
+        "  with IK solutions       {:>12} pairs",
+        c.with_solutions
+    );
+    let _ = writeln!(
+        s,
+        "  with collision-free ones{:>12} pairs",
+        c.collision_free
+    );
+    let _ = writeln!(s, "  KCs reaching every point{:>12}", c.kcs_reaching_all);
+    let t = &m.timings;
+    let rate = if t.sweep_seconds > 0.0 {
+        (t.kcs_evaluated * m.task_points) as f64 / t.sweep_seconds
+    } else {
+        0.0
+    };
+    let _ = writeln!(
+        s,
+        "IK cache: {} lookups, hit rate {:.1} %; {} KCs evaluated in {:.2} s ({rate:.0} pairs/s); total {seconds:.2} s",
+        m.cache.lookups,
+        100.0 * m.cache.hit_rate,
+        t.kcs_evaluated,
+        t.sweep_seconds
+    );
+    if !outcome.top.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n rank        kc  dof  reached  min free  total free   mass kg  modules"
+        );
+        for r in outcome.top.iter().take(10) {
+            let _ = writeln!(
+                s,
+                "{:>5}  a{:06}  {:>3}  {:>7}  {:>8}  {:>10}  {:>8.3}  {}",
+                r.rank,
+                r.kc,
+                r.dof,
+                r.points_reached,
+                r.min_collision_free,
+                r.total_collision_free,
+                r.mass,
+                r.modules
+            );
+        }
+        let _ = writeln!(
+            s,
+            "(all {} in {}/top.csv; ranking {})",
+            outcome.top.len(),
+            out.display(),
+            m.ranking
+        );
+    }
+    if !exported.is_empty() {
+        let _ = writeln!(
+            s,
+            "URDFs of the best {}: {}/urdf/",
+            exported.len(),
+            out.display()
+        );
+    }
+    if let Some(r) = report {
+        let _ = writeln!(s, "heat map: {}", r.display());
+    }
+    print_stdout(&s)
+}

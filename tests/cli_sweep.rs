@@ -1,0 +1,374 @@
+//! `modik sweep` / `modik sweep-merge` end to end: counts equal `modik solve` on the exported
+//! URDFs, SIGKILL + resume, shards + merge, bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn modik() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_modik"));
+    c.current_dir(repo());
+    for v in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_MIN",
+        "SLURM_ARRAY_TASK_COUNT",
+        "JOB_COMPLETION_INDEX",
+    ] {
+        c.env_remove(v);
+    }
+    c
+}
+
+const TASK: &str = "crates/sweep/data/reach_positions.json";
+
+fn catalog_sweep(limit: u32) -> Vec<String> {
+    [
+        "sweep",
+        "--targets",
+        TASK,
+        "--catalog",
+        "modules/wmrr.ron",
+        "--inventory",
+        "crates/sweep/data/arm3_inventory.ron",
+        "--limit",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([limit.to_string(), "--deterministic-timings".into()])
+    .collect()
+}
+
+fn ok(out: Output) -> Output {
+    assert!(
+        out.status.success(),
+        "exit {:?}\nstdout: {}\nstderr: {}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn fails(out: Output, needles: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "stderr: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "`{n}` not in: {err}");
+    }
+}
+
+fn same_files(a: &Path, b: &Path) {
+    for f in ["points.parquet", "kcs.parquet", "top.csv"] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+}
+
+#[test]
+fn swept_counts_equal_modik_solve_on_the_exported_urdfs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let report = dir.path().join("heat.svg");
+    let mut args = catalog_sweep(24);
+    args.extend([
+        "--out".into(),
+        out.display().to_string(),
+        "--top".into(),
+        "5".into(),
+    ]);
+    args.extend([
+        "--export-top".into(),
+        "4".into(),
+        "--report".into(),
+        report.display().to_string(),
+    ]);
+    let stdout = String::from_utf8(ok(modik().args(&args).output().unwrap()).stdout).unwrap();
+    assert!(stdout.contains("24 KCs × 5 task points"), "{stdout}");
+    let svg = std::fs::read_to_string(&report).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("collision-free"));
+    let points = modik_sweep::read_points(&out.join("points.parquet")).unwrap();
+    let kcs = modik_sweep::read_kcs(&out.join("kcs.parquet"), true).unwrap();
+    let top_csv = std::fs::read_to_string(out.join("top.csv")).unwrap();
+    assert_eq!(top_csv.lines().count(), 6);
+    let mut best: Vec<_> = kcs.iter().collect();
+    best.sort_by_key(|k| k.rank);
+    let mut compared = 0;
+    for k in best.iter().take(4) {
+        let urdf = out.join(format!("urdf/a{:06}.urdf", k.kc));
+        assert!(urdf.exists(), "{} exported", urdf.display());
+        let solved = ok(modik()
+            .args([
+                "solve",
+                urdf.to_str().unwrap(),
+                "--targets",
+                TASK,
+                "--format",
+                "json",
+                "--collision",
+            ])
+            .output()
+            .unwrap());
+        let json: serde_json::Value = serde_json::from_slice(&solved.stdout).unwrap();
+        for pose in json["poses"].as_array().unwrap() {
+            let i = pose["index"].as_u64().unwrap() as u32;
+            let row = points
+                .iter()
+                .find(|p| p.kc == k.kc && p.point == i)
+                .unwrap();
+            let sols = pose["solutions"].as_array().unwrap();
+            let free = sols
+                .iter()
+                .filter(|s| s["collision_free"] == serde_json::Value::Bool(true))
+                .count();
+            assert_eq!(
+                row.solutions as usize,
+                sols.len(),
+                "a{:06} point {i}: solutions",
+                k.kc
+            );
+            assert_eq!(
+                row.collision_free as usize, free,
+                "a{:06} point {i}: collision-free",
+                k.kc
+            );
+            compared += usize::from(!sols.is_empty());
+        }
+    }
+    assert!(
+        compared >= 4,
+        "the comparison saw solutions ({compared} pairs)"
+    );
+}
+
+#[test]
+fn sigkill_then_resume_gives_the_tables_of_an_uninterrupted_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole");
+    let killed = dir.path().join("killed");
+    let mut args = catalog_sweep(48);
+    args.extend(
+        [
+            "--chunk-size",
+            "2",
+            "--threads",
+            "1",
+            "--acm-samples",
+            "300",
+        ]
+        .map(String::from),
+    );
+    ok(modik()
+        .args(&args)
+        .arg("--out")
+        .arg(&whole)
+        .output()
+        .unwrap());
+    let mut child = modik()
+        .args(&args)
+        .arg("--out")
+        .arg(&killed)
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    // kill it once a few chunks are on disk (or whenever it is, if it is that fast)
+    while start.elapsed() < Duration::from_secs(60) {
+        let parts = std::fs::read_dir(killed.join("parts"))
+            .map(|d| d.count())
+            .unwrap_or(0);
+        if parts >= 6 {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let again = ok(modik()
+        .args(&args)
+        .arg("--out")
+        .arg(&killed)
+        .arg("--resume")
+        .output()
+        .unwrap());
+    assert!(String::from_utf8_lossy(&again.stdout).contains("48 KCs"));
+    same_files(&whole, &killed);
+    // the same folder with another seed is refused, naming the seed
+    let other = modik()
+        .args(&args)
+        .args(["--seed", "5", "--resume", "--out"])
+        .arg(&killed)
+        .output()
+        .unwrap();
+    fails(other, &["holds another sweep", "seed: was 1, now 5"]);
+}
+
+#[test]
+fn two_shards_merged_equal_one_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = {
+        let mut a = catalog_sweep(20);
+        a.extend(["--chunk-size", "3", "--acm-samples", "300"].map(String::from));
+        a
+    };
+    ok(modik()
+        .args(&args)
+        .arg("--out")
+        .arg(dir.path().join("one"))
+        .output()
+        .unwrap());
+    for i in 0..2 {
+        // shard 1 from the environment of a Slurm array task
+        let mut c = modik();
+        c.args(&args)
+            .arg("--out")
+            .arg(dir.path().join(format!("s{i}")));
+        if i == 0 {
+            c.args(["--shard-index", "0", "--shard-count", "2"]);
+        } else {
+            c.env("SLURM_ARRAY_TASK_ID", "1")
+                .env("SLURM_ARRAY_TASK_COUNT", "2");
+        }
+        let out = ok(c.output().unwrap());
+        assert!(String::from_utf8_lossy(&out.stdout).contains(&format!("shard {i} of 2")));
+    }
+    let merged = dir.path().join("merged");
+    ok(modik()
+        .arg("sweep-merge")
+        .arg(&merged)
+        .arg(dir.path().join("s0"))
+        .arg(dir.path().join("s1"))
+        .output()
+        .unwrap());
+    same_files(&dir.path().join("one"), &merged);
+    let missing = modik()
+        .arg("sweep-merge")
+        .arg(dir.path().join("m2"))
+        .arg(dir.path().join("s1"))
+        .output()
+        .unwrap();
+    fails(missing, &["missing shard 0"]);
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = |n: &str| dir.path().join(n).display().to_string();
+    let base = |targets: &str, catalog: &str| {
+        let mut c = modik();
+        c.args([
+            "sweep",
+            "--targets",
+            targets,
+            "--catalog",
+            catalog,
+            "--inventory",
+            "crates/sweep/data/arm3_inventory.ron",
+        ]);
+        c
+    };
+    fails(
+        base("missing.json", "modules/wmrr.ron")
+            .args(["--out", &out("a")])
+            .output()
+            .unwrap(),
+        &["missing.json"],
+    );
+    fails(
+        base(TASK, "missing.ron")
+            .args(["--out", &out("b")])
+            .output()
+            .unwrap(),
+        &["missing.ron"],
+    );
+    // no assembly of the inventory has 7 joints
+    fails(
+        base(TASK, "modules/wmrr.ron")
+            .args(["--min-dof", "7", "--out", &out("c")])
+            .output()
+            .unwrap(),
+        &["candidate set is empty"],
+    );
+    fails(
+        base(TASK, "modules/wmrr.ron")
+            .args([
+                "--shard-index",
+                "3",
+                "--shard-count",
+                "3",
+                "--out",
+                &out("d"),
+            ])
+            .output()
+            .unwrap(),
+        &["shard index 3 is not below the shard count 3"],
+    );
+    fails(
+        base(TASK, "modules/wmrr.ron")
+            .env("SLURM_ARRAY_TASK_ID", "4")
+            .env("SLURM_ARRAY_TASK_COUNT", "4")
+            .args(["--out", &out("e")])
+            .output()
+            .unwrap(),
+        &["shard index 4 is not below the shard count 4"],
+    );
+    // resuming in a folder that is not a sweep's
+    std::fs::create_dir(dir.path().join("f")).unwrap();
+    std::fs::write(dir.path().join("f/notes.txt"), "x").unwrap();
+    fails(
+        base(TASK, "modules/wmrr.ron")
+            .args(["--limit", "2", "--resume", "--out", &out("f")])
+            .output()
+            .unwrap(),
+        &["not a sweep folder"],
+    );
+}
+
+#[test]
+fn a_full_disk_is_an_error_and_leaves_no_damaged_part() {
+    if !Path::new("/bin/sh").exists() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let mut args = catalog_sweep(40);
+    args.extend(["--chunk-size", "2", "--acm-samples", "200", "--out"].map(String::from));
+    args.push(out.display().to_string());
+    let quoted: Vec<String> = args.iter().map(|a| format!("'{a}'")).collect();
+    // a file-size limit makes every write beyond 6 KB fail like a full disk (EFBIG; SIGXFSZ
+    // ignored so the write returns the error)
+    let script = format!(
+        "trap '' XFSZ; ulimit -f 12; exec '{}' {}",
+        env!("CARGO_BIN_EXE_modik"),
+        quoted.join(" ")
+    );
+    let run = Command::new("/bin/sh")
+        .arg("-c")
+        .arg(&script)
+        .current_dir(repo())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("cannot write") || err.contains("cannot create"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    for e in std::fs::read_dir(out.join("parts")).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(!name.ends_with(".tmp"), "temporary file left: {name}");
+        if name.starts_with("points") {
+            modik_sweep::read_points(&p).unwrap();
+        } else {
+            modik_sweep::read_kcs(&p, false).unwrap();
+        }
+    }
+}
