@@ -337,14 +337,14 @@ fn a_full_disk_is_an_error_and_leaves_no_damaged_part() {
     }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("s");
-    let mut args = catalog_sweep(40);
-    args.extend(["--chunk-size", "2", "--acm-samples", "200", "--out"].map(String::from));
+    let mut args = catalog_sweep(60);
+    args.extend(["--chunk-size", "1", "--acm-samples", "200", "--out"].map(String::from));
     args.push(out.display().to_string());
     let quoted: Vec<String> = args.iter().map(|a| format!("'{a}'")).collect();
-    // a file-size limit makes every write beyond 6 KB fail like a full disk (EFBIG; SIGXFSZ
-    // ignored so the write returns the error)
+    // a file-size limit of 3.5 KB makes the write of kcs.parquet (4.2 KB; each part file is
+    // below 3 KB) fail like a full disk (EFBIG; SIGXFSZ ignored so the write returns the error)
     let script = format!(
-        "trap '' XFSZ; ulimit -f 12; exec '{}' {}",
+        "trap '' XFSZ; ulimit -f 7; exec '{}' {}",
         env!("CARGO_BIN_EXE_modik"),
         quoted.join(" ")
     );
@@ -357,9 +357,10 @@ fn a_full_disk_is_an_error_and_leaves_no_damaged_part() {
     let err = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("cannot write") || err.contains("cannot create"),
+        err.contains("cannot write") && err.contains("kcs.parquet"),
         "{err}"
     );
+    assert!(!out.join("kcs.parquet").exists(), "no half-written table");
     assert!(!err.contains("panicked"), "{err}");
     for e in std::fs::read_dir(out.join("parts")).unwrap() {
         let p = e.unwrap().path();

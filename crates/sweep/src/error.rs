@@ -108,7 +108,7 @@ impl From<arrow_schema::ArrowError> for Error {
     }
 }
 
-/// Result with the sweep [`Error`].
+/// Result with the sweep [`enum@Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 pub(crate) fn io(

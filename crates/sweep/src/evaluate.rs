@@ -276,7 +276,7 @@ impl<'a> Evaluator<'a> {
     }
 }
 
-/// σ_min of a solution, once the solver reports it (issue 9); `None` until then.
-fn sigma_min_of(_s: &modik_solver::Solution) -> Option<Real> {
-    None
+/// σ_min of a solution: the smallest singular value of the free-joint Jacobian there.
+fn sigma_min_of(s: &modik_solver::Solution) -> Option<Real> {
+    s.sigma_min.is_finite().then_some(s.sigma_min)
 }

@@ -42,8 +42,8 @@ pub struct PointRow {
     /// The solutions are samples of a continuum (redundant KC).
     pub continuum: bool,
     /// Largest σ_min (smallest singular value of the free-joint Jacobian) over the
-    /// collision-free solutions: how far the best one is from a singularity. `None` until the
-    /// solver reports σ_min, and when no solution is collision free.
+    /// collision-free solutions: how far the best one is from a singularity. `None` when no
+    /// solution is collision free.
     pub best_sigma_min: Option<Real>,
     /// Wall time spent on this pair (s); 0 with `deterministic` timings.
     pub seconds: Real,
@@ -242,13 +242,13 @@ fn write_error(path: &Path, e: parquet::errors::ParquetError) -> Error {
                 },
                 Err(other) => Error::BadTable {
                     path: path.to_path_buf(),
-                    reason: other.to_string(),
+                    reason: format!("cannot write: {other}"),
                 },
             }
         }
         other => Error::BadTable {
             path: path.to_path_buf(),
-            reason: other.to_string(),
+            reason: format!("cannot write: {other}"),
         },
     }
 }

@@ -300,8 +300,10 @@ fn bad_inputs_are_refused_before_the_sweep() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("candidate set is empty"), "{e}");
-    let mut o = SweepOptions::default();
-    o.shard = Shard { index: 4, count: 4 };
+    let o = SweepOptions {
+        shard: Shard { index: 4, count: 4 },
+        ..SweepOptions::default()
+    };
     let e = Sweep::new(position_task(), CandidateSource::Robots(vec![puma()]), o)
         .unwrap_err()
         .to_string();
