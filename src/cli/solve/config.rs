@@ -360,6 +360,8 @@ mod tests {
             parse_params("(mode: paper, ga: Some((r_cluster: 0.0)))").unwrap_err()
         );
         assert!(e.contains("r_cluster"), "{e}");
+        // GA parameters are checked only when the mode runs the GA (issue 13)
+        assert!(parse_params("(ga: Some((r_cluster: 0.0)))").is_ok());
         let e = format!(
             "{:#}",
             parse_params("(refine: (orientation_tol: -1.0))").unwrap_err()
