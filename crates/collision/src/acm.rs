@@ -407,10 +407,7 @@ impl AllowedPairs {
     /// Reads a RON file; errors name it.
     pub fn load_ron(path: impl AsRef<Path>) -> Result<AllowedPairs> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let text = modik_io::read_text(path, modik_io::FileKind::AllowedPairs)?;
         AllowedPairs::from_ron_str(&text).map_err(|e| with_path(e, path))
     }
 

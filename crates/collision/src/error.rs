@@ -154,6 +154,17 @@ fn display_package_dirs(roots: &[PathBuf], package: &str) -> String {
     display_paths(&tried)
 }
 
+impl From<modik_io::ReadError> for Error {
+    /// A file refused by the bounded reader (missing, not a regular file, over its cap).
+    fn from(e: modik_io::ReadError) -> Error {
+        let (path, io) = e.into_parts();
+        Error::Io {
+            path,
+            message: io.to_string(),
+        }
+    }
+}
+
 fn display_paths(paths: &[PathBuf]) -> String {
     if paths.is_empty() {
         return "nothing".to_string();

@@ -179,7 +179,8 @@ pub(crate) fn link_elements(
             .xyz
             .iter()
             .map(|v| (v, MAX_MAGNITUDE))
-            .chain(c.origin.rpy.iter().map(|v| (v, Real::INFINITY)))
+            // the same rule for angles: the sine of 1e308 rad is noise
+            .chain(c.origin.rpy.iter().map(|v| (v, MAX_MAGNITUDE)))
             .find(|(v, max)| !(v.is_finite() && v.abs() <= *max));
         if let Some((&value, _)) = bad_origin {
             return Err(Error::InvalidGeometry {
@@ -244,6 +245,17 @@ fn mesh_element(
         path: path.clone(),
         what,
     };
+    // the rule primitive sizes follow, in metres after scaling: far-away vertices make
+    // depths and bounding volumes overflow
+    if let Some(c) = vertices
+        .iter()
+        .flat_map(|v| [v.x, v.y, v.z])
+        .find(|c| c.abs() > MAX_MAGNITUDE)
+    {
+        return Err(degenerate(format!(
+            "vertex coordinate {c:e} m (after scale {scale:?}) is beyond ±{MAX_MAGNITUDE:e} m"
+        )));
+    }
     let shape = match source.mesh {
         MeshMode::ConvexHull => SharedShape::convex_hull(&vertices).ok_or_else(|| {
             degenerate(format!(

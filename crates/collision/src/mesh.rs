@@ -1,8 +1,7 @@
 //! Mesh files of URDF collision elements: resolving `package://`, `file://` and relative
 //! names, and reading STL and OBJ.
 
-use std::fs::File;
-use std::io::BufReader;
+use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
@@ -33,6 +32,12 @@ pub(crate) fn resolve_mesh_path(
     };
     if let Some(rest) = filename.strip_prefix("package://") {
         let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
+        if let Some(what) = escapes_package(package, inner) {
+            return Err(Error::MeshRead {
+                path: PathBuf::from(filename),
+                message: format!("{what} (link `{link}`)"),
+            });
+        }
         let mut roots: Vec<PathBuf> = package_paths.to_vec();
         // the last ancestor of a relative folder is "", the current folder again
         roots.extend(
@@ -60,11 +65,14 @@ pub(crate) fn resolve_mesh_path(
             });
         }
         let tried: Vec<PathBuf> = package_dirs.iter().map(|d| d.join(inner)).collect();
-        return tried
-            .iter()
-            .find(|p| p.is_file())
-            .cloned()
-            .ok_or_else(|| not_found(tried));
+        if let Some(p) = tried.iter().find(|p| p.is_file()) {
+            return Ok(p.clone());
+        }
+        // a candidate that exists but is no file is named for what it is
+        return match tried.iter().find(|p| p.exists()) {
+            Some(p) => Err(not_a_file(p, link)),
+            None => Err(not_found(tried)),
+        };
     }
     let path = match filename.strip_prefix("file://") {
         Some(abs) => PathBuf::from(abs),
@@ -73,14 +81,50 @@ pub(crate) fn resolve_mesh_path(
     };
     if path.is_file() {
         Ok(path)
-    } else if path.is_dir() {
-        Err(Error::MeshRead {
-            path,
-            message: format!("it is a folder, not a mesh file (link `{link}`)"),
-        })
+    } else if path.exists() {
+        Err(not_a_file(&path, link))
     } else {
         Err(not_found(vec![path]))
     }
+}
+
+/// A path that exists but is no regular file: a folder, `/dev/zero`, a FIFO.
+fn not_a_file(path: &Path, link: &str) -> Error {
+    let what =
+        std::fs::metadata(path).map_or("special file", |m| modik_io::describe(m.file_type()));
+    Error::MeshRead {
+        path: path.to_path_buf(),
+        message: format!("it is a {what}, not a mesh file (link `{link}`)"),
+    }
+}
+
+/// Why `package://PACKAGE/INNER` would leave the package folder, if it would: an absolute
+/// `INNER`, or more `..` than folders above (`package://kit/../../etc/passwd`). A package
+/// name that is no plain folder name (`..`, empty) is refused too.
+fn escapes_package(package: &str, inner: &str) -> Option<String> {
+    use std::path::Component;
+    if package.is_empty() || package == "." || package == ".." || package.contains('\\') {
+        return Some(format!("`{package}` is not a package name"));
+    }
+    let mut depth = 0usize;
+    for c in Path::new(inner).components() {
+        match c {
+            Component::Normal(_) => depth += 1,
+            Component::CurDir => {}
+            Component::ParentDir if depth > 0 => depth -= 1,
+            Component::ParentDir => {
+                return Some(format!(
+                    "`..` leads outside the folder of package `{package}`"
+                ));
+            }
+            Component::RootDir | Component::Prefix(_) => {
+                return Some(format!(
+                    "an absolute path after package `{package}` leads outside its folder"
+                ));
+            }
+        }
+    }
+    None
 }
 
 /// Reads an STL (binary or ASCII) or OBJ file.
@@ -93,75 +137,76 @@ pub(crate) fn read_mesh(path: &Path) -> Result<MeshData> {
         path: path.to_path_buf(),
         message,
     };
-    let mesh = match extension.as_str() {
-        "stl" => {
-            let file = File::open(path).map_err(|e| read_error(e.to_string()))?;
-            if file.metadata().is_ok_and(|m| m.len() == 0) {
-                return Err(read_error("the file is empty".to_string()));
+    if !matches!(extension.as_str(), "stl" | "obj") {
+        return Err(Error::UnsupportedMeshFormat {
+            path: path.to_path_buf(),
+            extension,
+        });
+    }
+    // bounded (a 256 MiB cap, regular files only); parsed from memory
+    let bytes = modik_io::read_bytes(path, modik_io::FileKind::Mesh)
+        .map_err(|e| read_error(e.into_parts().1.to_string()))?;
+    if bytes.is_empty() {
+        return Err(read_error("the file is empty".to_string()));
+    }
+    let mesh = if extension == "stl" {
+        let mesh = stl_io::read_stl(&mut Cursor::new(&bytes)).map_err(|e| {
+            // stl_io says only "failed to fill whole buffer"
+            if e.kind() == std::io::ErrorKind::UnexpectedEof {
+                read_error(format!("truncated or not an STL file ({e})"))
+            } else {
+                read_error(e.to_string())
             }
-            let mesh = stl_io::read_stl(&mut BufReader::new(file)).map_err(|e| {
-                // stl_io says only "failed to fill whole buffer"
-                if e.kind() == std::io::ErrorKind::UnexpectedEof {
-                    read_error(format!("truncated or not an STL file ({e})"))
-                } else {
-                    read_error(e.to_string())
-                }
-            })?;
-            let vertices = mesh.vertices.iter().map(|v| v.0.map(f64::from)).collect();
-            if u32::try_from(mesh.vertices.len()).is_err() {
-                return Err(read_error("too many vertices".to_string()));
-            }
-            // every index is below vertices.len(), which fits in u32 (checked above)
-            let triangles = mesh
-                .faces
-                .iter()
-                .map(|f| f.vertices.map(|i| i as u32))
-                .collect();
-            MeshData {
-                vertices,
-                triangles,
-            }
+        })?;
+        let vertices = mesh.vertices.iter().map(|v| v.0.map(f64::from)).collect();
+        if u32::try_from(mesh.vertices.len()).is_err() {
+            return Err(read_error("too many vertices".to_string()));
         }
-        "obj" => {
-            let options = tobj::LoadOptions {
-                triangulate: true,
-                ignore_points: true,
-                ignore_lines: true,
-                ..Default::default()
-            };
-            // materials are irrelevant for collision; a missing .mtl must not fail the load.
-            let (models, _materials) =
-                tobj::load_obj(path, &options).map_err(|e| read_error(e.to_string()))?;
-            let mut data = MeshData {
-                vertices: Vec::new(),
-                triangles: Vec::new(),
-            };
-            for model in &models {
-                let base = u32::try_from(data.vertices.len())
-                    .map_err(|_| read_error("too many vertices".to_string()))?;
-                data.vertices.extend(
-                    model
-                        .mesh
-                        .positions
-                        .chunks_exact(3)
-                        .map(|p| [f64::from(p[0]), f64::from(p[1]), f64::from(p[2])]),
-                );
-                data.triangles.extend(
-                    model
-                        .mesh
-                        .indices
-                        .chunks_exact(3)
-                        .map(|t| [base + t[0], base + t[1], base + t[2]]),
-                );
-            }
-            data
+        // every index is below vertices.len(), which fits in u32 (checked above)
+        let triangles = mesh
+            .faces
+            .iter()
+            .map(|f| f.vertices.map(|i| i as u32))
+            .collect();
+        MeshData {
+            vertices,
+            triangles,
         }
-        _ => {
-            return Err(Error::UnsupportedMeshFormat {
-                path: path.to_path_buf(),
-                extension,
-            });
+    } else {
+        let options = tobj::LoadOptions {
+            triangulate: true,
+            ignore_points: true,
+            ignore_lines: true,
+            ..Default::default()
+        };
+        // materials are never loaded: a `mtllib` line must not open other files
+        let (models, _materials) = tobj::load_obj_buf(&mut Cursor::new(&bytes), &options, |_| {
+            Err(tobj::LoadError::OpenFileFailed)
+        })
+        .map_err(|e| read_error(e.to_string()))?;
+        let mut data = MeshData {
+            vertices: Vec::new(),
+            triangles: Vec::new(),
+        };
+        for model in &models {
+            let base = u32::try_from(data.vertices.len())
+                .map_err(|_| read_error("too many vertices".to_string()))?;
+            data.vertices.extend(
+                model
+                    .mesh
+                    .positions
+                    .chunks_exact(3)
+                    .map(|p| [f64::from(p[0]), f64::from(p[1]), f64::from(p[2])]),
+            );
+            data.triangles.extend(
+                model
+                    .mesh
+                    .indices
+                    .chunks_exact(3)
+                    .map(|t| [base + t[0], base + t[1], base + t[2]]),
+            );
         }
+        data
     };
     if mesh.vertices.is_empty() {
         return Err(Error::DegenerateMesh {

@@ -1,5 +1,6 @@
 //! Static obstacles of the robot's environment (boxes, spheres, cylinders), read from RON.
 
+use std::collections::HashSet;
 use std::path::Path;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
@@ -80,6 +81,13 @@ impl Obstacle {
                 what: format!("position {v:?} m is beyond ±{MAX_MAGNITUDE:e} m"),
             });
         }
+        // an angle of 1e308 rad is finite, but its sine is noise
+        if let Some(v) = self.rpy.iter().find(|v| v.abs() > MAX_MAGNITUDE) {
+            return Err(Error::InvalidObstacle {
+                name: self.name.clone(),
+                what: format!("angle {v:?} rad is beyond ±{MAX_MAGNITUDE:e} rad"),
+            });
+        }
         let primitive = match self.shape {
             ObstacleShape::Box { size } => Primitive::Box(size),
             ObstacleShape::Sphere { radius } => Primitive::Sphere(radius),
@@ -121,7 +129,10 @@ impl Obstacles {
     /// Checks what can be checked without the robot: names non-empty and distinct, shapes
     /// with positive finite sizes, finite poses. (Clashes with link names and unknown
     /// `ignore_links` are found by [`SelfCollision::new`](crate::SelfCollision::new).)
+    ///
+    /// Linear in the number of obstacles (names are checked against a hash set).
     pub fn validate(&self) -> Result<()> {
+        let mut names = HashSet::with_capacity(self.obstacles.len());
         for (i, o) in self.obstacles.iter().enumerate() {
             if o.name.trim().is_empty() {
                 return Err(Error::InvalidObstacle {
@@ -129,7 +140,7 @@ impl Obstacles {
                     what: format!("obstacle {i} has an empty name"),
                 });
             }
-            if self.obstacles[..i].iter().any(|p| p.name == o.name) {
+            if !names.insert(o.name.as_str()) {
                 return Err(Error::InvalidObstacle {
                     name: o.name.clone(),
                     what: "two obstacles have this name".to_string(),
@@ -144,10 +155,7 @@ impl Obstacles {
     /// file.
     pub fn from_ron_file(path: impl AsRef<Path>) -> Result<Obstacles> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let text = modik_io::read_text(path, modik_io::FileKind::Obstacles)?;
         Obstacles::from_ron_str(&text)
             .and_then(|o| o.validate().map(|()| o))
             .map_err(|e| match e {

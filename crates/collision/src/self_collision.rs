@@ -216,21 +216,24 @@ impl SelfCollision {
         let mut cache = MeshCache::default();
         let mut elements = Vec::new();
         let mut ranges = Vec::with_capacity(links.len());
+        // indexed once: a search per chain link is quadratic on long chains
+        let urdf_links: HashMap<&str, &urdf_rs::Link> =
+            robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
         for name in &links {
-            let link = robot
-                .links
-                .iter()
-                .find(|l| &l.name == name)
-                .ok_or_else(|| Error::UnknownLink {
-                    context: format!("the chain of robot `{}`", robot.name),
-                    link: name.clone(),
-                    known: robot
-                        .links
-                        .iter()
-                        .map(|l| l.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                })?;
+            let link =
+                urdf_links
+                    .get(name.as_str())
+                    .copied()
+                    .ok_or_else(|| Error::UnknownLink {
+                        context: format!("the chain of robot `{}`", robot.name),
+                        link: name.clone(),
+                        known: robot
+                            .links
+                            .iter()
+                            .map(|l| l.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                    })?;
             let start = elements.len();
             elements.extend(link_elements(link, &source, &mut cache)?);
             ranges.push((start, elements.len()));

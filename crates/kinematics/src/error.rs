@@ -110,6 +110,27 @@ pub enum Error {
         /// Which field (`origin xyz`, `axis`, `limit`, ...).
         field: &'static str,
     },
+    /// A revolute or prismatic joint without `<limit>`: urdf-rs would make it [0, 0], a
+    /// frozen joint; urdfdom's `check_urdf` rejects such a file.
+    #[error(
+        "joint `{joint}` is {kind} but does not specify limits (add <limit lower=\"…\" upper=\"…\" effort=\"…\" velocity=\"…\"/>)"
+    )]
+    MissingLimit {
+        /// Joint name.
+        joint: String,
+        /// `"revolute"` or `"prismatic"`.
+        kind: &'static str,
+    },
+    /// The URDF text exceeds a structural cap ([`MAX_XML_DEPTH`](crate::MAX_XML_DEPTH),
+    /// [`MAX_XML_ELEMENTS`](crate::MAX_XML_ELEMENTS)) that keeps the XML parsers within
+    /// their stack and memory.
+    #[error("the URDF has more than {limit} {what}, the most modik reads")]
+    XmlLimit {
+        /// What was counted (`"levels of nested elements"`, `"elements"`).
+        what: &'static str,
+        /// The cap.
+        limit: usize,
+    },
     /// A URDF that defines no link at all (e.g. an XML file that is no robot).
     #[error("the URDF defines no links")]
     NoLinks,
@@ -121,16 +142,16 @@ pub enum Error {
         /// The repeated name.
         name: String,
     },
-    /// A length or limit beyond [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE): no robot is that
-    /// large, and squared errors of such numbers overflow.
+    /// A number beyond [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE): no robot is that large, and
+    /// squared errors (or sines of angles) of such numbers lose all precision.
     #[error(
-        "joint `{joint}` has {field} {value:e}, beyond ±{max:e} (metres or radians): a typo or wrong units?",
+        "joint `{joint}` has {field} {value:e}, beyond ±{max:e} (SI units: m, rad, N·m, m/s): a typo or wrong units?",
         max = crate::MAX_MAGNITUDE
     )]
     TooLarge {
         /// Joint name.
         joint: String,
-        /// Which field (`origin xyz`, `limit`).
+        /// Which field (`origin xyz`, `origin rpy`, `limit`, `effort`, `velocity`).
         field: &'static str,
         /// The offending value.
         value: f64,

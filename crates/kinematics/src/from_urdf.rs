@@ -1,6 +1,6 @@
 //! URDF → [`Chain`]: find the serial path, validate it, fold fixed joints.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
@@ -28,9 +28,10 @@ fn all_finite(v: &[f64]) -> bool {
 }
 
 impl Chain {
-    /// Parses URDF text and builds the chain (see [`Chain::from_urdf`]).
+    /// Parses URDF text (see [`parse_urdf`](crate::parse_urdf): depth, size and limit
+    /// checks) and builds the chain (see [`Chain::from_urdf`]).
     pub fn from_urdf_str(urdf: &str, base: Option<&str>, tip: Option<&str>) -> Result<Chain> {
-        let robot = urdf_rs::read_from_string(urdf).map_err(|e| Error::Urdf(e.to_string()))?;
+        let robot = crate::parse_urdf(urdf)?;
         Chain::from_urdf(&robot, base, tip)
     }
 
@@ -41,134 +42,72 @@ impl Chain {
     /// Fixed joints are folded into the neighbouring transforms, so the tip may sit behind
     /// fixed joints (a tool flange). Links rigidly attached to the path through fixed joints
     /// are reported by [`Chain::link_poses`] too, so collision checking sees them.
+    ///
+    /// Time and memory are linear in the number of links and joints: links are indexed by
+    /// name once, and every walk over the tree visits each link once.
     pub fn from_urdf(
         robot: &urdf_rs::Robot,
         base: Option<&str>,
         tip: Option<&str>,
     ) -> Result<Chain> {
-        let link_names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
-        if link_names.is_empty() {
-            return Err(Error::NoLinks);
-        }
-        // a repeated name would make the tree ambiguous (which `a` is the parent?) and a lock
-        // or lookup by name pick one of two joints silently
-        for (kind, names) in [
-            ("link", link_names.clone()),
-            (
-                "joint",
-                robot.joints.iter().map(|j| j.name.as_str()).collect(),
-            ),
-        ] {
-            let mut seen = std::collections::HashSet::new();
-            if let Some(name) = names.into_iter().find(|n| !seen.insert(*n)) {
-                return Err(Error::DuplicateName {
-                    kind,
-                    name: name.to_string(),
-                });
-            }
-        }
-        let known = || link_names.join(", ");
-        let has_link = |n: &str| link_names.contains(&n);
-
-        // parent joint of each link, checked for double parents and undefined links.
-        let mut parent_of: HashMap<&str, usize> = HashMap::new();
-        for (ji, j) in robot.joints.iter().enumerate() {
-            for l in [&j.parent.link, &j.child.link] {
-                if !has_link(l) {
-                    return Err(Error::UndefinedLink {
-                        joint: j.name.clone(),
-                        link: l.clone(),
-                    });
-                }
-            }
-            if let Some(&prev) = parent_of.get(j.child.link.as_str()) {
-                return Err(Error::MultipleParents {
-                    link: j.child.link.clone(),
-                    first: robot.joints[prev].name.clone(),
-                    second: j.name.clone(),
-                });
-            }
-            parent_of.insert(j.child.link.as_str(), ji);
-        }
-        // a cycle: walking up from any link never reaches a root.
-        for l in &link_names {
-            let mut cur = *l;
-            for _ in 0..=robot.joints.len() {
-                match parent_of.get(cur) {
-                    Some(&ji) => cur = robot.joints[ji].parent.link.as_str(),
-                    None => break,
-                }
-            }
-            if parent_of.contains_key(cur) {
-                return Err(Error::Cycle {
-                    link: cur.to_string(),
-                });
-            }
-        }
-
+        let tree = Tree::new(robot)?;
+        let known = || tree.names.join(", ");
         let base = match base {
-            Some(b) if has_link(b) => b,
-            Some(b) => {
-                return Err(Error::UnknownLink {
+            Some(b) => tree
+                .index
+                .get(b)
+                .copied()
+                .ok_or_else(|| Error::UnknownLink {
                     role: "base",
                     name: b.to_string(),
                     known: known(),
-                });
-            }
+                })?,
             None => {
-                let roots: Vec<&str> = link_names
-                    .iter()
-                    .copied()
-                    .filter(|l| !parent_of.contains_key(l))
+                let roots: Vec<usize> = (0..tree.names.len())
+                    .filter(|&l| tree.parent_joint[l].is_none())
                     .collect();
                 match roots.as_slice() {
                     [r] => *r,
                     _ => {
                         return Err(Error::NoSingleRoot {
-                            roots: roots.join(", "),
+                            roots: tree.join_names(&roots),
                         });
                     }
                 }
             }
         };
         let tip = match tip {
-            Some(t) if has_link(t) => t,
-            Some(t) => {
-                return Err(Error::UnknownLink {
+            Some(t) => tree
+                .index
+                .get(t)
+                .copied()
+                .ok_or_else(|| Error::UnknownLink {
                     role: "tip",
                     name: t.to_string(),
                     known: known(),
-                });
-            }
+                })?,
             None => {
-                let is_parent = |l: &str| robot.joints.iter().any(|j| j.parent.link == l);
-                // leaves below the base only
-                let below_base = |l: &str| path_up(robot, &parent_of, l, base).is_some();
-                let leaves: Vec<&str> = link_names
-                    .iter()
-                    .copied()
-                    .filter(|l| !is_parent(l) && below_base(l))
-                    .collect();
+                let leaves = tree.leaves_below(base);
                 match leaves.as_slice() {
                     [t] => *t,
                     [] => base,
                     _ => {
                         return Err(Error::MultipleLeaves {
-                            leaves: leaves.join(", "),
+                            leaves: tree.join_names(&leaves),
                         });
                     }
                 }
             }
         };
-
-        let path = path_up(robot, &parent_of, tip, base).ok_or_else(|| Error::NoPath {
-            base: base.to_string(),
-            tip: tip.to_string(),
+        let (base_name, tip_name) = (tree.names[base], tree.names[tip]);
+        let path = tree.path_up(tip, base).ok_or_else(|| Error::NoPath {
+            base: base_name.to_string(),
+            tip: tip_name.to_string(),
         })?;
 
         let mut joints = Vec::new();
         let mut links = vec![LinkFrame {
-            name: base.to_string(),
+            name: base_name.to_string(),
             segment: None,
             offset: Isometry3::identity(),
         }];
@@ -200,16 +139,16 @@ impl Chain {
         }
         if joints.is_empty() {
             return Err(Error::NoJoints {
-                base: base.to_string(),
-                tip: tip.to_string(),
+                base: base_name.to_string(),
+                tip: tip_name.to_string(),
             });
         }
-        attach_fixed_descendants(robot, &mut links)?;
+        tree.attach_fixed_descendants(&mut links)?;
 
         Ok(Chain::from_parts(
             robot.name.clone(),
-            base,
-            tip,
+            base_name,
+            tip_name,
             joints,
             pending,
             links,
@@ -217,48 +156,192 @@ impl Chain {
     }
 }
 
-/// Joint indices from `link` up to `ancestor` (child-most first), or `None` when `ancestor`
-/// is not above `link`.
-fn path_up(
-    robot: &urdf_rs::Robot,
-    parent_of: &HashMap<&str, usize>,
-    link: &str,
-    ancestor: &str,
-) -> Option<Vec<usize>> {
-    let mut path = Vec::new();
-    let mut cur = link;
-    while cur != ancestor {
-        let &ji = parent_of.get(cur)?;
-        path.push(ji);
-        cur = robot.joints[ji].parent.link.as_str();
-    }
-    Some(path)
+/// The link tree of a URDF, indexed once: links by name, each link's parent joint and child
+/// joints (in file order).
+struct Tree<'a> {
+    robot: &'a urdf_rs::Robot,
+    names: Vec<&'a str>,
+    index: HashMap<&'a str, usize>,
+    /// Per link: the joint whose child it is.
+    parent_joint: Vec<Option<usize>>,
+    /// Per link: the joints whose parent it is, in file order.
+    child_joints: Vec<Vec<usize>>,
+    /// Per joint: its parent and child link.
+    ends: Vec<(usize, usize)>,
 }
 
-/// Adds links hanging off the path through fixed joints only (sensors, flanges, tools), so
-/// that collision checking sees their geometry.
-fn attach_fixed_descendants(robot: &urdf_rs::Robot, links: &mut Vec<LinkFrame>) -> Result<()> {
-    let mut i = 0;
-    while i < links.len() {
-        let (parent_name, segment, offset) = {
-            let l = &links[i];
-            (l.name.clone(), l.segment, l.offset)
-        };
-        for uj in robot.joints.iter() {
-            if uj.parent.link == parent_name
-                && uj.joint_type == urdf_rs::JointType::Fixed
-                && !links.iter().any(|l| l.name == uj.child.link)
-            {
-                links.push(LinkFrame {
-                    name: uj.child.link.clone(),
-                    segment,
-                    offset: offset * checked_origin(uj)?,
+impl<'a> Tree<'a> {
+    /// Indexes the links and joints; rejects repeated names, undefined links, a link with
+    /// two parents and cycles.
+    fn new(robot: &'a urdf_rs::Robot) -> Result<Tree<'a>> {
+        let names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+        if names.is_empty() {
+            return Err(Error::NoLinks);
+        }
+        // a repeated name would make the tree ambiguous (which `a` is the parent?) and a lock
+        // or lookup by name pick one of two joints silently
+        let mut index = HashMap::with_capacity(names.len());
+        for (i, &n) in names.iter().enumerate() {
+            if index.insert(n, i).is_some() {
+                return Err(Error::DuplicateName {
+                    kind: "link",
+                    name: n.to_string(),
                 });
             }
         }
-        i += 1;
+        let mut joint_names = HashSet::with_capacity(robot.joints.len());
+        if let Some(j) = robot
+            .joints
+            .iter()
+            .find(|j| !joint_names.insert(j.name.as_str()))
+        {
+            return Err(Error::DuplicateName {
+                kind: "joint",
+                name: j.name.clone(),
+            });
+        }
+        let mut parent_joint: Vec<Option<usize>> = vec![None; names.len()];
+        let mut child_joints = vec![Vec::new(); names.len()];
+        let mut ends = Vec::with_capacity(robot.joints.len());
+        for (ji, j) in robot.joints.iter().enumerate() {
+            let link = |l: &String| {
+                index
+                    .get(l.as_str())
+                    .copied()
+                    .ok_or_else(|| Error::UndefinedLink {
+                        joint: j.name.clone(),
+                        link: l.clone(),
+                    })
+            };
+            let (parent, child) = (link(&j.parent.link)?, link(&j.child.link)?);
+            if let Some(prev) = parent_joint[child] {
+                return Err(Error::MultipleParents {
+                    link: j.child.link.clone(),
+                    first: robot.joints[prev].name.clone(),
+                    second: j.name.clone(),
+                });
+            }
+            parent_joint[child] = Some(ji);
+            child_joints[parent].push(ji);
+            ends.push((parent, child));
+        }
+        let tree = Tree {
+            robot,
+            names,
+            index,
+            parent_joint,
+            child_joints,
+            ends,
+        };
+        tree.check_acyclic()?;
+        Ok(tree)
     }
-    Ok(())
+
+    /// Every link has one parent at most, so the graph is a forest unless walking up from
+    /// some link comes back to it. Each walk stops at a link already known to reach a root,
+    /// so every link is visited once.
+    fn check_acyclic(&self) -> Result<()> {
+        #[derive(Clone, Copy, PartialEq)]
+        enum Mark {
+            Unseen,
+            OnWalk,
+            ReachesRoot,
+        }
+        let mut mark = vec![Mark::Unseen; self.names.len()];
+        let mut walk = Vec::new();
+        for start in 0..self.names.len() {
+            walk.clear();
+            let mut cur = start;
+            loop {
+                match mark[cur] {
+                    Mark::ReachesRoot => break,
+                    // earlier walks all ended at a root: this walk came back to itself
+                    Mark::OnWalk => {
+                        return Err(Error::Cycle {
+                            link: self.names[cur].to_string(),
+                        });
+                    }
+                    Mark::Unseen => {}
+                }
+                mark[cur] = Mark::OnWalk;
+                walk.push(cur);
+                match self.parent_joint[cur] {
+                    Some(ji) => cur = self.ends[ji].0,
+                    None => break,
+                }
+            }
+            for &l in &walk {
+                mark[l] = Mark::ReachesRoot;
+            }
+        }
+        Ok(())
+    }
+
+    /// Comma-separated names of `links`.
+    fn join_names(&self, links: &[usize]) -> String {
+        links
+            .iter()
+            .map(|&l| self.names[l])
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// The links below `base` (itself included) that are no joint's parent, in file order.
+    fn leaves_below(&self, base: usize) -> Vec<usize> {
+        let mut below = vec![false; self.names.len()];
+        let mut stack = vec![base];
+        while let Some(l) = stack.pop() {
+            below[l] = true;
+            stack.extend(self.child_joints[l].iter().map(|&ji| self.ends[ji].1));
+        }
+        (0..self.names.len())
+            .filter(|&l| below[l] && self.child_joints[l].is_empty())
+            .collect()
+    }
+
+    /// Joint indices from `link` up to `ancestor` (child-most first), or `None` when
+    /// `ancestor` is not above `link`.
+    fn path_up(&self, link: usize, ancestor: usize) -> Option<Vec<usize>> {
+        let mut path = Vec::new();
+        let mut cur = link;
+        while cur != ancestor {
+            let ji = self.parent_joint[cur]?;
+            path.push(ji);
+            cur = self.ends[ji].0;
+        }
+        Some(path)
+    }
+
+    /// Adds links hanging off the path through fixed joints only (sensors, flanges, tools),
+    /// so that collision checking sees their geometry.
+    fn attach_fixed_descendants(&self, links: &mut Vec<LinkFrame>) -> Result<()> {
+        let mut listed = vec![false; self.names.len()];
+        let mut link_index = Vec::with_capacity(links.len());
+        for l in links.iter() {
+            let i = self.index[l.name.as_str()];
+            listed[i] = true;
+            link_index.push(i);
+        }
+        let mut i = 0;
+        while i < links.len() {
+            let (segment, offset) = (links[i].segment, links[i].offset);
+            for &ji in &self.child_joints[link_index[i]] {
+                let uj = &self.robot.joints[ji];
+                let child = self.ends[ji].1;
+                if uj.joint_type == urdf_rs::JointType::Fixed && !listed[child] {
+                    listed[child] = true;
+                    link_index.push(child);
+                    links.push(LinkFrame {
+                        name: uj.child.link.clone(),
+                        segment,
+                        offset: offset * checked_origin(uj)?,
+                    });
+                }
+            }
+            i += 1;
+        }
+        Ok(())
+    }
 }
 
 fn unsupported(uj: &urdf_rs::Joint, kind: &'static str) -> Error {
@@ -283,14 +366,22 @@ fn checked_origin(uj: &urdf_rs::Joint) -> Result<Isometry3<Real>> {
     if !all_finite(&uj.origin.rpy.0) {
         return Err(non_finite(uj, "origin rpy"));
     }
-    if let Some(&value) = uj.origin.xyz.0.iter().find(|v| v.abs() > MAX_MAGNITUDE) {
-        return Err(Error::TooLarge {
-            joint: uj.name.clone(),
-            field: "origin xyz",
-            value,
-        });
-    }
+    check_magnitude(uj, "origin xyz", &uj.origin.xyz.0)?;
+    // an angle of 1e308 rad is finite, but its sine is noise
+    check_magnitude(uj, "origin rpy", &uj.origin.rpy.0)?;
     Ok(isometry_from_urdf_pose(&uj.origin))
+}
+
+/// The one magnitude rule (see [`MAX_MAGNITUDE`]) for the numbers of a joint.
+fn check_magnitude(uj: &urdf_rs::Joint, field: &'static str, values: &[f64]) -> Result<()> {
+    match values.iter().find(|v| v.abs() > MAX_MAGNITUDE) {
+        Some(&value) => Err(Error::TooLarge {
+            joint: uj.name.clone(),
+            field,
+            value,
+        }),
+        None => Ok(()),
+    }
 }
 
 fn checked_joint(uj: &urdf_rs::Joint, kind: JointKind, origin: Isometry3<Real>) -> Result<Joint> {
@@ -330,13 +421,15 @@ fn checked_joint(uj: &urdf_rs::Joint, kind: JointKind, origin: Isometry3<Real>) 
         }
         _ => (kind, lim.lower, lim.upper),
     };
-    if let Some(value) = [lower, upper].into_iter().find(|v| v.abs() > MAX_MAGNITUDE) {
-        return Err(Error::TooLarge {
-            joint: uj.name.clone(),
-            field: "limit",
-            value,
-        });
+    check_magnitude(uj, "limit", &[lower, upper])?;
+    // infinite effort and velocity are URDF ≥ 1.2's "not given"
+    let finite_or_zero = |v: f64| if v.is_finite() { v } else { 0.0 };
+    let (effort, velocity) = (finite_or_zero(lim.effort), finite_or_zero(lim.velocity));
+    if effort.is_nan() || velocity.is_nan() {
+        return Err(non_finite(uj, "limit"));
     }
+    check_magnitude(uj, "effort", &[effort])?;
+    check_magnitude(uj, "velocity", &[velocity])?;
     if lower > upper {
         return Err(Error::InvertedLimits {
             joint: uj.name.clone(),
@@ -344,7 +437,6 @@ fn checked_joint(uj: &urdf_rs::Joint, kind: JointKind, origin: Isometry3<Real>) 
             upper,
         });
     }
-    let finite_or_zero = |v: f64| if v.is_finite() { v } else { 0.0 };
     Ok(Joint {
         name: uj.name.clone(),
         kind,
@@ -352,8 +444,8 @@ fn checked_joint(uj: &urdf_rs::Joint, kind: JointKind, origin: Isometry3<Real>) 
         origin,
         lower,
         upper,
-        effort: finite_or_zero(lim.effort),
-        velocity: finite_or_zero(lim.velocity),
+        effort,
+        velocity,
         child_link: uj.child.link.clone(),
     })
 }

@@ -27,18 +27,23 @@ mod error;
 mod fk;
 mod from_urdf;
 mod joint;
+mod parse;
 mod pose_error;
 
 pub use chain::Chain;
 pub use error::{Error, Result};
 pub use from_urdf::isometry_from_urdf_pose;
 pub use joint::{Joint, JointKind, LinkFrame};
+pub use parse::{MAX_XML_DEPTH, MAX_XML_ELEMENTS, parse_urdf};
 pub use pose_error::{Objective, PoseError, pose_error, rotation_angle};
 
 /// The one scalar type of modik.
 pub type Real = f64;
 
-/// The largest magnitude a URDF length (m) or joint limit (m or rad) may have.
+/// The largest magnitude of any number that enters the model: URDF lengths (m), angles
+/// (rad: `rpy`, limits), efforts and velocities — checked when the chain is built, as the
+/// collision, catalog and CLI crates check their numbers against the same bound. (Axes are
+/// directions: they are normalised, so only their finiteness matters.)
 ///
 /// A thousand kilometres is far beyond any robot, yet small enough that squared pose errors
 /// (the solver's objective) stay finite and f64 keeps micrometre resolution.
