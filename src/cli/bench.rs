@@ -335,8 +335,7 @@ fn paper_tables(name: &str, cases: &CaseSet, chain: &Chain) -> Result<()> {
 /// a redundant chain also runs with its first joint locked at the generating value.
 fn extra_chain(path: &PathBuf) -> Result<()> {
     use rand::{RngExt, SeedableRng};
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = modik_io::read_text(path, modik_io::FileKind::Urdf)?;
     let chain =
         Chain::from_urdf_str(&text, None, None).with_context(|| path.display().to_string())?;
     out!(

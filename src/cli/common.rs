@@ -75,9 +75,12 @@ pub(crate) fn assembly_urdf(path: &Path) -> Result<modik_kinematics::urdf_rs::Ro
 
 /// Parses a URDF file, with the file name in every error.
 pub(crate) fn read_urdf(path: &Path) -> Result<modik_kinematics::urdf_rs::Robot> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    modik_kinematics::urdf_rs::read_from_string(&text).map_err(|e| {
+    let text = modik_io::read_text(path, modik_io::FileKind::Urdf)?;
+    modik_kinematics::parse_urdf(&text).map_err(|e| {
+        let modik_kinematics::Error::Urdf(e) = e else {
+            // a structural cap or a joint without limits: the message says it all
+            return anyhow::anyhow!("{}: {e}", path.display());
+        };
         // the parser says "No elements found" for an empty and for a cut-off file alike
         let hint = if text.trim().is_empty() {
             " (the file is empty)"

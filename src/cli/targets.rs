@@ -121,8 +121,7 @@ pub(crate) fn isometry_from_matrix(m: &[[f64; 4]; 4]) -> Result<Isometry3<f64>> 
 
 /// Reads a targets file; every error names the file, and schema errors the pose and field.
 pub(crate) fn read_targets(path: &Path) -> Result<Vec<TargetSpec>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = modik_io::read_text(path, modik_io::FileKind::Targets)?;
     parse_targets(&text).with_context(|| format!("targets file {}", path.display()))
 }
 

@@ -104,10 +104,7 @@ impl Assembly {
     /// Reads an assembly file; errors name the file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Assembly> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::read_file(path, modik_io::FileKind::Assembly)?;
         Assembly::from_ron_str(&text, path)
     }
 
@@ -275,6 +272,15 @@ impl Assembly {
                         })?
                 }
             };
+            // the magnitude rule of every number in the model: |angle| <= 1e6 rad
+            if let Turn::Degrees(degrees) = p.turn {
+                if !(degrees.is_finite() && degrees.to_radians().abs() <= crate::MAX_MAGNITUDE) {
+                    return Err(Error::TurnTooLarge {
+                        part: name.clone(),
+                        degrees,
+                    });
+                }
+            }
             let angle = turn_angle(p.turn, clocking).ok_or_else(|| Error::InvalidTurn {
                 part: name.clone(),
                 turn: p.turn.to_string(),

@@ -45,10 +45,7 @@ impl Catalog {
     /// Reads and validates a catalog file; errors name the file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Catalog> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::read_file(path, modik_io::FileKind::Catalog)?;
         Catalog::from_ron_str(&text, path).map_err(|e| match e {
             e @ (Error::Ron { .. } | Error::Io { .. }) => e,
             other => Error::InFile {

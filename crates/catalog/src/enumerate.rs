@@ -64,10 +64,7 @@ impl Inventory {
     /// Reads an inventory file; errors name the file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Inventory> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::read_file(path, modik_io::FileKind::Inventory)?;
         Inventory::from_ron_str(&text, path)
     }
 

@@ -223,6 +223,18 @@ pub enum Error {
         /// What contradicts what.
         reason: String,
     },
+    /// A `Degrees(..)` turn beyond ±[`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE) rad, the bound
+    /// of every number in the model (NaN and infinity included).
+    #[error(
+        "part `{part}`: turn Degrees({degrees:e}) is beyond ±{max:e} rad: a typo?",
+        max = crate::MAX_MAGNITUDE
+    )]
+    TurnTooLarge {
+        /// Part name.
+        part: String,
+        /// The turn as written, in degrees.
+        degrees: crate::Real,
+    },
 }
 
 /// Why two named connectors do not mate (boxed in [`Error::InvalidMating`]).

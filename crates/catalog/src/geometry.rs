@@ -55,6 +55,9 @@ impl Pose {
                 "pose xyz {:?} is beyond ±{MAX_MAGNITUDE:e} m",
                 self.xyz
             ))
+        } else if rpy.iter().any(|v| v.abs() > MAX_MAGNITUDE) {
+            // finite, but the sine of 1e308 rad is noise
+            Err(format!("pose rpy {rpy:?} is beyond ±{MAX_MAGNITUDE:e} rad"))
         } else {
             Ok(())
         }

@@ -66,6 +66,15 @@ pub(crate) fn ron_options() -> ron::Options {
     ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
 }
 
+/// Reads a whole catalog, assembly or inventory file through the bounded reader (regular
+/// files only, the cap of its kind: see `modik_io::FileKind::cap`).
+pub(crate) fn read_file(path: &std::path::Path, kind: modik_io::FileKind) -> Result<String> {
+    modik_io::read_text(path, kind).map_err(|e| {
+        let (path, source) = e.into_parts();
+        Error::Io { path, source }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

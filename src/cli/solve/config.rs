@@ -176,8 +176,7 @@ fn options(args: &SolveArgs) -> Result<SolveOptions> {
 /// Reads `--params`: a RON `SolveOptions`, every field optional. Fields the options do not
 /// have are errors (serde would skip them silently), named with their path.
 pub(crate) fn read_params(path: &Path) -> Result<SolveOptions> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = modik_io::read_text(path, modik_io::FileKind::Params)?;
     parse_params(&text).with_context(|| format!("--params {}", path.display()))
 }
 
