@@ -50,6 +50,7 @@ fn issue_13_8_huge_rpy_in_a_module_is_refused() {
 fn issue_13_6_assembly_and_inventory_files_must_be_regular() {
     let dev_zero = Path::new("/dev/zero");
     for e in [
+        Catalog::from_file(dev_zero).unwrap_err(),
         Assembly::from_file(dev_zero).unwrap_err(),
         Inventory::from_file(dev_zero).unwrap_err(),
     ] {
