@@ -333,7 +333,7 @@ fn paper_tables(name: &str, cases: &CaseSet, chain: &Chain) -> Result<()> {
 
 /// Times a chain without ground truth (e.g. the 7-DOF assembly) on FK-generated poses;
 /// a redundant chain also runs with its first joint locked at the generating value.
-fn extra_chain(path: &PathBuf) -> Result<()> {
+fn extra_chain(path: &std::path::Path) -> Result<()> {
     use rand::{RngExt, SeedableRng};
     let text = modik_io::read_text(path, modik_io::FileKind::Urdf)?;
     let chain =

@@ -273,13 +273,13 @@ impl Assembly {
                 }
             };
             // the magnitude rule of every number in the model: |angle| <= 1e6 rad
-            if let Turn::Degrees(degrees) = p.turn {
-                if !(degrees.is_finite() && degrees.to_radians().abs() <= crate::MAX_MAGNITUDE) {
-                    return Err(Error::TurnTooLarge {
-                        part: name.clone(),
-                        degrees,
-                    });
-                }
+            if let Turn::Degrees(degrees) = p.turn
+                && !(degrees.is_finite() && degrees.to_radians().abs() <= crate::MAX_MAGNITUDE)
+            {
+                return Err(Error::TurnTooLarge {
+                    part: name.clone(),
+                    degrees,
+                });
             }
             let angle = turn_angle(p.turn, clocking).ok_or_else(|| Error::InvalidTurn {
                 part: name.clone(),

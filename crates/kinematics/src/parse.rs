@@ -75,10 +75,10 @@ fn scan(text: &str) -> Result<()> {
             Event::Start(e) => (Some(e), false),
             Event::Empty(e) => (Some(e), true),
             Event::End(_) => {
-                if depth == 2 {
-                    if let Some(j) = joint.take() {
-                        check_limit(&j)?;
-                    }
+                if depth == 2
+                    && let Some(j) = joint.take()
+                {
+                    check_limit(&j)?;
                 }
                 depth = depth.saturating_sub(1);
                 continue;
