@@ -4,6 +4,15 @@ use std::process::ExitCode;
 
 use clap::{CommandFactory, Parser, Subcommand};
 
+/// `eprintln!` that never panics: with a closed stderr (`modik … 2>&1 | true`) `eprintln!`
+/// panics and finished work would exit with status 101. A line nobody can read is dropped.
+macro_rules! stderr_line {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod cli;
 
 #[cfg(test)]
@@ -78,7 +87,7 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) if cli::common::is_closed_stdout(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            stderr_line!("error: {e:#}");
             ExitCode::from(1)
         }
     }

@@ -66,11 +66,11 @@ pub(crate) fn run(args: &AssembleArgs) -> Result<ExitCode> {
     match &output {
         Some(file) => {
             file.write(urdf.as_bytes())?;
-            eprintln!("wrote {}: {summary}", file.path().display());
+            stderr_line!("wrote {}: {summary}", file.path().display());
         }
         None => {
             print_stdout(&urdf)?;
-            eprintln!("{}: {summary}", assembly.name);
+            stderr_line!("{}: {summary}", assembly.name);
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -40,7 +40,7 @@ pub(crate) struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "fast,multistart,paper")]
     pub(crate) modes: Vec<String>,
     /// At most this many reachable poses per robot (default: all).
-    #[arg(long)]
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub(crate) poses: Option<usize>,
     /// Runs (seeds) per pose.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]

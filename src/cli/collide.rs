@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::Args;
 use modik_collision::{AllowedPair, CollisionReport, Reason, SelfCollision};
 use serde::Serialize;
@@ -191,11 +191,6 @@ pub(crate) fn run(args: &CollideArgs) -> Result<ExitCode> {
     let q = args.q.resolve(&robot)?;
     // output files are checked before the sampling, and never replace a file silently
     // (the URDF itself was one `--srdf robot.urdf` away)
-    if let (Some(a), Some(b)) = (&args.save_acm, &args.srdf)
-        && a == b
-    {
-        bail!("--save-acm and --srdf name the same file {}", a.display());
-    }
     let save_acm = args
         .save_acm
         .as_deref()
@@ -206,6 +201,8 @@ pub(crate) fn run(args: &CollideArgs) -> Result<ExitCode> {
         .as_deref()
         .map(|p| OutputFile::check(p, args.force, "--srdf"))
         .transpose()?;
+    // compared as files, not spellings: `m.ron` and `./m.ron` are one file
+    OutputFile::check_distinct(save_acm.iter().chain(&srdf))?;
     let mut collision = args.collision.clone();
     if let Some(n) = args.samples {
         collision.acm_samples = n;

@@ -160,7 +160,7 @@ impl JointValues {
                 } else {
                     (j.lower, j.upper, "rad")
                 };
-                eprintln!(
+                stderr_line!(
                     "warning: --q: joint `{}` = {shown} {unit} is outside its limits \
                      [{lower:.4}, {upper:.4}] {unit}",
                     j.name

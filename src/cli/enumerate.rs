@@ -13,6 +13,7 @@ use modik_catalog::{
 };
 
 use super::common::print_stdout;
+use super::write::{check_replaceable, replace_file};
 
 /// Arguments of `modik enumerate`.
 #[derive(Debug, Args)]
@@ -141,9 +142,13 @@ pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
         let class = sig.class_id();
         let urdf_name = format!("{id}.urdf");
         if let Some(dir) = &args.out {
-            let path = dir.join(&urdf_name);
-            std::fs::write(&path, robot.to_urdf_string())
-                .with_context(|| format!("cannot write {}", path.display()))?;
+            // a temporary file renamed into place: a symbolic link planted in the folder
+            // is replaced, never written through
+            replace_file(
+                &dir.join(&urdf_name),
+                robot.to_urdf_string().as_bytes(),
+                "--out",
+            )?;
         }
         let modules = cand.module_names(&catalog).join(" ");
         let clockings = cand
@@ -195,6 +200,7 @@ pub(crate) fn run(args: &EnumerateArgs) -> Result<ExitCode> {
                 .as_file()
                 .set_permissions(std::fs::Permissions::from_mode(0o644));
         }
+        check_replaceable(&path, "--out")?;
         tmp.persist(&path)
             .map_err(|e| e.error)
             .with_context(|| format!("cannot write {}", path.display()))?;
@@ -237,16 +243,37 @@ fn check_out_folder(dir: &Path, force: bool) -> Result<()> {
     if !dir.is_dir() {
         bail!("--out {}: is a file, not a folder", dir.display());
     }
-    let entries = std::fs::read_dir(dir)
+    let entries: Vec<std::fs::DirEntry> = std::fs::read_dir(dir)
         .with_context(|| format!("--out: cannot read {}", dir.display()))?
-        .count();
-    if entries > 0 && !force {
+        .collect::<std::io::Result<_>>()
+        .with_context(|| format!("--out: cannot read {}", dir.display()))?;
+    if !entries.is_empty() && !force {
         bail!(
-            "--out {}: folder is not empty ({entries} entries; use --force to write into it)",
-            dir.display()
+            "--out {}: folder is not empty ({} entries; use --force to write into it)",
+            dir.display(),
+            entries.len()
         );
     }
+    // the temporary files of a killed run (`.index.csv.XXXX.tmp`, `.a000001.urdf.XXXX.tmp`)
+    // would otherwise stay forever beside the new index
+    for e in entries {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        if is_stale_temporary(&name) && e.file_type().is_ok_and(|t| t.is_file()) {
+            std::fs::remove_file(e.path())
+                .with_context(|| format!("--out: cannot remove {}", e.path().display()))?;
+        }
+    }
     Ok(())
+}
+
+/// A temporary file this command writes (and renames) in an output folder.
+fn is_stale_temporary(name: &str) -> bool {
+    let Some(inner) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".tmp")) else {
+        return false;
+    };
+    inner.starts_with("index.csv.")
+        || (inner.starts_with('a') && inner.split_once(".urdf.").is_some())
 }
 
 /// A bar of `limit` assemblies, or a counter when there is no limit, on a terminal only.

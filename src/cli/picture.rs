@@ -701,7 +701,7 @@ pub(crate) fn svg_to_png(svg: &str) -> Result<Vec<u8>> {
     let mut opt = usvg::Options::default();
     opt.fontdb_mut().load_system_fonts();
     if opt.fontdb.is_empty() {
-        eprintln!("warning: no system fonts found: the PNG has no text (the SVG does)");
+        stderr_line!("warning: no system fonts found: the PNG has no text (the SVG does)");
     }
     let tree = usvg::Tree::from_str(svg, &opt).context("rendering the picture")?;
     let size = tree.size().to_int_size();

@@ -61,7 +61,7 @@ impl ModelArgs {
         let model = Dynamics::from_urdf(&robot.urdf, &robot.chain, &options)
             .with_context(|| format!("dynamics of {}", robot.path.display()))?;
         for w in model.warnings() {
-            eprintln!("warning: {}: {w}", robot.path.display());
+            stderr_line!("warning: {}: {w}", robot.path.display());
         }
         Ok(model)
     }

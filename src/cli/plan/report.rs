@@ -335,11 +335,11 @@ pub(super) fn report(cfg: &PlanConfig, outcome: &Outcome) -> Result<()> {
             PlotFormat::Png => crate::cli::picture::svg_to_png(&svg)?,
         };
         file.write(&bytes)?;
-        eprintln!("wrote {}", file.path().display());
+        stderr_line!("wrote {}", file.path().display());
     }
     if let Some(out) = &cfg.out {
         out.write(text.as_bytes())?;
-        eprintln!("wrote {}", out.path().display());
+        stderr_line!("wrote {}", out.path().display());
     }
     match cfg.format {
         PlanFormat::Json if cfg.out.is_none() || cfg.format_given => print_stdout(&text),

@@ -99,6 +99,8 @@ impl SolveConfig {
             }
             None => None,
         };
+        // compared as files (canonical folder + name), before any solving
+        OutputFile::check_distinct(out.iter().chain(picture.as_ref().map(|p| &p.file)))?;
         let collision = collision_setup(args, &robot)?;
         // one rule for every command: stdout does not depend on being a terminal
         let stdout = match (args.format, &out) {

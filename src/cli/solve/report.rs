@@ -21,7 +21,7 @@ pub(crate) fn emit(config: &SolveConfig, outcomes: &[PoseOutcome]) -> Result<()>
     let json = serde_json::to_string_pretty(&results)? + "\n";
     if let Some(out) = &config.out {
         out.write(json.as_bytes())?;
-        eprintln!("wrote {}", out.path().display());
+        stderr_line!("wrote {}", out.path().display());
     }
     if let Some(request) = &config.picture {
         let k = request.pose;
@@ -31,7 +31,7 @@ pub(crate) fn emit(config: &SolveConfig, outcomes: &[PoseOutcome]) -> Result<()>
             PictureFormat::Png => picture::svg_to_png(&svg)?,
         };
         request.file.write(&bytes)?;
-        eprintln!("wrote {}", request.file.path().display());
+        stderr_line!("wrote {}", request.file.path().display());
     }
     match config.stdout {
         Stdout::Table => print_stdout(&table(config, &results, outcomes)),
