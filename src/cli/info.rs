@@ -8,7 +8,29 @@ use clap::Args;
 use serde_json::json;
 
 use super::common::{ChainArgs, Format, fixed, load_robot, print_stdout};
+use modik_analytic::Analytic;
 use modik_kinematics::Chain;
+
+/// Lock value for the one-lock classification of redundant chains: generic (0 often makes
+/// two axes line up, which is a different, special family), clamped into the limits.
+const GENERIC_LOCK: f64 = 0.5;
+
+/// For a 7-DOF chain, the family with each joint locked at a generic value.
+fn one_lock_families(chain: &Chain) -> Vec<(String, Option<&'static str>)> {
+    if chain.dof() != 7 {
+        return Vec::new();
+    }
+    chain
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let v = GENERIC_LOCK.clamp(j.lower, j.upper);
+            let family = Analytic::try_new(chain, &[(i, v)]).map(|a| a.family().name());
+            (j.name.clone(), family)
+        })
+        .collect()
+}
 
 /// Arguments of `modik info`.
 #[derive(Debug, Args)]
@@ -29,9 +51,18 @@ fn info_json(chain: &Chain) -> serde_json::Value {
                    "lower": j.lower, "upper": j.upper, "child": j.child_link})
         })
         .collect();
+    let analytic = match Analytic::new(chain, &[]) {
+        Ok(a) => json!({"family": a.family().name(), "reversed": a.reversed(),
+                        "description": a.describe()}),
+        Err(e) => json!({"family": null, "reason": e.to_string()}),
+    };
+    let locked: Vec<_> = one_lock_families(chain)
+        .into_iter()
+        .map(|(joint, family)| json!({"joint": joint, "lock": GENERIC_LOCK, "family": family}))
+        .collect();
     json!({"robot": chain.name(), "base": chain.base_link(), "tip": chain.tip_link(),
            "dof": chain.dof(), "joints": joints, "link_lengths": chain.link_lengths(),
-           "lambda_kc": chain.lambda_kc()})
+           "lambda_kc": chain.lambda_kc(), "analytic": analytic, "analytic_one_lock": locked})
 }
 
 /// One row per joint; "link" is the segment from the previous joint origin (the base origin
@@ -116,6 +147,22 @@ fn info_text(chain: &Chain, path: &std::path::Path) -> String {
         fixed(lengths[chain.dof()], 4),
         fixed(chain.lambda_kc(), 4)
     );
+    let _ = match Analytic::new(chain, &[]) {
+        Ok(a) => writeln!(s, "analytic IK: {}", a.describe()),
+        Err(e) => writeln!(s, "analytic IK: none ({e}); solve uses the numeric path"),
+    };
+    let locked = one_lock_families(chain);
+    if !locked.is_empty() {
+        let list: Vec<String> = locked
+            .iter()
+            .map(|(joint, family)| format!("{joint}: {}", family.unwrap_or("none")))
+            .collect();
+        let _ = writeln!(
+            s,
+            "analytic IK with one joint locked (at {GENERIC_LOCK} rad): {}",
+            list.join(", ")
+        );
+    }
     s
 }
 

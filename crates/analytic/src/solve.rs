@@ -91,11 +91,27 @@ impl<'a> Analytic<'a> {
         Analytic::with_tolerance(chain, locks, &Tolerance::default())
     }
 
+    /// [`Analytic::new`] that only says whether the chain decomposes: no reason text is
+    /// built, so the cheap check for callers that fall back to a numeric solver.
+    #[must_use]
+    pub fn try_new(chain: &'a Chain, locks: &[(usize, Real)]) -> Option<Analytic<'a>> {
+        Analytic::build(chain, locks, &Tolerance::default(), false).ok()
+    }
+
     /// [`Analytic::new`] with explicit classification tolerances.
     pub fn with_tolerance(
         chain: &'a Chain,
         locks: &[(usize, Real)],
         tol: &Tolerance,
+    ) -> Result<Analytic<'a>> {
+        Analytic::build(chain, locks, tol, true)
+    }
+
+    fn build(
+        chain: &'a Chain,
+        locks: &[(usize, Real)],
+        tol: &Tolerance,
+        explain: bool,
     ) -> Result<Analytic<'a>> {
         let dof = chain.dof();
         let mut template = vec![0.0; dof];
@@ -122,7 +138,11 @@ impl<'a> Analytic<'a> {
         }
         let Some(plan) = classify::classify(&poe.screws, tol) else {
             return Err(Error::NotDecomposable {
-                reason: classify::explain(&poe.screws, tol),
+                reason: if explain {
+                    classify::explain(&poe.screws, tol)
+                } else {
+                    String::new()
+                },
             });
         };
         let mut screws = poe.screws;
