@@ -317,6 +317,9 @@ pub(crate) struct PoseResult {
     /// Present when something about the pose needs saying, e.g. it looks out of reach.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub(crate) note: Option<String>,
+    /// How the solutions were found: `"numeric"` or `"analytic:<family>"`.
+    #[serde(default)]
+    pub(crate) method: String,
     /// The paper's run statistics.
     pub(crate) stats: StatsRecord,
 }

@@ -356,6 +356,7 @@ impl<'a, 'o> Collector<'a, 'o> {
         }
         SolutionSet {
             continuum: self.problem.is_redundant() || !families.is_empty(),
+            method: "numeric".to_string(),
             solutions: self.solutions,
             local_optima: self.local,
             notes: self.notes,

@@ -63,6 +63,12 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// `--mode analytic` on a chain that fits no closed-form family.
+    #[error("no analytic solution: {reason}")]
+    NotDecomposable {
+        /// What the classification found.
+        reason: String,
+    },
     /// A kinematics error (wrapped).
     #[error(transparent)]
     Kinematics(#[from] modik_kinematics::Error),

@@ -321,6 +321,9 @@ pub struct FastParams {
     /// that reaches it. For time-bounded solves and the benchmark's equal-budget
     /// comparison (default: None).
     pub max_fk_evaluations: Option<u64>,
+    /// Take the closed-form path when the chain decomposes (modik-analytic); `false` runs
+    /// the numeric completion on every chain, e.g. to compare the two (default: true).
+    pub analytic: bool,
 }
 
 impl FastParams {
@@ -373,6 +376,7 @@ impl Default for FastParams {
             min_starts: 64,
             max_starts: 600,
             max_fk_evaluations: None,
+            analytic: true,
         }
     }
 }
@@ -390,6 +394,9 @@ pub enum Mode {
     Fast,
     /// Refinement from uniformly random starts only: the baseline.
     Multistart,
+    /// The closed-form path only (`modik-analytic`); an error when the chain does not
+    /// decompose. [`Mode::Fast`] takes the same path whenever it can.
+    Analytic,
 }
 
 impl Mode {
@@ -400,6 +407,7 @@ impl Mode {
             Mode::Paper => "paper",
             Mode::Fast => "fast",
             Mode::Multistart => "multistart",
+            Mode::Analytic => "analytic",
         }
     }
 }
@@ -431,7 +439,7 @@ impl SolveOptions {
         match self.mode {
             Mode::Paper => true,
             Mode::Fast => self.fast.generations > 0,
-            Mode::Multistart => false,
+            Mode::Multistart | Mode::Analytic => false,
         }
     }
 

@@ -82,6 +82,8 @@ pub struct SolutionSet {
     /// What a user should know about this set, one sentence each (e.g. a GA size that was
     /// capped, a singular family).
     pub notes: Vec<String>,
+    /// How the solutions were found: `"numeric"` or `"analytic:<family>"`.
+    pub method: String,
     /// Run statistics.
     pub stats: RunStats,
 }

@@ -50,12 +50,25 @@ pub fn solve_with<O: Observe>(
         ga_params.validate()?;
         out.notes.extend(capped);
     }
+    let mut analytic = None;
     match opts.mode {
         Mode::Paper => run_paper(problem, ga_params, opts, &mut out),
-        Mode::Fast => run_fast(problem, ga_params, opts, &mut out),
+        Mode::Fast => {
+            if opts.fast.analytic {
+                analytic = crate::analytic::run(problem, opts, &mut out, false)?;
+            }
+            if analytic.is_none() {
+                run_fast(problem, ga_params, opts, &mut out);
+            }
+        }
         Mode::Multistart => run_multistart(problem, opts, &mut out),
+        Mode::Analytic => analytic = crate::analytic::run(problem, opts, &mut out, true)?,
     }
     let mut set = out.finish();
+    if let Some(a) = analytic {
+        set.method = a.method;
+        set.continuum |= a.continuum;
+    }
     set.stats.seconds = start.elapsed().as_secs_f64();
     Ok(set)
 }

@@ -103,12 +103,16 @@ pub(crate) struct SolveArgs {
 /// `--mode` values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub(crate) enum ModeArg {
-    /// Small GA, early refinement, restarts until nothing new appears (default).
+    /// Closed form when the chain decomposes, else refinement restarts until nothing new
+    /// appears (default).
     Fast,
     /// The paper's algorithm with Table V parameters.
     Paper,
     /// Refinement from random starts only (baseline).
     Multistart,
+    /// Closed form only: an error naming the reason when the chain does not decompose
+    /// (fast mode takes the closed form by itself whenever the chain decomposes).
+    Analytic,
 }
 
 impl From<ModeArg> for Mode {
@@ -117,6 +121,7 @@ impl From<ModeArg> for Mode {
             ModeArg::Fast => Mode::Fast,
             ModeArg::Paper => Mode::Paper,
             ModeArg::Multistart => Mode::Multistart,
+            ModeArg::Analytic => Mode::Analytic,
         }
     }
 }

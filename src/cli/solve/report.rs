@@ -120,6 +120,7 @@ fn results(config: &SolveConfig, outcomes: &[PoseOutcome]) -> Results {
                     local_optima: set.local_optima.iter().map(SolutionRecord::from).collect(),
                     continuum: set.continuum,
                     note: pose_note(chain, outcome),
+                    method: set.method.clone(),
                     stats: StatsRecord::from(&set.stats),
                 }
             })
@@ -316,7 +317,13 @@ fn table(config: &SolveConfig, results: &Results, outcomes: &[PoseOutcome]) -> S
     };
     for (pose, outcome) in results.poses.iter().zip(outcomes) {
         let job = &outcome.target;
-        let _ = writeln!(s, "\npose {}: {}", pose.index, describe_target(job));
+        let _ = writeln!(
+            s,
+            "\npose {}: {}  [{}]",
+            pose.index,
+            describe_target(job),
+            pose.method
+        );
         if !job.locks.is_empty() {
             let locks: Vec<String> = job
                 .locks
@@ -337,7 +344,9 @@ fn table(config: &SolveConfig, results: &Results, outcomes: &[PoseOutcome]) -> S
             s,
             "  {n} solution{}{}",
             if n == 1 { "" } else { "s" },
-            if pose.continuum {
+            if pose.continuum && !outcome.set.notes.is_empty() {
+                " (samples of a continuum, see the note)"
+            } else if pose.continuum {
                 " (samples of a continuum: more free joints than task constraints)"
             } else {
                 ""

@@ -1,0 +1,273 @@
+//! The analytic path against the ground truth and against the numeric fast mode.
+
+mod common;
+
+use modik_cases::compare;
+use modik_kinematics::Chain;
+use modik_solver::{
+    Error, Mode, Problem, RefineParams, Refiner, SolutionSet, SolveOptions, same_configuration,
+    solve,
+};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+fn analytic() -> SolveOptions {
+    SolveOptions {
+        mode: Mode::Analytic,
+        ..SolveOptions::default()
+    }
+}
+
+fn numeric() -> SolveOptions {
+    let mut o = SolveOptions::default();
+    o.fast.analytic = false;
+    o
+}
+
+fn load(rel: &str) -> Chain {
+    let path = format!("{}/../../{rel}", env!("CARGO_MANIFEST_DIR"));
+    let urdf = std::fs::read_to_string(&path).unwrap();
+    Chain::from_urdf_str(&urdf, None, None).unwrap()
+}
+
+fn problem<'a>(chain: &'a Chain, q: &[f64], locks: &[(usize, f64)]) -> Problem<'a> {
+    let mut p = Problem::new(chain, chain.fk(q).unwrap()).unwrap();
+    for &(i, v) in locks {
+        p = p.with_lock(&chain.joints()[i].name, v).unwrap();
+    }
+    p
+}
+
+#[test]
+fn ground_truth_recall_is_one() {
+    for (robot, family) in [
+        ("puma560", "analytic:spherical-wrist+2-parallel"),
+        ("ur5", "analytic:3-parallel+2-intersecting"),
+        ("arm4", "analytic:4r-1+3-parallel"),
+    ] {
+        let (cases, chain) = common::load(robot);
+        let (mut hit, mut total, mut extra) = (0, 0, 0);
+        for pose in &cases.poses {
+            let target = pose.target();
+            let set = solve(&Problem::new(&chain, target).unwrap(), &analytic()).unwrap();
+            assert_eq!(set.method, family);
+            assert!(!set.continuum, "{robot} pose {}", pose.index);
+            for s in &set.solutions {
+                let e = modik_kinematics::pose_error(&target, &chain.fk(&s.q).unwrap());
+                assert!(e.position <= 1e-9 && e.orientation <= 1e-9, "{e:?}");
+                assert!(chain.within_limits(&s.q, 1e-12));
+            }
+            let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
+            let m = compare(chain.joints(), &pose.solutions, &found);
+            hit += m.matched;
+            total += pose.solutions.len();
+            extra += found.len() - m.matched;
+            if !pose.reachable {
+                assert!(
+                    found.is_empty(),
+                    "{robot} pose {} is unreachable",
+                    pose.index
+                );
+            }
+        }
+        eprintln!("{robot}: recall {hit}/{total}, extra {extra}");
+        assert_eq!(hit, total, "{robot}: recall below 1");
+        assert_eq!(extra, 0, "{robot}: solutions not in the ground truth");
+    }
+}
+
+/// Analytic and numeric solution sets of `n` random reachable poses: every numeric
+/// solution, Newton-polished to 1e-12 (near a singular pose the numeric acceptance at 1e-6
+/// takes points up to 1e-2 rad from the root, issue 9), is an analytic one. Returns
+/// (analytic solutions, analytic solutions the numeric mode missed, numeric points that
+/// polish onto no root).
+fn cross_check(
+    chain: &Chain,
+    locks: &[(usize, f64)],
+    n: usize,
+    seed: u64,
+) -> (usize, usize, usize) {
+    let poses: Vec<Vec<f64>> = {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..n)
+            .map(|_| {
+                let mut q: Vec<f64> = chain
+                    .joints()
+                    .iter()
+                    .map(|j| rng.random_range(j.lower..=j.upper))
+                    .collect();
+                for &(i, v) in locks {
+                    q[i] = v;
+                }
+                q
+            })
+            .collect()
+    };
+    let joints = chain.joints();
+    let same = |a: &[f64], b: &[f64]| same_configuration(joints, a, b, 1e-4, 1e-6);
+    let results: Vec<(usize, usize, usize)> = poses
+        .par_iter()
+        .map(|q| {
+            let p = problem(chain, q, locks);
+            let a: SolutionSet = solve(&p, &analytic()).unwrap();
+            let num: SolutionSet = solve(&p, &numeric()).unwrap();
+            assert_eq!(num.method, "numeric");
+            assert!(
+                a.solutions.iter().any(|s| same(&s.q, q)),
+                "{}: generating vector {q:?} not among the analytic solutions",
+                chain.name()
+            );
+            let tight = RefineParams {
+                position_tol: 1e-12,
+                orientation_tol: 1e-12,
+                ..RefineParams::default()
+            };
+            let mut refiner = Refiner::new(&p);
+            let mut full = p.full_buffer();
+            // a numeric point the polish cannot bring to 1e-12 is no root at all (issue 9's
+            // spurious near-singular points): counted, not matched
+            let mut spurious = 0;
+            let mut polished: Vec<Vec<f64>> = Vec::new();
+            for s in &num.solutions {
+                let r = refiner.polish(&p, &p.gather(&s.q), &tight);
+                if !r.converged {
+                    spurious += 1;
+                    continue;
+                }
+                p.scatter(&r.x, &mut full);
+                polished.push(full.clone());
+            }
+            for s in &polished {
+                assert!(
+                    a.solutions.iter().any(|t| same(s, &t.q)),
+                    "{}: numeric solution {:?} of FK({q:?}) missing from the analytic set",
+                    chain.name(),
+                    s
+                );
+            }
+            let missed = a
+                .solutions
+                .iter()
+                .filter(|s| !polished.iter().any(|t| same(&s.q, t)))
+                .count();
+            (a.solutions.len(), missed, spurious)
+        })
+        .collect();
+    let total = results.iter().map(|r| r.0).sum();
+    let missed = results.iter().map(|r| r.1).sum();
+    let spurious = results.iter().map(|r| r.2).sum();
+    (total, missed, spurious)
+}
+
+#[test]
+fn analytic_and_numeric_sets_agree_on_random_poses() {
+    let iiwa = load("tests/data/robots/iiwa14.urdf");
+    let canadarm = load("assemblies/canadarm2_like.urdf");
+    let robots: Vec<(String, Chain, Vec<(usize, f64)>, usize)> = vec![
+        ("puma560".into(), common::load("puma560").1, vec![], 600),
+        ("ur5".into(), common::load("ur5").1, vec![], 600),
+        ("arm4".into(), common::load("arm4").1, vec![], 300),
+        ("iiwa14 (joint 3 locked)".into(), iiwa, vec![(2, 0.4)], 400),
+        (
+            "puma_like".into(),
+            load("assemblies/puma_like.urdf"),
+            vec![],
+            300,
+        ),
+        (
+            "spatial4".into(),
+            load("assemblies/spatial4.urdf"),
+            vec![],
+            300,
+        ),
+        (
+            "canadarm2_like (j1 locked)".into(),
+            canadarm,
+            vec![(0, 0.5)],
+            300,
+        ),
+    ];
+    for (name, chain, locks, n) in &robots {
+        let (total, missed, spurious) = cross_check(chain, locks, *n, 12);
+        eprintln!(
+            "{name}: {n} poses, {total} analytic solutions; numeric fast missed {missed}, \
+             returned {spurious} points that are no root"
+        );
+        // numeric fast mode's own recall on random (sometimes near-singular) poses
+        assert!(
+            missed as f64 <= 0.01 * total as f64,
+            "{name}: numeric missed {missed} of {total}"
+        );
+    }
+}
+
+#[test]
+fn fast_mode_takes_the_analytic_path_when_it_can() {
+    let (_, puma) = common::load("puma560");
+    let p = problem(&puma, &[0.3, -0.5, 0.4, 1.0, 0.6, -0.2], &[]);
+    let set = solve(&p, &SolveOptions::default()).unwrap();
+    assert_eq!(set.method, "analytic:spherical-wrist+2-parallel");
+    assert_eq!(set.solutions.len(), 8);
+    let (_, gen6r) = common::load("gen6r");
+    let p = problem(&gen6r, &[0.3, -0.5, 0.4, 1.0, 0.6, -0.2], &[]);
+    assert_eq!(
+        solve(&p, &SolveOptions::default()).unwrap().method,
+        "numeric"
+    );
+    match solve(&p, &analytic()) {
+        Err(Error::NotDecomposable { reason }) => {
+            assert!(reason.contains("general 6R"), "{reason}")
+        }
+        other => panic!("expected NotDecomposable, got {other:?}"),
+    }
+}
+
+/// Issue 9's UR5 example: the wrist exactly singular (q5 = 0) is a continuum, flagged with
+/// the aligned joints named; every sample is a solution.
+#[test]
+fn singular_wrist_is_a_flagged_continuum() {
+    let (_, ur5) = common::load("ur5");
+    let q = [0.3, -1.0, 1.2, -0.5, 0.0, 0.7];
+    let p = problem(&ur5, &q, &[]);
+    let set = solve(&p, &analytic()).unwrap();
+    assert!(set.continuum);
+    assert!(
+        set.notes.iter().any(|n| n.contains("aligned")),
+        "{:?}",
+        set.notes
+    );
+    assert!(set.solutions.len() > 8, "{}", set.solutions.len());
+    // 1e-4 from the singularity the set is discrete again: the 8 branches
+    let q = [0.3, -1.0, 1.2, -0.5, 1e-4, 0.7];
+    let set = solve(&problem(&ur5, &q, &[]), &analytic()).unwrap();
+    assert!(!set.continuum);
+    let joints = ur5.joints();
+    assert!(
+        set.solutions
+            .iter()
+            .any(|s| same_configuration(joints, &s.q, &q, 1e-6, 1e-9))
+    );
+}
+
+#[test]
+fn same_result_for_any_thread_count() {
+    let (cases, chain) = common::load("ur5");
+    let targets: Vec<_> = cases.poses.iter().map(|p| p.target()).collect();
+    let run = |threads: usize| -> Vec<Vec<Vec<f64>>> {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                targets
+                    .par_iter()
+                    .map(|t| {
+                        let set = solve(&Problem::new(&chain, *t).unwrap(), &analytic()).unwrap();
+                        set.solutions.into_iter().map(|s| s.q).collect()
+                    })
+                    .collect()
+            })
+    };
+    assert_eq!(run(1), run(2));
+}
