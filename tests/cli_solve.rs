@@ -32,6 +32,7 @@ struct PoseResult {
     continuum: Option<bool>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     note: Option<String>,
+    method: String,
     stats: Stats,
 }
 

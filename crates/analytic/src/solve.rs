@@ -326,25 +326,44 @@ impl Polish {
             for (c, &i) in free.iter().enumerate() {
                 j.set_column(c, &self.jac.column(i));
             }
-            let step = if free.len() == 6 {
+            // Newton where the Jacobian is regular; near a singularity (or with fewer than 6
+            // free joints) a truncated-SVD Gauss–Newton step, which does not overshoot
+            // along the near-null direction
+            let newton = if free.len() == 6 {
                 j.lu().solve(&r)
             } else {
                 None
-            }
-            .or_else(|| j.svd(true, true).solve(&r, 1e-12).ok());
-            let Some(step) = step else { break };
-            let before: Vec<Real> = free.iter().map(|&i| q[i]).collect();
-            for (c, &i) in free.iter().enumerate() {
-                q[i] += step[c];
-            }
-            let trial = chain.fk_unchecked(q);
-            let e = pose_error(target, &trial);
-            if e.position + e.orientation >= err.position + err.orientation {
-                for (&i, v) in free.iter().zip(before) {
+            };
+            let svd = || {
+                let svd = j.svd(true, true);
+                let cut = 1e-10 * svd.singular_values.max();
+                svd.solve(&r, cut).ok()
+            };
+            let mut improved = None;
+            for step in [newton, None] {
+                let Some(step) = step.or_else(svd) else { break };
+                let mut trial_q = [0.0; 6];
+                for (c, &i) in free.iter().enumerate() {
+                    trial_q[c] = q[i] + step[c];
+                }
+                let saved: Vec<Real> = free.iter().map(|&i| q[i]).collect();
+                for (c, &i) in free.iter().enumerate() {
+                    q[i] = trial_q[c];
+                }
+                let trial = chain.fk_unchecked(q);
+                let e = pose_error(target, &trial);
+                if e.position + e.orientation < err.position + err.orientation {
+                    improved = Some((trial, e));
+                    break;
+                }
+                for (&i, v) in free.iter().zip(saved) {
                     q[i] = v;
                 }
-                break;
+                if newton.is_none() {
+                    break;
+                }
             }
+            let Some((trial, e)) = improved else { break };
             pose = trial;
             err = e;
             steps += 1;

@@ -1,7 +1,9 @@
 //! The analytic path inside a solve: [`Mode::Fast`](crate::Mode::Fast) takes it when the
 //! (reduced) chain decomposes into closed-form subproblems (`modik-analytic`),
 //! [`Mode::Analytic`](crate::Mode::Analytic) always. Its solutions go through the same
-//! collector as refinement results: limits mapping, FK acceptance, deduplication.
+//! collector as refinement results: limits mapping, FK acceptance, deduplication. When it
+//! finds none (an unreachable target), fast mode runs the numeric search, which reports the
+//! closest local optima; analytic mode reports none.
 
 use modik_analytic::{Analytic, Options};
 
@@ -18,6 +20,8 @@ pub(crate) struct Outcome {
     /// Whether a degenerate subproblem made the solution set a continuum (the reason is
     /// in the collector's notes).
     pub(crate) continuum: bool,
+    /// Solutions found (before limits mapping).
+    pub(crate) solutions: usize,
 }
 
 /// Solves `problem` in closed form into `out`; `Ok(None)` when the chain does not decompose
@@ -77,5 +81,6 @@ pub(crate) fn run(
     Ok(Some(Outcome {
         method: format!("analytic:{}", analytic.family().name()),
         continuum,
+        solutions: set.solutions.len(),
     }))
 }

@@ -57,7 +57,10 @@ pub fn solve_with<O: Observe>(
             if opts.fast.analytic {
                 analytic = crate::analytic::run(problem, opts, &mut out, false)?;
             }
-            if analytic.is_none() {
+            // no closed-form solution: the target is out of reach, and the numeric search
+            // finds the closest local optima to report
+            if analytic.as_ref().is_none_or(|a| a.solutions == 0) {
+                analytic = None;
                 run_fast(problem, ga_params, opts, &mut out);
             }
         }

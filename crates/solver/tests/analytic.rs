@@ -164,7 +164,9 @@ fn cross_check(
 fn analytic_and_numeric_sets_agree_on_random_poses() {
     let iiwa = load("tests/data/robots/iiwa14.urdf");
     let canadarm = load("assemblies/canadarm2_like.urdf");
-    let robots: Vec<(String, Chain, Vec<(usize, f64)>, usize)> = vec![
+    // name, chain, locks, poses
+    type Case = (String, Chain, Vec<(usize, f64)>, usize);
+    let robots: Vec<Case> = vec![
         ("puma560".into(), common::load("puma560").1, vec![], 600),
         ("ur5".into(), common::load("ur5").1, vec![], 600),
         ("arm4".into(), common::load("arm4").1, vec![], 300),

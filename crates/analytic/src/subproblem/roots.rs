@@ -10,9 +10,14 @@ use arrayvec::ArrayVec;
 
 use crate::Real;
 
-/// A critical point `c` counts as a (double or least-squares) root when
-/// `|p(c)| ≤ TANGENT·Σ|aᵢ|·|c|ⁱ`.
+/// A critical point `c` where the polynomial just misses zero counts as a least-squares
+/// root when `|p(c)| ≤ TANGENT·Σ|aᵢ|·|c|ⁱ` (its neighbours have the same sign: a tangency
+/// rounding pushed off). Where `p(c)` has the other sign, the two nearby roots are real and
+/// both are bracketed.
 const TANGENT: Real = 1e-9;
+/// Below this share of the terms' size `p(c)` is rounding noise: a double root, reported
+/// once, whatever its sign.
+const ROUNDING: Real = 1e-14;
 
 /// One real root.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -115,17 +120,23 @@ pub fn poly_roots(a: &[Real]) -> ArrayVec<Root, 4> {
         }
     }
     points.push(bound);
-    // values at the points; a critical point that passes the tangency test counts as 0, so
-    // rounding on either side of a double root cannot add two more roots beside it
+    // values at the points; a critical point at a double root counts as 0, so rounding on
+    // either side of it cannot add two more roots beside it
     let mut values: ArrayVec<Real, 6> = ArrayVec::new();
     let last = points.len() - 1;
-    for (i, &x) in points.iter().enumerate() {
-        let (f, _) = eval(a, x);
-        let tangent = i > 0 && i < last && f.abs() <= TANGENT * magnitude(a, x);
-        if tangent {
+    for &x in points.iter() {
+        values.push(eval(a, x).0);
+    }
+    for i in 1..last {
+        let (f, x) = (values[i], points[i]);
+        let size = magnitude(a, x);
+        let (before, after) = (values[i - 1], values[i + 1]);
+        let near_miss =
+            (f > 0.0 && before > 0.0 && after > 0.0) || (f < 0.0 && before < 0.0 && after < 0.0);
+        if f.abs() <= ROUNDING * size || (near_miss && f.abs() <= TANGENT * size) {
             push_distinct(&mut out, x, true);
+            values[i] = 0.0;
         }
-        values.push(if tangent { 0.0 } else { f });
     }
     for i in 0..last {
         let (fa, fb) = (values[i], values[i + 1]);

@@ -46,6 +46,18 @@ pub fn sp6_linear(a: &Matrix2x4<Real>, b: &Vector2<Real>) -> Solutions<[Real; 2]
     }
     let a1: Matrix2<Real> = a.fixed_columns::<2>(0).into_owned();
     let a2: Matrix2<Real> = a.fixed_columns::<2>(2).into_owned();
+    // a row in one angle only (UR5: the position row without joint 5) decouples the system;
+    // solving it directly keeps a near-double root of that angle exact instead of squaring
+    // it into a near-double root of the quartic
+    const ABSENT: Real = 1e-13;
+    for r in 0..2 {
+        if a2.row(r).norm() <= ABSENT && a1.row(r).norm() > ABSENT {
+            return decoupled(&a1, &a2, &b, r, false);
+        }
+        if a1.row(r).norm() <= ABSENT && a2.row(r).norm() > ABSENT {
+            return decoupled(&a2, &a1, &b, r, true);
+        }
+    }
     let d1 = a1.determinant().abs();
     let d2 = a2.determinant().abs();
     const WELL_POSED: Real = 1e-8;
@@ -100,6 +112,49 @@ fn eliminate(
     }
     if out.values.is_empty() {
         out.kind = Kind::LeastSquares;
+    }
+    out
+}
+
+/// Row `r` involves the angle of `one` only: trig1 for it, then the other row for the other
+/// angle (`swapped`: `one` belongs to θ2).
+fn decoupled(
+    one: &Matrix2<Real>,
+    other: &Matrix2<Real>,
+    b: &Vector2<Real>,
+    r: usize,
+    swapped: bool,
+) -> Solutions<[Real; 2], 4> {
+    let k = 1 - r;
+    let order = |x: Real, y: Real| if swapped { [y, x] } else { [x, y] };
+    let first = trig1(one[(r, 0)], one[(r, 1)], b[r], 1.0);
+    let mut out = Solutions::new(Kind::Exact);
+    let free_first = matches!(first.kind, Kind::Infinite { .. });
+    if first.kind == Kind::LeastSquares {
+        out.kind = Kind::LeastSquares;
+    }
+    if free_first {
+        out.kind = Kind::Infinite {
+            free: u8::from(swapped),
+        };
+    }
+    for &t in &first.values {
+        let rhs = b[k] - one[(k, 0)] * t.sin() - one[(k, 1)] * t.cos();
+        let s = trig1(other[(k, 0)], other[(k, 1)], rhs, 1.0);
+        match s.kind {
+            Kind::LeastSquares if !free_first => out.kind = Kind::LeastSquares,
+            Kind::Infinite { .. } if !free_first => {
+                out.kind = Kind::Infinite {
+                    free: u8::from(!swapped),
+                };
+            }
+            _ => {}
+        }
+        for &t2 in &s.values {
+            if !out.values.is_full() {
+                out.values.push(order(t, t2));
+            }
+        }
     }
     out
 }
