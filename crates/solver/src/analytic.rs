@@ -2,10 +2,12 @@
 //! (reduced) chain decomposes into closed-form subproblems (`modik-analytic`),
 //! [`Mode::Analytic`](crate::Mode::Analytic) always. Its solutions go through the same
 //! collector as refinement results: limits mapping, FK acceptance, deduplication. When it
-//! finds none (an unreachable target), fast mode runs the numeric search, which reports the
-//! closest local optima; analytic mode reports none.
+//! finds none (an unreachable target) or a continuum (an exactly singular pose), fast mode
+//! runs the numeric search instead, which reports the closest local optima or traces and
+//! names the singular family (issue 9); analytic mode reports what the closed form found:
+//! nothing, or samples of the continuum with the degenerate joints named.
 
-use modik_analytic::{Analytic, Options};
+use modik_analytic::{Analytic, AnalyticSet, Options};
 
 use crate::collect::Collector;
 use crate::error::{Error, Result};
@@ -13,25 +15,31 @@ use crate::params::SolveOptions;
 use crate::problem::Problem;
 use crate::refine::Refined;
 
-/// What the analytic path did.
+/// The closed-form answer of one pose, before it enters the collector.
+pub(crate) struct Answer {
+    /// `"analytic:<family>"`.
+    pub(crate) method: String,
+    /// Why the solution set is a continuum, when a subproblem was degenerate.
+    pub(crate) continuum: Option<String>,
+    /// Polished, FK-checked, distinct solutions (not yet mapped into the limits).
+    pub(crate) set: AnalyticSet,
+}
+
+/// What the analytic path contributed to a solve.
 pub(crate) struct Outcome {
     /// `"analytic:<family>"`.
     pub(crate) method: String,
-    /// Whether a degenerate subproblem made the solution set a continuum (the reason is
-    /// in the collector's notes).
+    /// Whether a degenerate subproblem made the set a continuum (the reason is a note).
     pub(crate) continuum: bool,
-    /// Solutions found (before limits mapping).
-    pub(crate) solutions: usize,
 }
 
-/// Solves `problem` in closed form into `out`; `Ok(None)` when the chain does not decompose
-/// and the caller may fall back to a numeric mode, an error naming the reason when `forced`.
+/// Solves `problem` in closed form; `Ok(None)` when the chain does not decompose and the
+/// caller may fall back to a numeric mode, an error naming the reason when `forced`.
 pub(crate) fn run(
     problem: &Problem<'_>,
     opts: &SolveOptions,
-    out: &mut Collector<'_, '_>,
     forced: bool,
-) -> Result<Option<Outcome>> {
+) -> Result<Option<Answer>> {
     let not = |reason: String| {
         if forced {
             Err(Error::NotDecomposable { reason })
@@ -59,28 +67,45 @@ pub(crate) fn run(
         orientation_tol: opts.refine.orientation_tol,
         same_angle: opts.refine.same_angle,
     };
-    let set = analytic
-        .solve(problem.target(), &options)
-        .map_err(|e| Error::NotDecomposable {
-            reason: e.to_string(),
-        })?;
-    for s in &set.solutions {
-        out.add(&Refined {
-            x: problem.gather(&s.q),
-            error: s.error,
-            converged: true,
-            duplicate_of: None,
-            abandoned: false,
-            fk_evals: 1 + s.polish_steps as u64,
-        });
-    }
-    // rejected least-squares candidates cost one FK check each
-    out.stats.fk_evaluations += set.rejected as u64;
-    let continuum = set.continuum.is_some();
-    out.notes.extend(set.continuum);
-    Ok(Some(Outcome {
+    let mut set =
+        analytic
+            .solve(problem.target(), &options)
+            .map_err(|e| Error::NotDecomposable {
+                reason: e.to_string(),
+            })?;
+    Ok(Some(Answer {
         method: format!("analytic:{}", analytic.family().name()),
-        continuum,
-        solutions: set.solutions.len(),
+        continuum: set.continuum.take(),
+        set,
     }))
+}
+
+impl Answer {
+    /// Whether the answer is one fast mode keeps: solutions, and no continuum (singular
+    /// families are traced and sampled by the numeric path, issue 9).
+    pub(crate) fn is_regular(&self) -> bool {
+        !self.set.solutions.is_empty() && self.continuum.is_none()
+    }
+
+    /// Puts the solutions into the collector like refinement results.
+    pub(crate) fn collect(self, problem: &Problem<'_>, out: &mut Collector<'_, '_>) -> Outcome {
+        for s in &self.set.solutions {
+            out.add(&Refined {
+                x: problem.gather(&s.q),
+                error: s.error,
+                converged: true,
+                duplicate_of: None,
+                abandoned: false,
+                fk_evals: 1 + s.polish_steps as u64,
+            });
+        }
+        // rejected least-squares candidates cost one FK check each
+        out.stats.fk_evaluations += self.set.rejected as u64;
+        let continuum = self.continuum.is_some();
+        out.notes.extend(self.continuum);
+        Outcome {
+            method: self.method,
+            continuum,
+        }
+    }
 }

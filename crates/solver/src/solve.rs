@@ -54,18 +54,22 @@ pub fn solve_with<O: Observe>(
     match opts.mode {
         Mode::Paper => run_paper(problem, ga_params, opts, &mut out),
         Mode::Fast => {
-            if opts.fast.analytic {
-                analytic = crate::analytic::run(problem, opts, &mut out, false)?;
-            }
-            // no closed-form solution: the target is out of reach, and the numeric search
-            // finds the closest local optima to report
-            if analytic.as_ref().is_none_or(|a| a.solutions == 0) {
-                analytic = None;
-                run_fast(problem, ga_params, opts, &mut out);
+            let answer = match opts.fast.analytic {
+                true => crate::analytic::run(problem, opts, false)?,
+                false => None,
+            };
+            // no closed-form solution (out of reach) or a continuum: the numeric search
+            // reports the closest local optima or traces the singular family
+            match answer.filter(|a| a.is_regular()) {
+                Some(a) => analytic = Some(a.collect(problem, &mut out)),
+                None => run_fast(problem, ga_params, opts, &mut out),
             }
         }
         Mode::Multistart => run_multistart(problem, opts, &mut out),
-        Mode::Analytic => analytic = crate::analytic::run(problem, opts, &mut out, true)?,
+        Mode::Analytic => {
+            analytic =
+                crate::analytic::run(problem, opts, true)?.map(|a| a.collect(problem, &mut out));
+        }
     }
     let mut set = out.finish();
     if let Some(a) = analytic {

@@ -317,13 +317,8 @@ fn table(config: &SolveConfig, results: &Results, outcomes: &[PoseOutcome]) -> S
     };
     for (pose, outcome) in results.poses.iter().zip(outcomes) {
         let job = &outcome.target;
-        let _ = writeln!(
-            s,
-            "\npose {}: {}  [{}]",
-            pose.index,
-            describe_target(job),
-            pose.method
-        );
+        let _ = writeln!(s, "\npose {}: {}", pose.index, describe_target(job));
+        let _ = writeln!(s, "  method: {}", pose.method);
         if !job.locks.is_empty() {
             let locks: Vec<String> = job
                 .locks
