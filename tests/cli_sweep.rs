@@ -84,6 +84,10 @@ fn swept_counts_equal_modik_solve_on_the_exported_urdfs() {
         "--top".into(),
         "5".into(),
     ]);
+    // the collision flags are the ones of `modik solve` (one clap group): the same values
+    // must give the same counts
+    let collision_flags = ["--safety-margin", "0.002", "--acm-seed", "3"];
+    args.extend(collision_flags.map(String::from));
     args.extend([
         "--export-top".into(),
         "4".into(),
@@ -114,6 +118,7 @@ fn swept_counts_equal_modik_solve_on_the_exported_urdfs() {
                 "json",
                 "--collision",
             ])
+            .args(collision_flags)
             .output()
             .unwrap());
         let json: serde_json::Value = serde_json::from_slice(&solved.stdout).unwrap();
@@ -317,6 +322,14 @@ fn bad_input_is_a_clear_error() {
             .output()
             .unwrap(),
         &["shard index 4 is not below the shard count 4"],
+    );
+    // a saved matrix names one robot's links: the sweep samples one per KC
+    fails(
+        base(TASK, "modules/wmrr.ron")
+            .args(["--acm", "acm.ron", "--out", &out("g")])
+            .output()
+            .unwrap(),
+        &["--acm acm.ron", "samples one per KC"],
     );
     // resuming in a folder that is not a sweep's
     std::fs::create_dir(dir.path().join("f")).unwrap();

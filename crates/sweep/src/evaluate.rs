@@ -159,9 +159,8 @@ impl<'a> Evaluator<'a> {
             urdf_dir: built.urdf_dir.clone(),
             safety_margin: self.collision.safety_margin,
             acm_samples: self.collision.acm_samples,
-            seed: 0,
-            // as `modik solve --collision`: a false "collision free" costs more than a check
-            disable_never_colliding: false,
+            seed: self.collision.acm_seed,
+            disable_never_colliding: self.collision.disable_never_colliding,
             allowed: None,
             obstacles: self.obstacles.clone(),
         };

@@ -83,6 +83,11 @@ pub struct CollisionSettings {
     pub mesh: MeshMode,
     /// Folders searched for `package://` meshes (default: none).
     pub package_paths: Vec<PathBuf>,
+    /// Seed of the allowed-collision matrix samples (default: 0, as `modik solve`).
+    pub acm_seed: u64,
+    /// Also skip the pairs that collided in none of the samples or only in the default
+    /// configuration, as MoveIt does (default: false: such a pair can still collide).
+    pub disable_never_colliding: bool,
 }
 
 impl Default for CollisionSettings {
@@ -92,6 +97,8 @@ impl Default for CollisionSettings {
             acm_samples: 10_000,
             mesh: MeshMode::default(),
             package_paths: Vec::new(),
+            acm_seed: 0,
+            disable_never_colliding: false,
         }
     }
 }

@@ -4,17 +4,21 @@ use std::path::PathBuf;
 
 use clap::{ArgGroup, Args};
 
+use crate::cli::collision_args::CollisionArgs;
+
 /// Arguments of `modik sweep`.
 #[derive(Debug, Args)]
 #[command(group(ArgGroup::new("candidates").required(true).args(["catalog", "robots"])))]
+// the sweep moves the obstacles with --base: they are given in the task frame
+#[command(mut_arg("obstacles", |a| a.help(
+    "Static obstacles in the task frame (RON, see modik-collision's `Obstacles`); --base moves \
+     them into the robot's frame with the targets"
+)))]
 pub(crate) struct SweepArgs {
     /// The task: a targets file of `modik solve` (JSON: poses as position + quaternion or
     /// matrix, optional per-pose `lock`).
     #[arg(long, value_name = "FILE.json")]
     pub(crate) targets: PathBuf,
-    /// Static obstacles in the task frame (RON, as `modik solve --obstacles`).
-    #[arg(long, value_name = "FILE.ron")]
-    pub(crate) obstacles: Option<PathBuf>,
     /// The robot base in the task frame: x, y, z (m), roll, pitch, yaw (rad; degrees with
     /// --degrees). Default: identity.
     #[arg(long, value_name = "X,Y,Z,R,P,Y", allow_hyphen_values = true)]
@@ -99,16 +103,13 @@ pub(crate) struct SweepArgs {
     /// Entries of the IK cache ((chain, point) pairs).
     #[arg(long, value_name = "N", default_value_t = 16_384)]
     pub(crate) cache_entries: usize,
-    /// Shapes closer than this collide (m).
-    #[arg(long, value_name = "M", default_value_t = 0.0)]
-    pub(crate) safety_margin: f64,
-    /// Random configurations per KC for the allowed-collision matrix (as `modik solve
-    /// --collision`: 10 000).
-    #[arg(long, value_name = "N", default_value_t = 10_000)]
-    pub(crate) acm_samples: usize,
     /// Write 0 in the `seconds` column: two runs' tables are then byte-identical.
     #[arg(long)]
     pub(crate) deterministic_timings: bool,
+    /// The collision options of `modik solve` (one definition); the allowed-collision matrix
+    /// is sampled per KC (`--acm-samples`, `--acm-seed`), so `--acm` is refused.
+    #[command(flatten)]
+    pub(crate) collision: CollisionArgs,
 }
 
 /// IK modes (modik-solver).

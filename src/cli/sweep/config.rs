@@ -12,7 +12,7 @@ use modik_sweep::{
 };
 
 use super::args::{Mode, SweepArgs};
-use crate::cli::common::{parse_fixed, parse_margin};
+use crate::cli::common::parse_fixed;
 use crate::cli::targets::{self, read_targets};
 
 /// What `modik sweep` runs.
@@ -107,7 +107,7 @@ fn task(args: &SweepArgs, inputs: &mut Vec<InputFile>) -> Result<Task> {
         }
         task.base = base_from_xyz_rpy(v);
     }
-    if let Some(o) = &args.obstacles {
+    if let Some(o) = &args.collision.obstacles {
         task.obstacles =
             Obstacles::from_ron_file(o).with_context(|| format!("obstacles {}", o.display()))?;
         inputs.push(InputFile::read("obstacles", o)?);
@@ -166,8 +166,13 @@ pub(crate) fn config(args: &SweepArgs) -> Result<SweepConfig> {
     if args.threads == Some(0) || args.threads.is_some_and(|t| t > MAX_THREADS) {
         bail!("--threads must be from 1 to {MAX_THREADS}");
     }
-    let margin = parse_margin(&args.safety_margin.to_string())
-        .map_err(|e| anyhow::anyhow!("--safety-margin {e}"))?;
+    if let Some(acm) = &args.collision.acm {
+        bail!(
+            "--acm {}: a saved allowed-collision matrix names the links of one robot; the sweep \
+             samples one per KC (--acm-samples, --acm-seed)",
+            acm.display()
+        );
+    }
     if let Some(r) = &args.report {
         if r.extension().is_none_or(|e| e != "svg") {
             bail!(
@@ -191,9 +196,12 @@ pub(crate) fn config(args: &SweepArgs) -> Result<SweepConfig> {
             ..SolveOptions::default()
         },
         collision: CollisionSettings {
-            safety_margin: margin,
-            acm_samples: args.acm_samples,
-            ..CollisionSettings::default()
+            safety_margin: args.collision.safety_margin.unwrap_or(0.0),
+            acm_samples: args.collision.acm_samples,
+            mesh: args.collision.mesh_mode(),
+            package_paths: args.collision.package_paths()?,
+            acm_seed: args.collision.acm_seed,
+            disable_never_colliding: args.collision.disable_never_colliding,
         },
         chunk_size: args.chunk_size,
         shard: shard_from(args.shard_index, args.shard_count)?,
