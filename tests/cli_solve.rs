@@ -755,3 +755,51 @@ fn continuum_picture_says_it_is_a_continuum_and_how_many_are_left_out() {
         "{text}"
     );
 }
+
+/// Issue 14 defect: mesh arms were drawn as stick figures; each mesh collision element is
+/// now the outline of its convex hull, and a mesh that cannot be found stops the run before
+/// any solving, naming the paths tried.
+#[test]
+fn pictures_draw_mesh_geometry_and_missing_meshes_are_errors() {
+    let urdf =
+        root().join("crates/collision/tests/data/modik_collision_test/urdf/puma560_mesh.urdf");
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    let meshes = text.matches("<collision>").count();
+    assert!(meshes > 0 && text.contains("<mesh"));
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("mesh.svg");
+    let run = |robot: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_modik"))
+            .args(["solve", robot.to_str().unwrap()])
+            .args([
+                "--xyz",
+                "0.5,0.2,0.3",
+                "--rpy",
+                "0,90,0",
+                "--degrees",
+                "--force",
+            ])
+            .arg("--picture")
+            .arg(&svg)
+            .output()
+            .unwrap()
+    };
+    let o = run(&urdf);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let picture = std::fs::read_to_string(&svg).unwrap();
+    assert!(picture.contains("solution 8 of 8"), "{picture}");
+    // every mesh link of every panel is an outline: 8 solutions × the collision elements
+    assert_eq!(picture.matches("<polygon").count(), 8 * meshes, "{picture}");
+    // the same robot copied away from its meshes
+    let lost = dir.path().join("lost.urdf");
+    std::fs::write(&lost, &text).unwrap();
+    std::fs::remove_file(&svg).unwrap();
+    let o = run(&lost);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("--picture") && err.contains("not found") && err.contains("lost.urdf"),
+        "{err}"
+    );
+    assert!(!svg.exists(), "nothing is drawn or solved before the error");
+}

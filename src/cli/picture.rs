@@ -3,17 +3,18 @@
 //! Each panel draws the arm in one fixed oblique 3-D view (the same scale in every panel,
 //! so the configurations compare at a glance): the URDF collision geometry of every link
 //! as filled outlines (the exact silhouettes of boxes, cylinders, spheres and capsules
-//! under orthographic projection, back to front), the kinematic skeleton through the link
+//! under orthographic projection, meshes as the outline of their convex hull, back to
+//! front), the kinematic skeleton through the link
 //! frames on top, each joint with a short stroke along its axis, the target frame as an
 //! x/y/z triad (red/green/blue), the tip as a dot, and the floor (base z = 0) with the
 //! skeleton's shadow for depth. The SVG is written by hand; PNG is that SVG rendered with
 //! resvg.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use modik_collision::{ObstacleShape, Obstacles};
+use modik_collision::{ObstacleShape, Obstacles, mesh_hull_vertices};
 use modik_kinematics::nalgebra::{Isometry3, Point3, Vector3};
 use modik_kinematics::urdf_rs::Geometry;
 use modik_kinematics::{Chain, isometry_from_urdf_pose};
@@ -163,20 +164,25 @@ fn obstacle_shapes(obstacles: &Obstacles) -> Vec<(String, Isometry3<f64>, Shape)
         .collect()
 }
 
-/// The collision shapes of every link of the chain (meshes are skipped: their outline
-/// would need the mesh file; the skeleton still shows the link).
-fn link_shapes(robot: &LoadedRobot) -> Vec<Vec<(Isometry3<f64>, Shape)>> {
-    robot
-        .chain
-        .links()
-        .iter()
-        .map(|frame| {
+/// The collision shapes of every link of the chain, in chain order, each in its link frame:
+/// primitives as their exact silhouette points, meshes as the vertices of their convex hull
+/// (the shape `--mesh convex-hull` checks). Built once per picture, before any solving, so a
+/// mesh that cannot be found stops the run with the paths tried.
+#[derive(Debug, Clone)]
+pub(crate) struct LinkShapes(Vec<Vec<(Isometry3<f64>, Shape)>>);
+
+impl LinkShapes {
+    /// Reads the shapes of `robot`; `package://` meshes are looked up under
+    /// `package_paths`, then beside the URDF, as `modik collide` finds them.
+    pub(crate) fn load(robot: &LoadedRobot, package_paths: &[PathBuf]) -> Result<LinkShapes> {
+        let urdf_dir = robot.folder();
+        let links = robot.chain.links().iter().map(|frame| {
             let Some(link) = robot.urdf.links.iter().find(|l| l.name == frame.name) else {
-                return Vec::new();
+                return Ok(Vec::new());
             };
             link.collision
                 .iter()
-                .filter_map(|c| {
+                .map(|c| {
                     let origin = isometry_from_urdf_pose(&c.origin);
                     let shape = match &c.geometry {
                         Geometry::Box { size } => Shape::cuboid([size[0], size[1], size[2]]),
@@ -186,13 +192,25 @@ fn link_shapes(robot: &LoadedRobot) -> Vec<Vec<(Isometry3<f64>, Shape)>> {
                             (Point3::new(0.0, 0.0, length / 2.0), *radius),
                         ]),
                         Geometry::Sphere { radius } => Shape::sphere(*radius),
-                        Geometry::Mesh { .. } => return None,
+                        Geometry::Mesh { filename, scale } => {
+                            let scale = scale.as_ref().map_or([1.0; 3], |s| s.0);
+                            let points = mesh_hull_vertices(
+                                &link.name,
+                                filename,
+                                scale,
+                                &urdf_dir,
+                                package_paths,
+                            )
+                            .with_context(|| format!("--picture: {}", robot.path.display()))?;
+                            Shape::Hull(points.iter().map(|p| Point3::from(*p)).collect())
+                        }
                     };
-                    Some((origin, shape))
+                    Ok((origin, shape))
                 })
-                .collect()
-        })
-        .collect()
+                .collect::<Result<Vec<_>>>()
+        });
+        Ok(LinkShapes(links.collect::<Result<Vec<_>>>()?))
+    }
 }
 
 /// 2-D convex hull (Andrew's monotone chain), counter-clockwise.
@@ -439,17 +457,17 @@ pub(crate) fn draw_svg(
     target: &Target,
     header: &[String],
     panels: &[Panel],
+    shapes: &LinkShapes,
     obstacles: &Obstacles,
 ) -> Result<String> {
     let chain = &robot.chain;
     let view = View::oblique();
-    let shapes = link_shapes(robot);
     let obstacle_shapes = obstacle_shapes(obstacles);
     let reach = chain.lambda_kc().max(0.1);
     let axis_len = 0.08 * reach;
     let scenes = panels
         .iter()
-        .map(|p| scene(chain, &shapes, &obstacle_shapes, &view, &p.q, axis_len))
+        .map(|p| scene(chain, &shapes.0, &obstacle_shapes, &view, &p.q, axis_len))
         .collect::<Result<Vec<_>>>()?;
 
     // 3-D points of everything drawn, for the floor footprint

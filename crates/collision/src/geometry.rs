@@ -211,14 +211,15 @@ pub(crate) fn link_elements(
     Ok(out)
 }
 
-fn mesh_element(
+/// The vertices of a mesh file, scaled and checked against the magnitude rule, and the
+/// file they came from (read once into `cache`).
+fn scaled_vertices(
     link: &str,
     filename: &str,
     scale: [Real; 3],
-    frame: &Isometry3<Real>,
     source: &GeometrySource<'_>,
     cache: &mut MeshCache,
-) -> Result<Element> {
+) -> Result<(PathBuf, Vec<Vector>)> {
     if let Some(&value) = scale
         .iter()
         .find(|v| !v.is_finite() || **v == 0.0 || v.abs() > MAX_MAGNITUDE)
@@ -235,16 +236,11 @@ fn mesh_element(
         let data = read_mesh(&path)?;
         cache.files.insert(path.clone(), data);
     }
-    let data = &cache.files[&path];
-    let vertices: Vec<Vector> = data
+    let vertices: Vec<Vector> = cache.files[&path]
         .vertices
         .iter()
         .map(|v| Vector::new(v[0] * scale[0], v[1] * scale[1], v[2] * scale[2]))
         .collect();
-    let degenerate = |what: String| Error::DegenerateMesh {
-        path: path.clone(),
-        what,
-    };
     // the rule primitive sizes follow, in metres after scaling: far-away vertices make
     // depths and bounding volumes overflow
     if let Some(c) = vertices
@@ -252,17 +248,71 @@ fn mesh_element(
         .flat_map(|v| [v.x, v.y, v.z])
         .find(|c| c.abs() > MAX_MAGNITUDE)
     {
-        return Err(degenerate(format!(
-            "vertex coordinate {c:e} m (after scale {scale:?}) is beyond ±{MAX_MAGNITUDE:e} m"
-        )));
+        return Err(Error::DegenerateMesh {
+            path,
+            what: format!(
+                "vertex coordinate {c:e} m (after scale {scale:?}) is beyond ±{MAX_MAGNITUDE:e} m"
+            ),
+        });
     }
+    Ok((path, vertices))
+}
+
+/// The convex hull of mesh vertices, or why there is none.
+fn hull(path: &std::path::Path, vertices: &[Vector]) -> Result<SharedShape> {
+    SharedShape::convex_hull(vertices).ok_or_else(|| Error::DegenerateMesh {
+        path: path.to_path_buf(),
+        what: format!(
+            "no convex hull of its {} vertices (flat or too few)",
+            vertices.len()
+        ),
+    })
+}
+
+/// The vertices of the convex hull of a URDF mesh collision element, scaled, in the
+/// element's own frame (its `<origin>` not applied): the silhouette a drawing outlines, and
+/// the shape [`MeshMode::ConvexHull`] checks. The file is found as the checker finds it
+/// (`package://`, `file://`, relative to `urdf_dir`), with the same errors.
+pub fn mesh_hull_vertices(
+    link: &str,
+    filename: &str,
+    scale: [Real; 3],
+    urdf_dir: &std::path::Path,
+    package_paths: &[PathBuf],
+) -> Result<Vec<[Real; 3]>> {
+    let source = GeometrySource {
+        mesh: MeshMode::ConvexHull,
+        urdf_dir,
+        package_paths,
+    };
+    let (path, vertices) =
+        scaled_vertices(link, filename, scale, &source, &mut MeshCache::default())?;
+    let shape = hull(&path, &vertices)?;
+    let points = shape
+        .as_convex_polyhedron()
+        .map_or(&[][..], |c| c.points())
+        .iter()
+        .map(|v| [v.x, v.y, v.z])
+        .collect();
+    Ok(points)
+}
+
+fn mesh_element(
+    link: &str,
+    filename: &str,
+    scale: [Real; 3],
+    frame: &Isometry3<Real>,
+    source: &GeometrySource<'_>,
+    cache: &mut MeshCache,
+) -> Result<Element> {
+    let (path, vertices) = scaled_vertices(link, filename, scale, source, cache)?;
+    let data = &cache.files[&path];
+    let degenerate = |what: String| Error::DegenerateMesh {
+        path: path.clone(),
+        what,
+    };
     let shape = match source.mesh {
-        MeshMode::ConvexHull => SharedShape::convex_hull(&vertices).ok_or_else(|| {
-            degenerate(format!(
-                "no convex hull of its {} vertices (flat or too few)",
-                vertices.len()
-            ))
-        })?,
+        MeshMode::ConvexHull => hull(&path, &vertices)?,
         MeshMode::TriMesh => {
             if data.triangles.is_empty() {
                 return Err(degenerate("no triangles".to_string()));

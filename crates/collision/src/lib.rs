@@ -56,7 +56,7 @@ mod self_collision;
 
 pub use acm::{AllowedPair, AllowedPairs, Reason};
 pub use error::{Error, Result};
-pub use geometry::MeshMode;
+pub use geometry::{MeshMode, mesh_hull_vertices};
 pub use obstacles::{Obstacle, ObstacleShape, Obstacles};
 pub use self_collision::{
     CollisionOptions, CollisionReport, Contact, MAX_ACM_SAMPLES, SelfCollision,

@@ -13,7 +13,7 @@ use modik_solver::{Problem, SolveOptions};
 use super::args::{SolveArgs, SolveFormat};
 use crate::cli::collision_args::CollisionSetup;
 use crate::cli::common::{LoadedRobot, load_robot, parse_fixed};
-use crate::cli::picture::PictureFormat;
+use crate::cli::picture::{LinkShapes, PictureFormat};
 use crate::cli::targets::{
     Target, TargetSpec, check_magnitude, check_position, quaternion_from_wxyz, read_targets,
 };
@@ -64,6 +64,8 @@ pub(crate) struct PictureRequest {
     pub(crate) format: PictureFormat,
     /// Index of the pose drawn.
     pub(crate) pose: usize,
+    /// The links' collision shapes, meshes read.
+    pub(crate) shapes: LinkShapes,
 }
 
 impl SolveConfig {
@@ -91,10 +93,12 @@ impl SolveConfig {
                         targets.len()
                     );
                 }
+                let package_paths = args.collision_args.package_paths()?;
                 Some(PictureRequest {
                     file: OutputFile::check(p, args.force, "--picture")?,
                     format,
                     pose: args.picture_pose,
+                    shapes: LinkShapes::load(&robot, &package_paths)?,
                 })
             }
             None => None,

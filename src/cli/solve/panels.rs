@@ -6,19 +6,20 @@ use std::fmt::Write as _;
 use anyhow::Result;
 use modik_collision::Obstacles;
 
-use super::config::SolveConfig;
+use super::config::{PictureRequest, SolveConfig};
 use super::report::{contact_cell, describe_target, small};
 use super::run::PoseOutcome;
 use crate::cli::common::fixed;
 use crate::cli::picture::{self, Panel};
 use crate::cli::targets::pose_seed;
 
-/// The SVG of pose `index`, whose outcome is `solved`.
+/// The SVG of the pose `request` draws, whose outcome is `solved`.
 pub(super) fn picture_svg(
     config: &SolveConfig,
-    index: usize,
+    request: &PictureRequest,
     solved: &PoseOutcome,
 ) -> Result<String> {
+    let index = request.pose;
     let robot = &config.robot;
     let options = &config.options;
     let spec = &solved.target;
@@ -115,5 +116,12 @@ pub(super) fn picture_svg(
     }
     let none = Obstacles::default();
     let obstacles = config.collision.as_ref().map_or(&none, |c| &c.obstacles);
-    picture::draw_svg(robot, &spec.target, &header, &panels, obstacles)
+    picture::draw_svg(
+        robot,
+        &spec.target,
+        &header,
+        &panels,
+        &request.shapes,
+        obstacles,
+    )
 }

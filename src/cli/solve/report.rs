@@ -25,7 +25,7 @@ pub(crate) fn emit(config: &SolveConfig, outcomes: &[PoseOutcome]) -> Result<()>
     }
     if let Some(request) = &config.picture {
         let k = request.pose;
-        let svg = panels::picture_svg(config, k, &outcomes[k])?;
+        let svg = panels::picture_svg(config, request, &outcomes[k])?;
         let bytes = match request.format {
             PictureFormat::Svg => svg.into_bytes(),
             PictureFormat::Png => picture::svg_to_png(&svg)?,
