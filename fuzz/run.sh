@@ -8,9 +8,13 @@
 # meshes plus fuzz/seeds/TARGET; a crash input lands in fuzz/artifacts/TARGET — commit it
 # to fuzz/regressions/TARGET/ (replayed by `cargo test` in fuzz/).
 # Needs cargo-fuzz (`cargo install cargo-fuzz`) and nightly, or stable with RUSTC_BOOTSTRAP=1.
+# The targets are safe Rust, so no sanitizer by default (twice the executions per second);
+# SANITIZER=address fuzz/run.sh turns AddressSanitizer back on. Debug assertions and overflow
+# checks are on either way.
 set -euo pipefail
 cd "$(dirname "$0")"
 seconds=${1:-60}
+sanitizer=${SANITIZER:-none}
 repo=..
 
 if cargo +nightly --version >/dev/null 2>&1; then
@@ -50,10 +54,14 @@ done
 targets=${TARGETS:-$("${fuzz[@]}" list)}
 mkdir -p logs
 failed=()
-printf '%-15s %12s %8s %s\n' target executions seconds result
+"${fuzz[@]}" build -s "$sanitizer" >logs/build.log 2>&1 || {
+    echo "build failed: see fuzz/logs/build.log" >&2
+    exit 1
+}
+printf '%-15s %12s %8s %8s %7s %s\n' target executions seconds execs/s corpus result
 for t in $targets; do
-    # bounded memory (2 GiB), time per input (10 s) and input size (1 MiB)
-    if "${fuzz[@]}" run "$t" corpus/"$t" -- \
+    # one process (libFuzzer's default, no -jobs/-fork), bounded memory (2 GiB), time per input (10 s), input size (1 MiB)
+    if "${fuzz[@]}" run -s "$sanitizer" "$t" corpus/"$t" -- \
         -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -max_len=1048576 \
         -print_final_stats=1 >logs/"$t".log 2>&1; then
         result=ok
@@ -63,7 +71,9 @@ for t in $targets; do
     fi
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' logs/"$t".log | grep -o '[0-9]*$' || echo "?")
     time=$(grep -o 'Done [0-9]* runs in [0-9]* second' logs/"$t".log | grep -o 'in [0-9]*' | grep -o '[0-9]*' || echo "$seconds")
-    printf '%-15s %12s %8s %s\n' "$t" "$runs" "$time" "$result"
+    rate=$(awk -v r="$runs" -v s="$time" 'BEGIN { if (r + 0 > 0 && s + 0 > 0) printf "%d", r / s; else print "?" }')
+    corpus=$(find corpus/"$t" -type f | wc -l)
+    printf '%-15s %12s %8s %8s %7s %s\n' "$t" "$runs" "$time" "$rate" "$corpus" "$result"
 done
 if [ ${#failed[@]} -gt 0 ]; then
     echo "crashed: ${failed[*]}" >&2
