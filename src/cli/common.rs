@@ -122,37 +122,12 @@ impl JointValues {
     /// robot cannot take it, so it is reported on stderr.
     pub(crate) fn resolve(&self, robot: &LoadedRobot) -> Result<Vec<f64>> {
         let chain = &robot.chain;
-        let given = parse_list(&self.q, "--q")?;
-        // the length first: converting a too-short list would hide which joints it missed
-        if given.len() != chain.dof() {
-            bail!(
-                "--q for {}: expected {} joint values, got {} (joints: {})",
-                robot.path.display(),
-                chain.dof(),
-                given.len(),
-                chain.joint_names().join(", ")
-            );
-        }
-        let q: Vec<f64> = given
-            .iter()
-            .zip(chain.joints())
-            .map(|(&v, j)| {
-                if self.degrees && j.kind.is_rotational() {
-                    v.to_radians()
-                } else {
-                    v
-                }
-            })
-            .collect();
+        let (q, given) = joint_list(&self.q, "--q", robot, self.degrees)?;
         chain
             .fk(&q)
             .with_context(|| format!("--q for {}", robot.path.display()))?;
         for ((&v, &shown), j) in q.iter().zip(&given).zip(chain.joints()) {
-            // continuous joints wrap; their ±π are a search range, not a stop
-            let limited = j.kind != modik_kinematics::JointKind::Continuous;
-            // printed limits are rounded: a value equal to a limit as printed is inside
-            let tol = 1e-9 * (1.0 + j.lower.abs().max(j.upper.abs()));
-            if limited && (v < j.lower - tol || v > j.upper + tol) {
+            if outside_limits(j, v) {
                 let (lower, upper, unit) = if !j.kind.is_rotational() {
                     (j.lower, j.upper, "m")
                 } else if self.degrees {
@@ -169,6 +144,50 @@ impl JointValues {
         }
         Ok(q)
     }
+}
+
+/// A joint list given on the command line (`--q`, `--start`): one value per joint of the
+/// chain, revolute and continuous ones converted from degrees when `degrees`. Returns the
+/// values in radians and metres and the values as given (for messages).
+pub(crate) fn joint_list(
+    text: &str,
+    flag: &str,
+    robot: &LoadedRobot,
+    degrees: bool,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let chain = &robot.chain;
+    let given = parse_list(text, flag)?;
+    // the length first: converting a too-short list would hide which joints it missed
+    if given.len() != chain.dof() {
+        bail!(
+            "{flag} for {}: expected {} joint values, got {} (joints: {})",
+            robot.path.display(),
+            chain.dof(),
+            given.len(),
+            chain.joint_names().join(", ")
+        );
+    }
+    let q = given
+        .iter()
+        .zip(chain.joints())
+        .map(|(&v, j)| {
+            if degrees && j.kind.is_rotational() {
+                v.to_radians()
+            } else {
+                v
+            }
+        })
+        .collect();
+    Ok((q, given))
+}
+
+/// Whether `v` lies outside the limits of joint `j`.
+pub(crate) fn outside_limits(j: &modik_kinematics::Joint, v: f64) -> bool {
+    // continuous joints wrap; their ±π are a search range, not a stop
+    let limited = j.kind != modik_kinematics::JointKind::Continuous;
+    // printed limits are rounded: a value equal to a limit as printed is inside
+    let tol = 1e-9 * (1.0 + j.lower.abs().max(j.upper.abs()));
+    limited && (v < j.lower - tol || v > j.upper + tol)
 }
 
 /// `--safety-margin`: a distance in metres, 0 to [`MAX_MAGNITUDE`](modik_kinematics::MAX_MAGNITUDE).

@@ -4,12 +4,12 @@
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::Args;
 use modik_dynamics::{Dynamics, ModelOptions, rnea};
 
 use super::common::{
-    ChainArgs, Format, JointValues, LoadedRobot, load_robot, parse_fixed, parse_list, print_stdout,
+    ChainArgs, Format, JointValues, LoadedRobot, joint_list, load_robot, parse_fixed, print_stdout,
 };
 
 /// Arguments of `modik torque`.
@@ -73,29 +73,11 @@ fn rates(text: Option<&str>, what: &str, robot: &LoadedRobot, degrees: bool) -> 
     let Some(text) = text else {
         return Ok(vec![0.0; chain.dof()]);
     };
-    let v = parse_list(text, what)?;
-    if v.len() != chain.dof() {
-        bail!(
-            "{what} for {}: expected {} values, got {} (joints: {})",
-            robot.path.display(),
-            chain.dof(),
-            v.len(),
-            chain.joint_names().join(", ")
-        );
-    }
-    for x in &v {
+    let (v, given) = joint_list(text, what, robot, degrees)?;
+    for x in &given {
         super::targets::check_magnitude(*x, "value", "per second").context(what.to_string())?;
     }
-    Ok(v.iter()
-        .zip(chain.joints())
-        .map(|(&x, j)| {
-            if degrees && j.kind.is_rotational() {
-                x.to_radians()
-            } else {
-                x
-            }
-        })
-        .collect())
+    Ok(v)
 }
 
 pub(crate) fn run(args: &TorqueArgs) -> Result<ExitCode> {

@@ -2,17 +2,10 @@
 
 mod common;
 
-use common::{case, load};
+use common::{case, geometry_error, load, mesh, one_link_robot, write};
 use modik_collision::{
     AllowedPairs, CollisionOptions, Error, MAX_ACM_SAMPLES, Obstacles, SelfCollision,
 };
-use modik_kinematics::{Chain, urdf_rs};
-
-fn write(dir: &tempfile::TempDir, name: &str, text: &[u8]) -> std::path::PathBuf {
-    let p = dir.path().join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
 
 #[test]
 fn misspelt_obstacle_fields_are_errors_not_defaults() {
@@ -126,36 +119,12 @@ fn sampling_in_blocks_gives_the_same_matrix_as_before() {
     assert_eq!(always(&big), always(&small));
 }
 
-fn one_link_robot(dir: &tempfile::TempDir, collision: &str) -> (urdf_rs::Robot, Chain) {
-    let text = format!(
-        r#"<robot name="r"><link name="a">{collision}</link><link name="b"/>
-        <joint name="j" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 1"/>
-        <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#
-    );
-    let p = write(dir, "r.urdf", text.as_bytes());
-    load(&p)
-}
-
-fn geometry_error(dir: &tempfile::TempDir, collision: &str) -> String {
-    let (robot, chain) = one_link_robot(dir, collision);
-    let options = CollisionOptions {
-        urdf_dir: dir.path().to_path_buf(),
-        acm_samples: 0,
-        ..Default::default()
-    };
-    SelfCollision::new(&robot, &chain, &options)
-        .unwrap_err()
-        .to_string()
-}
-
 #[test]
 fn empty_or_truncated_stl_says_so() {
     // the message was stl_io's "failed to fill whole buffer"
     let dir = tempfile::tempdir().unwrap();
     write(&dir, "empty.stl", b"");
     write(&dir, "cut.stl", &[7u8; 100]);
-    let mesh =
-        |f: &str| format!(r#"<collision><geometry><mesh filename="{f}"/></geometry></collision>"#);
     let e = geometry_error(&dir, &mesh("empty.stl"));
     assert!(
         e.contains("empty.stl") && e.contains("the file is empty"),

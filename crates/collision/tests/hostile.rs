@@ -2,41 +2,8 @@
 
 mod common;
 
-use common::load;
+use common::{geometry_error, mesh, one_link_robot, write};
 use modik_collision::{AllowedPairs, CollisionOptions, Error, Obstacles, SelfCollision};
-use modik_kinematics::{Chain, urdf_rs};
-
-fn write(dir: &tempfile::TempDir, name: &str, text: &[u8]) -> std::path::PathBuf {
-    let p = dir.path().join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-fn one_link_robot(dir: &tempfile::TempDir, collision: &str) -> (urdf_rs::Robot, Chain) {
-    let text = format!(
-        r#"<robot name="r"><link name="a">{collision}</link><link name="b"/>
-        <joint name="j" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 1"/>
-        <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#
-    );
-    let p = write(dir, "r.urdf", text.as_bytes());
-    load(&p)
-}
-
-fn geometry_error(dir: &tempfile::TempDir, collision: &str) -> String {
-    let (robot, chain) = one_link_robot(dir, collision);
-    let options = CollisionOptions {
-        urdf_dir: dir.path().to_path_buf(),
-        acm_samples: 0,
-        ..Default::default()
-    };
-    SelfCollision::new(&robot, &chain, &options)
-        .unwrap_err()
-        .to_string()
-}
-
-fn mesh(filename: &str) -> String {
-    format!(r#"<collision><geometry><mesh filename="{filename}"/></geometry></collision>"#)
-}
 
 #[test]
 fn issue_13_5_obstacle_names_are_checked_in_linear_time() {

@@ -8,7 +8,7 @@ use modik_dynamics::{CostKind, DurationPolicy, Dynamics, MAX_DURATION, PlanOptio
 use modik_solver::SolveOptions;
 
 use super::{PlanArgs, PlanFormat};
-use crate::cli::common::{LoadedRobot, load_robot, parse_list};
+use crate::cli::common::{LoadedRobot, joint_list, load_robot, outside_limits};
 use crate::cli::targets::{TargetSpec, read_targets};
 use crate::cli::write::OutputFile;
 
@@ -161,32 +161,10 @@ fn plot_format(path: &Path) -> Result<PlotFormat> {
 /// `--start`: one value per joint, within the limits (it is where the robot is).
 fn parse_start(text: &str, robot: &LoadedRobot, degrees: bool) -> Result<Vec<f64>> {
     let chain = &robot.chain;
-    let given = parse_list(text, "--start")?;
-    if given.len() != chain.dof() {
-        bail!(
-            "--start for {}: expected {} joint values, got {} (joints: {})",
-            robot.path.display(),
-            chain.dof(),
-            given.len(),
-            chain.joint_names().join(", ")
-        );
-    }
-    let q: Vec<f64> = given
-        .iter()
-        .zip(chain.joints())
-        .map(|(&v, j)| {
-            if degrees && j.kind.is_rotational() {
-                v.to_radians()
-            } else {
-                v
-            }
-        })
-        .collect();
+    let (q, given) = joint_list(text, "--start", robot, degrees)?;
     for ((v, shown), j) in q.iter().zip(&given).zip(chain.joints()) {
         crate::cli::targets::check_magnitude(*v, "value", "rad or m").context("--start")?;
-        let limited = j.kind != modik_kinematics::JointKind::Continuous;
-        let tol = 1e-9 * (1.0 + j.lower.abs().max(j.upper.abs()));
-        if limited && (*v < j.lower - tol || *v > j.upper + tol) {
+        if outside_limits(j, *v) {
             bail!(
                 "--start: joint `{}` = {shown} is outside its limits [{:.4}, {:.4}] {}",
                 j.name,

@@ -78,3 +78,40 @@ pub fn random_configurations(chain: &Chain, n: usize, seed: u64) -> Vec<Vec<f64>
         })
         .collect()
 }
+
+/// Writes `text` to `dir/name` and returns the path.
+pub fn write(dir: &tempfile::TempDir, name: &str, text: &[u8]) -> PathBuf {
+    let p = dir.path().join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// A two-link, one-joint robot written to `dir/r.urdf` whose first link has the `collision`
+/// elements given.
+pub fn one_link_robot(dir: &tempfile::TempDir, collision: &str) -> (urdf_rs::Robot, Chain) {
+    let text = format!(
+        r#"<robot name="r"><link name="a">{collision}</link><link name="b"/>
+        <joint name="j" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 1"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#
+    );
+    let p = write(dir, "r.urdf", text.as_bytes());
+    load(&p)
+}
+
+/// The error building the collision model of `one_link_robot(dir, collision)` gives.
+pub fn geometry_error(dir: &tempfile::TempDir, collision: &str) -> String {
+    let (robot, chain) = one_link_robot(dir, collision);
+    let options = CollisionOptions {
+        urdf_dir: dir.path().to_path_buf(),
+        acm_samples: 0,
+        ..Default::default()
+    };
+    SelfCollision::new(&robot, &chain, &options)
+        .unwrap_err()
+        .to_string()
+}
+
+/// A collision element of the mesh file given.
+pub fn mesh(filename: &str) -> String {
+    format!(r#"<collision><geometry><mesh filename="{filename}"/></geometry></collision>"#)
+}
