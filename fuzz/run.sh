@@ -6,7 +6,7 @@
 #   TARGETS="urdf_chain mesh_stl" fuzz/run.sh 30
 # Corpora (fuzz/corpus/TARGET) are seeded from the shipped robots, modules, assemblies and
 # meshes plus fuzz/seeds/TARGET; a crash input lands in fuzz/artifacts/TARGET — commit it
-# to fuzz/regressions/TARGET/ (replayed by `cargo test` in fuzz/).
+# to fuzz/regressions/TARGET/ (replayed by `cargo test --test fuzz_regressions` at the root, so CI).
 # Needs cargo-fuzz (`cargo install cargo-fuzz`) and nightly, or stable with RUSTC_BOOTSTRAP=1.
 # The targets are safe Rust, so no sanitizer by default (twice the executions per second);
 # SANITIZER=address fuzz/run.sh turns AddressSanitizer back on. Debug assertions and overflow

@@ -56,7 +56,9 @@ fn exercise_chain(chain: &Chain) {
     let lower: Vec<f64> = chain.joints().iter().map(|j| j.lower).collect();
     let upper: Vec<f64> = chain.joints().iter().map(|j| j.upper).collect();
     for q in [chain.mid_configuration(), lower, upper] {
-        let tip = chain.fk(&q).expect("a built chain evaluates within its limits");
+        let tip = chain
+            .fk(&q)
+            .expect("a built chain evaluates within its limits");
         assert!(tip.translation.vector.iter().all(|v| v.is_finite()));
         chain.link_poses(&q, &mut poses).expect("link poses");
         chain.jacobian(&q, &mut jac).expect("jacobian");
@@ -183,8 +185,7 @@ fn deserialize_reporting_unknown<T: serde::de::DeserializeOwned>(
 /// `params_ron`: `solve --params` RON → `SolveOptions` → validate → GA sizes for 6 DOF.
 pub fn params_ron(data: &[u8]) {
     let Some(text) = text(data) else { return };
-    let Ok((options, _unknown)) =
-        deserialize_reporting_unknown::<modik_solver::SolveOptions>(text)
+    let Ok((options, _unknown)) = deserialize_reporting_unknown::<modik_solver::SolveOptions>(text)
     else {
         return;
     };
