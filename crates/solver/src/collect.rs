@@ -10,7 +10,7 @@ use crate::family::{self, FAMILY_SIGMA, Family};
 use crate::observe::Observe;
 use crate::params::RefineParams;
 use crate::problem::Problem;
-use crate::refine::{Refined, Refiner};
+use crate::refine::{Avoid, Refined, Refiner};
 use crate::solution::{
     RunStats, SINGULAR_SIGMA, Solution, SolutionKind, SolutionSet, map_into_limits,
     same_configuration,
@@ -45,6 +45,8 @@ pub(crate) struct Collector<'a, 'o> {
     /// refinement, and the index in `solutions` of each.
     known: Vec<Vec<Real>>,
     known_index: Vec<usize>,
+    /// Per entry of `known`: its basin radius (see [`basin_radius`]).
+    known_radius: Vec<Real>,
     /// How many starts reached each solution.
     hits: Vec<usize>,
     /// Per solution: two distinct polished roots fell within the identity tolerance.
@@ -80,6 +82,7 @@ impl<'a, 'o> Collector<'a, 'o> {
             local_abandoned: Vec::new(),
             known: Vec::new(),
             known_index: Vec::new(),
+            known_radius: Vec::new(),
             hits: Vec::new(),
             merged_roots: Vec::new(),
             stats: RunStats::default(),
@@ -161,8 +164,11 @@ impl<'a, 'o> Collector<'a, 'o> {
     }
 
     /// The global solutions so far (full joint vectors).
-    pub(crate) fn known(&self) -> &[Vec<Real>] {
-        &self.known
+    pub(crate) fn known(&self) -> Avoid<'_> {
+        Avoid {
+            known: &self.known,
+            radius: Some(&self.known_radius),
+        }
     }
 
     /// Adds one refinement; true when it is a new global solution.
@@ -217,7 +223,9 @@ impl<'a, 'o> Collector<'a, 'o> {
                     // near a singular configuration a second root may lie just beyond the
                     // identity tolerance, inside what the known-basin exit would call this
                     // one's basin: only well-conditioned solutions stop other starts early
-                    if self.problem.sigma_min(&q) > KNOWN_EXIT_SIGMA {
+                    let sigma = self.problem.sigma_min(&q);
+                    if sigma > KNOWN_EXIT_SIGMA {
+                        self.known_radius.push(basin_radius(sigma));
                         self.known.push(q);
                         self.known_index.push(self.solutions.len() - 1);
                     }
@@ -363,6 +371,20 @@ impl<'a, 'o> Collector<'a, 'o> {
             stats: self.stats,
         }
     }
+}
+
+/// Basin radii are this times σ_min …
+const BASIN_KAPPA: Real = 1.0;
+/// … and at most this (rad, or m, per joint).
+const BASIN_MAX: Real = 0.2;
+
+/// The radius around a known solution with smallest singular value `sigma` within which a
+/// refinement iterate is taken to converge to it. Any other root lies at least 2σ_min/L
+/// away (L: Lipschitz constant of the Jacobian), so κ = 1 assumes L ≤ 2 within
+/// [`BASIN_MAX`]; recall on the ground-truth and near-singular cases (10 seeds) is what
+/// checks it.
+fn basin_radius(sigma: Real) -> Real {
+    (BASIN_KAPPA * sigma).min(BASIN_MAX)
 }
 
 /// Inserts `sol` unless an equal one ([`same_configuration`]) is there; keeps the more

@@ -106,7 +106,7 @@ impl StartSequence {
         opts: &SolveOptions,
         out: &mut Collector<'_, '_>,
     ) {
-        let r = refiner.refine_avoiding(problem, x, &opts.refine, out.known());
+        let r = refiner.refine_near(problem, x, &opts.refine, out.known());
         self.starts += 1;
         let new = match centre {
             Some(before) => out.add_centre(x, before, &r),

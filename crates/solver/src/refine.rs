@@ -10,7 +10,10 @@
 //! curvature the Jacobian gives for free.
 
 use modik_kinematics::PoseError;
-use modik_kinematics::nalgebra::{DMatrix, DVector, Matrix6xX, Vector3};
+use modik_kinematics::nalgebra::allocator::Allocator;
+use modik_kinematics::nalgebra::{
+    Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, Matrix6xX, OMatrix, OVector, Vector3,
+};
 
 use crate::Real;
 use crate::params::{RefineMethod, RefineParams};
@@ -37,9 +40,29 @@ const POLISH_PROGRESS: Real = 0.5;
 /// minimum-norm one at an exactly singular root; a rejected step truncates 10× more.
 const POLISH_DAMPING: Real = 1e-14;
 
+/// Polishing ends once E_P (per metre of reach) and E_O are below this, rounding level,
+/// at a root whose σ_min exceeds [`POLISH_SIGMA`]: the root is then within 1e-12 of the
+/// iterate, and more steps only repeat the rounding.
+const POLISH_FLOOR: Real = 4.0 * Real::EPSILON;
+/// See [`POLISH_FLOOR`]; near-double roots (smaller σ_min) keep the progress rule, which
+/// follows their linear convergence down to the roots' separation.
+const POLISH_SIGMA: Real = 1e-3;
+
 /// Squared residual (≈ 0.1 mm / 0.1 mrad) below which an iterate is compared with the
-/// known solutions.
+/// known solutions at the identity tolerance ([`Refiner::refine_avoiding`]).
 const KNOWN_CHECK: Real = 1e-8;
+/// Squared residual (≈ 0.1 m / 0.1 rad) below which an iterate is compared with the known
+/// solutions at their basin radii ([`Refiner::refine_near`]).
+const BASIN_CHECK: Real = 1e-2;
+
+/// The solutions a refinement stops short of: full joint vectors, and per solution the
+/// radius (rad, or m, per joint) within which an iterate counts as in its basin, or
+/// `None` for the identity tolerance.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Avoid<'k> {
+    pub(crate) known: &'k [Vec<Real>],
+    pub(crate) radius: Option<&'k [Real]>,
+}
 
 /// Result of one refinement.
 #[derive(Debug, Clone, PartialEq)]
@@ -64,6 +87,13 @@ pub struct Refiner {
     full: Vec<Real>,
     jac: Matrix6xX<Real>,
     jac_trial: Matrix6xX<Real>,
+    /// The free columns of `jac`, six rows each (angular rows zero for a position-only
+    /// target): the inner products of the normal equations then run over a fixed length.
+    cols: Vec<[Real; 6]>,
+    /// σ_min of the free Jacobian at the last polishing step.
+    polish_sigma: Real,
+    /// The chain's reach (sum of link lengths, at least 1 m): the scale of position rounding.
+    reach: Real,
     a: Vec<Real>,
     g: Vec<Real>,
     step: Vec<Real>,
@@ -80,6 +110,9 @@ impl Refiner {
             full: problem.full_buffer(),
             jac: Matrix6xX::zeros(problem.chain().dof()),
             jac_trial: Matrix6xX::zeros(problem.chain().dof()),
+            cols: vec![[0.0; 6]; m],
+            polish_sigma: 0.0,
+            reach: problem.chain().link_lengths().iter().sum::<Real>().max(1.0),
             a: vec![0.0; m * m],
             g: vec![0.0; m],
             step: vec![0.0; m],
@@ -122,14 +155,35 @@ impl Refiner {
         params: &RefineParams,
         known: &[Vec<Real>],
     ) -> Refined {
-        self.run(problem, x0, params, known, params.max_iters, true)
+        let avoid = Avoid {
+            known,
+            radius: None,
+        };
+        self.run(problem, x0, params, avoid, params.max_iters, true)
+    }
+
+    /// [`Refiner::refine_avoiding`] with a basin radius per known solution: the iterate is
+    /// given up as soon as it is within `avoid.radius[i]` of solution `i` (per joint), a
+    /// radius the caller keeps below that solution's distance to any other root.
+    pub(crate) fn refine_near(
+        &mut self,
+        problem: &Problem<'_>,
+        x0: &[Real],
+        params: &RefineParams,
+        avoid: Avoid<'_>,
+    ) -> Refined {
+        self.run(problem, x0, params, avoid, params.max_iters, true)
     }
 
     /// Refinement without the stall abort and with 4× the iterations: drives an abandoned
     /// start down to the local optimum it was creeping towards, so the reported local
     /// optima of an unreachable target are stationary points, not arbitrary iterates.
     pub fn polish(&mut self, problem: &Problem<'_>, x0: &[Real], params: &RefineParams) -> Refined {
-        self.run(problem, x0, params, &[], 4 * params.max_iters, false)
+        let avoid = Avoid {
+            known: &[],
+            radius: None,
+        };
+        self.run(problem, x0, params, avoid, 4 * params.max_iters, false)
     }
 
     /// One polishing step into `self.step`: the least-squares step J⁺r by SVD of the free
@@ -140,6 +194,7 @@ impl Refiner {
         let j = DMatrix::from_fn(rows, free.len(), |i, c| self.jac[(i, free[c])]);
         let svd = j.svd(true, true);
         let eps = truncate * svd.singular_values.max();
+        self.polish_sigma = svd.singular_values.min();
         match svd.solve(&DVector::from_column_slice(&r[..rows]), eps) {
             Ok(step) if step.iter().all(|v| v.is_finite()) => {
                 self.step.copy_from_slice(step.as_slice());
@@ -152,12 +207,17 @@ impl Refiner {
     /// Normal equations on the free columns: A = JᵀJ, g = Jᵀr.
     fn normal_equations(&mut self, free: &[usize], rows: usize, r: &[Real; 6]) {
         let m = free.len();
-        for (a, &ja) in free.iter().enumerate() {
-            let ca = self.jac.column(ja);
-            self.g[a] = (0..rows).map(|k| ca[k] * r[k]).sum();
-            for (b, &jb) in free.iter().enumerate().take(a + 1) {
-                let cb = self.jac.column(jb);
-                let v: Real = (0..rows).map(|k| ca[k] * cb[k]).sum();
+        for (c, &j) in self.cols.iter_mut().zip(free) {
+            let col = self.jac.column(j);
+            for k in 0..6 {
+                c[k] = if k < rows { col[k] } else { 0.0 };
+            }
+        }
+        for a in 0..m {
+            let ca = &self.cols[a];
+            self.g[a] = dot6(ca, r);
+            for b in 0..=a {
+                let v = dot6(ca, &self.cols[b]);
                 self.a[a * m + b] = v;
                 self.a[b * m + a] = v;
             }
@@ -169,7 +229,7 @@ impl Refiner {
         problem: &Problem<'_>,
         x0: &[Real],
         params: &RefineParams,
-        known: &[Vec<Real>],
+        avoid: Avoid<'_>,
         max_iters: usize,
         may_abandon: bool,
     ) -> Refined {
@@ -191,7 +251,9 @@ impl Refiner {
         } else {
             self.x.copy_from_slice(x0);
         }
-        let mut lambda = 1e-3;
+        // Marquardt-scaled: 1e-2 of the diagonal takes fewer trials from a random start
+        // than 1e-3 (measured: 11 % fewer FK evaluations on the general 6R, same recall)
+        let mut lambda = 1e-2;
 
         problem.scatter(&self.x, &mut self.full);
         let mut pose = chain.jacobian_unchecked(&self.full, &mut self.jac);
@@ -201,8 +263,9 @@ impl Refiner {
         let mut history = [Real::INFINITY; STALL_WINDOW];
         let mut abandoned = false;
         for iter in 0..max_iters {
-            let e = problem.error_of_pose(&pose);
-            if e.position <= tight_p && e.orientation <= tight_o {
+            // the residual's parts are ΔP and the rotation vector, whose norms are E_P, E_O
+            let (e_p, e_o) = (sq(&r[..3]).sqrt(), sq(&r[3..]).sqrt());
+            if e_p <= tight_p && e_o <= tight_o {
                 break;
             }
             // a start that creeps towards a local minimum (or a singular region) would use
@@ -218,13 +281,25 @@ impl Refiner {
                 break;
             }
             history[slot] = cost;
-            if cost < KNOWN_CHECK && !known.is_empty() {
+            let check = if avoid.radius.is_some() {
+                BASIN_CHECK
+            } else {
+                KNOWN_CHECK
+            };
+            if cost < check && !avoid.known.is_empty() {
                 problem.scatter(&self.x, &mut self.full);
-                let (joints, ang, dist) = (chain.joints(), params.same_angle, params.same_distance);
-                if let Some(i) = known
-                    .iter()
-                    .position(|k| same_configuration(joints, k, &self.full, ang, dist))
-                {
+                let joints = chain.joints();
+                let near = |(i, k): (usize, &Vec<Real>)| match avoid.radius {
+                    Some(radius) => same_configuration(joints, k, &self.full, radius[i], radius[i]),
+                    None => same_configuration(
+                        joints,
+                        k,
+                        &self.full,
+                        params.same_angle,
+                        params.same_distance,
+                    ),
+                };
+                if let Some(i) = avoid.known.iter().enumerate().position(near) {
                     return Refined {
                         x: self.x.clone(),
                         error: problem.error_of_pose(&pose),
@@ -274,8 +349,12 @@ impl Refiner {
         if !abandoned && cost < STALL_FLOOR {
             let mut no_progress = 0;
             let mut damping = POLISH_DAMPING;
+            self.polish_sigma = 0.0;
             for _ in 0..POLISH_ITERS {
-                if cost == 0.0 || no_progress >= 2 {
+                let rounding = sq(&r[..3]).sqrt() <= POLISH_FLOOR * self.reach
+                    && sq(&r[3..]).sqrt() <= POLISH_FLOOR
+                    && self.polish_sigma > POLISH_SIGMA;
+                if cost == 0.0 || no_progress >= 2 || rounding {
                     break;
                 }
                 if !self.polish_step(free, rows, &r, damping) {
@@ -323,50 +402,47 @@ fn sq(v: &[Real]) -> Real {
     v.iter().map(|x| x * x).sum()
 }
 
+#[inline(always)]
+fn dot6(a: &[Real; 6], b: &[Real; 6]) -> Real {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
+}
+
 /// Solves (A + λ·(diag(A) + 1e-9)) s = g by Cholesky, in place in `s`; false if not SPD.
 /// Marquardt's diagonal scaling keeps the step invariant to joint units (rad vs m).
 fn solve_damped(a: &[Real], g: &[Real], lambda: Real, m: usize, s: &mut [Real]) -> bool {
-    // L stored in a stack buffer for m ≤ 16, which covers every realistic serial arm
-    let mut lbuf = [0.0; 256];
-    let mut heap;
-    let l: &mut [Real] = if m * m <= 256 {
-        &mut lbuf[..m * m]
-    } else {
-        heap = vec![0.0; m * m];
-        &mut heap
+    // it runs once per trial step, as often as FK: stack matrices of a size known at compile
+    // time for the usual arms, so that nalgebra's elimination unrolls
+    match m {
+        6 => cholesky_solve(Const::<6>, a, g, lambda, s),
+        7 => cholesky_solve(Const::<7>, a, g, lambda, s),
+        5 => cholesky_solve(Const::<5>, a, g, lambda, s),
+        4 => cholesky_solve(Const::<4>, a, g, lambda, s),
+        3 => cholesky_solve(Const::<3>, a, g, lambda, s),
+        _ => cholesky_solve(Dyn(m), a, g, lambda, s),
+    }
+}
+
+#[inline(always)]
+fn cholesky_solve<D: Dim>(d: D, a: &[Real], g: &[Real], lambda: Real, s: &mut [Real]) -> bool
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    let m = d.value();
+    let mut mat = OMatrix::<Real, D, D>::from_row_slice_generic(d, d, &a[..m * m]);
+    for i in 0..m {
+        mat[(i, i)] += lambda * (a[i * m + i] + 1e-9);
+    }
+    let Some(chol) = mat.cholesky() else {
+        return false;
     };
-    for i in 0..m {
-        for j in 0..=i {
-            let mut v = a[i * m + j];
-            if i == j {
-                v += lambda * (a[i * m + i] + 1e-9);
-            }
-            for k in 0..j {
-                v -= l[i * m + k] * l[j * m + k];
-            }
-            if i == j {
-                if v <= 0.0 || !v.is_finite() {
-                    return false;
-                }
-                l[i * m + i] = v.sqrt();
-            } else {
-                l[i * m + j] = v / l[j * m + j];
-            }
-        }
+    let x = chol.solve(&OVector::<Real, D>::from_column_slice_generic(
+        d,
+        Const::<1>,
+        &g[..m],
+    ));
+    if !x.iter().all(|v| v.is_finite()) {
+        return false;
     }
-    for i in 0..m {
-        let mut v = g[i];
-        for k in 0..i {
-            v -= l[i * m + k] * s[k];
-        }
-        s[i] = v / l[i * m + i];
-    }
-    for i in (0..m).rev() {
-        let mut v = s[i];
-        for k in i + 1..m {
-            v -= l[k * m + i] * s[k];
-        }
-        s[i] = v / l[i * m + i];
-    }
+    s[..m].copy_from_slice(x.as_slice());
     true
 }
