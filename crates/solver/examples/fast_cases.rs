@@ -1,4 +1,4 @@
-//! Fast mode on the ground-truth cases, one thread: recall, median and p95 per pose, FK
+//! Numeric fast mode (analytic path off) on the ground-truth cases, one thread: recall, median and p95 per pose, FK
 //! evaluations. The harness `perf record` and `valgrind --tool=callgrind` profile:
 //!
 //! ```text
@@ -43,7 +43,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .next()
         .unwrap_or_else(|| "puma560,ur5,gen6r".to_string());
     let runs: u64 = args.next().map_or(Ok(1), |s| s.parse())?;
-    let mut fast = modik_solver::FastParams::default();
+    // the numeric path: decomposable chains (PUMA, UR5) would take the closed form
+    let mut fast = modik_solver::FastParams {
+        analytic: false,
+        ..modik_solver::FastParams::default()
+    };
     if let Some(p) = args.next() {
         fast.patience = p.parse()?;
     }
