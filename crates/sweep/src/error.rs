@@ -83,6 +83,9 @@ pub enum Error {
     /// The collision checker (geometry, meshes, obstacles).
     #[error(transparent)]
     Collision(#[from] modik_collision::Error),
+    /// The dynamics model (`static_torque`: inertials, gravity).
+    #[error(transparent)]
+    Dynamics(#[from] modik_dynamics::Error),
     /// Parquet encoding or decoding.
     #[error("parquet: {0}")]
     Parquet(String),

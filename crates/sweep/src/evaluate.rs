@@ -1,11 +1,12 @@
 //! The filter chain of one KC: reach bound → IK (through the cache) → FK check on the KC's
-//! own chain → collision-free count.
+//! own chain → collision-free count → (optional) static torque within the effort limits.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use modik_collision::{CollisionOptions, Obstacles, SelfCollision};
+use modik_dynamics::{Dynamics, DynamicsData, ModelOptions, gravity_torques};
 use modik_kinematics::{Chain, JointKind, PoseError, pose_error};
 use modik_solver::{Problem, SolveOptions, solve};
 
@@ -80,6 +81,8 @@ pub(crate) struct Evaluator<'a> {
     solve: SolveOptions,
     collision: &'a CollisionSettings,
     deterministic: bool,
+    /// Gravity in the base frame and the missing-inertials rule, with the static-torque stage.
+    torque: Option<ModelOptions>,
     cache: quick_cache::sync::Cache<SolveKey, Arc<Solved>>,
     pub(crate) counters: Counters,
 }
@@ -104,6 +107,12 @@ impl<'a> Evaluator<'a> {
             solve: options.solve.clone(),
             collision: &options.collision,
             deterministic: options.deterministic_timings,
+            torque: options.static_torque.as_ref().map(|t| ModelOptions {
+                gravity: (task.base.rotation.inverse()
+                    * modik_kinematics::nalgebra::Vector3::from(t.gravity))
+                .into(),
+                allow_missing_inertials: t.allow_missing_inertials,
+            }),
             cache: quick_cache::sync::Cache::new(options.cache_entries.max(1)),
             counters: Counters::default(),
         }
@@ -167,6 +176,22 @@ impl<'a> Evaluator<'a> {
         Ok(SelfCollision::new(&built.urdf, &built.chain, &options)?)
     }
 
+    /// Whether the gravity torque at `q` is within every joint's effort limit (a joint
+    /// without a limit, effort 0 in the URDF, never fails).
+    fn within_effort(
+        model: &Dynamics,
+        data: &mut DynamicsData,
+        q: &[Real],
+        tau: &mut [Real],
+    ) -> Result<bool> {
+        gravity_torques(model, data, q, tau)?;
+        Ok(model
+            .joints()
+            .iter()
+            .zip(tau.iter())
+            .all(|(j, t)| j.effort <= 0.0 || t.abs() <= j.effort))
+    }
+
     /// The rows of one KC.
     pub(crate) fn evaluate(&self, kc: u64, built: &Built) -> Result<(KcRow, Vec<PointRow>)> {
         let chain = &built.chain;
@@ -180,6 +205,9 @@ impl<'a> Evaluator<'a> {
         let tol_p = self.solve.refine.position_tol;
         let tol_o = self.solve.refine.orientation_tol;
         let mut checker: Option<SelfCollision> = None;
+        // the dynamics model (per KC: masses differ between kinematically equal KCs), built
+        // when the first collision-free solution needs it
+        let mut dynamics: Option<(Dynamics, DynamicsData, Vec<Real>)> = None;
         let mut rows = Vec::with_capacity(self.targets.len());
         for (i, target) in self.targets.iter().enumerate() {
             let start = Instant::now();
@@ -194,6 +222,7 @@ impl<'a> Evaluator<'a> {
                 continuum: false,
                 best_sigma_min: None,
                 seconds: 0.0,
+                torque_ok: self.torque.as_ref().map(|_| 0),
             };
             if row.reach_ok {
                 let locks: Vec<(usize, Real)> = self.task.points[i]
@@ -245,6 +274,19 @@ impl<'a> Evaluator<'a> {
                     for s in verified {
                         if c.is_collision_free(&s.q)? {
                             row.collision_free += 1;
+                            if let Some(model_options) = &self.torque {
+                                if dynamics.is_none() {
+                                    let model =
+                                        Dynamics::from_urdf(&built.urdf, chain, model_options)?;
+                                    let data = model.data();
+                                    let tau = vec![0.0; model.dof()];
+                                    dynamics = Some((model, data, tau));
+                                }
+                                let (model, data, tau) = dynamics.as_mut().expect("just built");
+                                if Self::within_effort(model, data, &s.q, tau)? {
+                                    *row.torque_ok.get_or_insert(0) += 1;
+                                }
+                            }
                             if let Some(x) = s.sigma_min {
                                 row.best_sigma_min =
                                     Some(row.best_sigma_min.map_or(x, |b: Real| b.max(x)));
@@ -269,6 +311,7 @@ impl<'a> Evaluator<'a> {
             min_collision_free: rows.iter().map(|r| r.collision_free).min().unwrap_or(0),
             total_collision_free: rows.iter().map(|r| u64::from(r.collision_free)).sum(),
             mass: built.mass,
+            min_torque_ok: rows.iter().filter_map(|r| r.torque_ok).min(),
             rank: 0,
         };
         Ok((kc_row, rows))

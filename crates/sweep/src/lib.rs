@@ -11,7 +11,10 @@
 //!    exact normalised kinematics ([`ChainKey`]): kinematically equal KCs are solved once
 //!    per point, on the key's canonical chain, and every solution is FK-checked on each
 //!    KC's own chain;
-//! 3. *collision-free count* — self-collision and obstacles (modik-collision), per KC.
+//! 3. *collision-free count* — self-collision and obstacles (modik-collision), per KC;
+//! 4. optional *static torque* ([`SweepOptions::static_torque`]) — the gravity torque
+//!    (modik-dynamics) at each collision-free solution within every joint's URDF effort
+//!    limit: the `torque_ok` count.
 //!
 //! **Scale.** The candidate stream is cut into chunks of [`SweepOptions::chunk_size`] KCs;
 //! chunk `c` belongs to shard `c mod count`. Chunks run in parallel (rayon) and each is
@@ -103,6 +106,28 @@ impl Default for CollisionSettings {
     }
 }
 
+/// The static-torque stage: the gravity torque `g(q)` (modik-dynamics, from the URDF
+/// inertials) at each collision-free solution, compared with the URDF effort limits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct StaticTorque {
+    /// Gravity in the task frame (m/s²; default: 0, 0, −9.81); the task's base rotates it
+    /// into each KC's base frame.
+    pub gravity: [Real; 3],
+    /// Moving links without `<inertial>` count as massless instead of failing the KC
+    /// (default: false).
+    pub allow_missing_inertials: bool,
+}
+
+impl Default for StaticTorque {
+    fn default() -> Self {
+        StaticTorque {
+            gravity: [0.0, 0.0, -9.81],
+            allow_missing_inertials: false,
+        }
+    }
+}
+
 /// Which part of the candidate stream a process runs: chunks `c` with `c mod count == index`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
@@ -142,6 +167,8 @@ pub struct SweepOptions {
     /// Write 0 in the `seconds` column, so that two runs' files are byte-identical
     /// (default: false).
     pub deterministic_timings: bool,
+    /// The static-torque stage (default: off; the `torque_ok` columns are then null).
+    pub static_torque: Option<StaticTorque>,
 }
 
 impl Default for SweepOptions {
@@ -156,6 +183,7 @@ impl Default for SweepOptions {
             top: 20,
             cache_entries: 16_384,
             deterministic_timings: false,
+            static_torque: None,
         }
     }
 }
@@ -205,6 +233,20 @@ impl SweepOptions {
                 reason: format!("must be finite and ≥ 0, got {m}"),
             });
         }
+        if let Some(t) = &self.static_torque
+            && t.gravity
+                .iter()
+                .any(|g| !g.is_finite() || g.abs() > modik_dynamics::MAX_INERTIAL)
+        {
+            return Err(Error::InvalidOption {
+                option: "gravity",
+                reason: format!(
+                    "must be finite, each component at most {:e} m/s², got {:?}",
+                    modik_dynamics::MAX_INERTIAL,
+                    t.gravity
+                ),
+            });
+        }
         self.solve.validate()?;
         Ok(())
     }
@@ -247,6 +289,24 @@ impl Sweep {
                 "{}: the robot has no movable joint",
                 bad.path.display()
             )));
+        }
+        // robot files are checked for the dynamics before the first KC runs (catalog KCs
+        // are built one by one: a failure there names the candidate)
+        if let (CandidateSource::Robots(r), Some(t)) = (&candidates, &options.static_torque) {
+            let model = modik_dynamics::ModelOptions {
+                gravity: t.gravity,
+                allow_missing_inertials: t.allow_missing_inertials,
+            };
+            for robot in r {
+                modik_dynamics::Dynamics::from_urdf(&robot.urdf, &robot.chain, &model).map_err(
+                    |e| {
+                        Error::Invalid(format!(
+                            "{}: the static-torque stage needs the dynamics: {e}",
+                            robot.path.display()
+                        ))
+                    },
+                )?;
+            }
         }
         Ok(Sweep {
             task,

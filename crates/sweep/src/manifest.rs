@@ -68,6 +68,9 @@ pub struct StageCounts {
     pub collision_free: u64,
     /// KCs with a collision-free solution at every task point.
     pub kcs_reaching_all: u64,
+    /// Pairs with at least one collision-free solution within the effort limits (`None`
+    /// without the static-torque stage).
+    pub torque_ok: Option<u64>,
 }
 
 /// The IK cache of the processes that ran (depends on the schedule: not in the tables).

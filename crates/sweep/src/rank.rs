@@ -26,17 +26,21 @@ pub enum RankKey {
     Modules,
     /// `mass`: lighter first.
     Mass,
+    /// `min-torque-ok`: more solutions within the effort limits at the worst task point
+    /// first (static-torque stage; equal for every KC without it).
+    MinTorqueOk,
 }
 
 impl RankKey {
     /// Every key, with its name on the command line.
-    pub const ALL: [(RankKey, &'static str); 6] = [
+    pub const ALL: [(RankKey, &'static str); 7] = [
         (RankKey::Reached, "reached"),
         (RankKey::MinFree, "min-free"),
         (RankKey::TotalFree, "total-free"),
         (RankKey::Dof, "dof"),
         (RankKey::Modules, "modules"),
         (RankKey::Mass, "mass"),
+        (RankKey::MinTorqueOk, "min-torque-ok"),
     ];
 
     fn compare(self, a: &Ranked, b: &Ranked) -> Ordering {
@@ -47,6 +51,7 @@ impl RankKey {
             RankKey::Dof => a.dof.cmp(&b.dof),
             RankKey::Modules => a.modules.cmp(&b.modules),
             RankKey::Mass => a.mass.total_cmp(&b.mass),
+            RankKey::MinTorqueOk => b.min_torque_ok.cmp(&a.min_torque_ok),
         }
     }
 }
@@ -65,6 +70,18 @@ impl fmt::Display for RankKey {
 /// a distinct rank.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Ranking(pub Vec<RankKey>);
+
+impl Ranking {
+    /// The default order with the static-torque stage: as [`Ranking::default`], with
+    /// `min-torque-ok` right after `reached` (a KC that cannot hold the worst point against
+    /// gravity comes after one that can).
+    #[must_use]
+    pub fn with_static_torque() -> Ranking {
+        let mut keys = Ranking::default().0;
+        keys.insert(1, RankKey::MinTorqueOk);
+        Ranking(keys)
+    }
+}
 
 impl Default for Ranking {
     /// All points reached first, then `min_collision_free` descending, then fewer DOF, fewer
@@ -125,6 +142,7 @@ pub(crate) struct Ranked {
     pub(crate) mass: f64,
     pub(crate) points_reached: u32,
     pub(crate) min_free: u32,
+    pub(crate) min_torque_ok: u32,
     pub(crate) dof: u8,
     pub(crate) modules: u16,
 }
@@ -137,6 +155,7 @@ impl Ranked {
             mass: r.mass,
             points_reached: r.points_reached,
             min_free: r.min_collision_free,
+            min_torque_ok: r.min_torque_ok.unwrap_or(0),
             dof: r.dof,
             modules: u16::try_from(r.module_count()).unwrap_or(u16::MAX),
         }
@@ -168,6 +187,7 @@ mod tests {
             min_collision_free: min_cf,
             total_collision_free: u64::from(min_cf) * 3,
             mass,
+            min_torque_ok: None,
             rank: 0,
         }
     }

@@ -465,6 +465,9 @@ fn count_point(c: &mut StageCounts, r: &PointRow) {
     c.ik_solved += u64::from(r.reach_ok);
     c.with_solutions += u64::from(r.solutions > 0);
     c.collision_free += u64::from(r.collision_free > 0);
+    if let Some(t) = r.torque_ok {
+        *c.torque_ok.get_or_insert(0) += u64::from(t > 0);
+    }
 }
 
 struct Assembled {
@@ -575,11 +578,11 @@ fn csv_field(s: &str) -> String {
 
 fn top_csv(rows: &[KcRow]) -> String {
     let mut s = String::from(
-        "rank,kc,modules,clockings,dof,class,points_reached,min_collision_free,total_collision_free,mass\n",
+        "rank,kc,modules,clockings,dof,class,points_reached,min_collision_free,total_collision_free,mass,min_torque_ok\n",
     );
     for r in rows {
         s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{}\n",
             r.rank,
             r.kc,
             csv_field(&r.modules),
@@ -589,7 +592,8 @@ fn top_csv(rows: &[KcRow]) -> String {
             r.points_reached,
             r.min_collision_free,
             r.total_collision_free,
-            r.mass
+            r.mass,
+            r.min_torque_ok.map_or_else(String::new, |t| t.to_string())
         ));
     }
     s

@@ -1,10 +1,11 @@
 //! The rows of the two tables and their Parquet files (arrow-rs).
 //!
 //! `points.parquet`: `kc` u64, `point` u32, `reach_ok` bool, `solutions` u32,
-//! `collision_free` u32, `continuum` bool, `best_sigma_min` f64 (nullable), `seconds` f64.
+//! `collision_free` u32, `continuum` bool, `best_sigma_min` f64 (nullable), `seconds` f64,
+//! `torque_ok` u32 (nullable).
 //! `kcs.parquet`: `kc` u64, `modules` string, `clockings` string, `dof` u8, `class` string,
 //! `points_reached` u32, `min_collision_free` u32, `total_collision_free` u64, `mass` f64,
-//! `rank` u64. Part files of the kcs table have every column but `rank`.
+//! `min_torque_ok` u32 (nullable), `rank` u64. Part files of the kcs table have every column but `rank`.
 
 use std::fs::File;
 use std::io::Write;
@@ -47,6 +48,9 @@ pub struct PointRow {
     pub best_sigma_min: Option<Real>,
     /// Wall time spent on this pair (s); 0 with `deterministic` timings.
     pub seconds: Real,
+    /// Collision-free solutions whose gravity torque is within every joint's URDF effort
+    /// limit (joints without a limit never fail); `None` without the static-torque stage.
+    pub torque_ok: Option<u32>,
 }
 
 /// One KC row of `kcs.parquet`.
@@ -70,6 +74,9 @@ pub struct KcRow {
     pub total_collision_free: u64,
     /// Total mass (kg).
     pub mass: Real,
+    /// The fewest `torque_ok` solutions over the task points; `None` without the
+    /// static-torque stage.
+    pub min_torque_ok: Option<u32>,
     /// Position in the ranking (1 = best); 0 in part files, which are not ranked yet.
     pub rank: u64,
 }
@@ -92,6 +99,7 @@ pub(crate) fn points_schema() -> SchemaRef {
         Field::new("continuum", DataType::Boolean, false),
         Field::new("best_sigma_min", DataType::Float64, true),
         Field::new("seconds", DataType::Float64, false),
+        Field::new("torque_ok", DataType::UInt32, true),
     ]))
 }
 
@@ -106,6 +114,7 @@ pub(crate) fn kcs_schema(ranked: bool) -> SchemaRef {
         Field::new("min_collision_free", DataType::UInt32, false),
         Field::new("total_collision_free", DataType::UInt64, false),
         Field::new("mass", DataType::Float64, false),
+        Field::new("min_torque_ok", DataType::UInt32, true),
     ];
     if ranked {
         fields.push(Field::new("rank", DataType::UInt64, false));
@@ -135,6 +144,7 @@ pub(crate) fn points_batch(rows: &[PointRow]) -> Result<RecordBatch> {
         Arc::new(Float64Array::from_iter_values(
             rows.iter().map(|r| r.seconds),
         )),
+        Arc::new(UInt32Array::from_iter(rows.iter().map(|r| r.torque_ok))),
     ];
     Ok(RecordBatch::try_new(points_schema(), cols)?)
 }
@@ -162,6 +172,7 @@ pub(crate) fn kcs_batch(rows: &[KcRow], ranked: bool) -> Result<RecordBatch> {
             rows.iter().map(|r| r.total_collision_free),
         )),
         Arc::new(Float64Array::from_iter_values(rows.iter().map(|r| r.mass))),
+        Arc::new(UInt32Array::from_iter(rows.iter().map(|r| r.min_torque_ok))),
     ];
     if ranked {
         cols.push(Arc::new(UInt64Array::from_iter_values(
@@ -301,6 +312,7 @@ pub fn read_points(path: &Path) -> Result<Vec<PointRow>> {
         let cont = b.column(5).as_boolean();
         let sigma = b.column(6).as_primitive::<Float64Type>();
         let secs = b.column(7).as_primitive::<Float64Type>();
+        let torque = b.column(8).as_primitive::<UInt32Type>();
         for i in 0..b.num_rows() {
             rows.push(PointRow {
                 kc: kc.value(i),
@@ -311,6 +323,7 @@ pub fn read_points(path: &Path) -> Result<Vec<PointRow>> {
                 continuum: cont.value(i),
                 best_sigma_min: (!arrow_array::Array::is_null(sigma, i)).then(|| sigma.value(i)),
                 seconds: secs.value(i),
+                torque_ok: (!arrow_array::Array::is_null(torque, i)).then(|| torque.value(i)),
             });
         }
     }
@@ -330,7 +343,8 @@ pub fn read_kcs(path: &Path, ranked: bool) -> Result<Vec<KcRow>> {
         let min_cf = b.column(6).as_primitive::<UInt32Type>();
         let total_cf = b.column(7).as_primitive::<UInt64Type>();
         let mass = b.column(8).as_primitive::<Float64Type>();
-        let rank = ranked.then(|| b.column(9).as_primitive::<UInt64Type>());
+        let min_torque = b.column(9).as_primitive::<UInt32Type>();
+        let rank = ranked.then(|| b.column(10).as_primitive::<UInt64Type>());
         for i in 0..b.num_rows() {
             rows.push(KcRow {
                 kc: kc.value(i),
@@ -342,6 +356,8 @@ pub fn read_kcs(path: &Path, ranked: bool) -> Result<Vec<KcRow>> {
                 min_collision_free: min_cf.value(i),
                 total_collision_free: total_cf.value(i),
                 mass: mass.value(i),
+                min_torque_ok: (!arrow_array::Array::is_null(min_torque, i))
+                    .then(|| min_torque.value(i)),
                 rank: rank.map_or(0, |r| r.value(i)),
             });
         }
@@ -366,6 +382,7 @@ mod tests {
                 continuum: false,
                 best_sigma_min: Some(0.25),
                 seconds: 0.001,
+                torque_ok: Some(5),
             },
             PointRow {
                 kc: 1,
@@ -376,6 +393,7 @@ mod tests {
                 continuum: false,
                 best_sigma_min: None,
                 seconds: 0.0,
+                torque_ok: None,
             },
         ];
         let p = dir.path().join("p.parquet");
@@ -391,6 +409,7 @@ mod tests {
             min_collision_free: 0,
             total_collision_free: 6,
             mass: 8.9,
+            min_torque_ok: Some(0),
             rank: 1,
         }];
         let k = dir.path().join("k.parquet");

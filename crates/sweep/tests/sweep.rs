@@ -334,3 +334,107 @@ fn bad_inputs_are_refused_before_the_sweep() {
     let e = s.run(dir.path(), true, &()).unwrap_err().to_string();
     assert!(e.contains("not a sweep folder"), "{e}");
 }
+
+/// `torque_ok` of each point, independently: every IK solution of the robot (complete for
+/// a PUMA-like arm whatever the seed), collision-checked with the sweep's settings, then
+/// the gravity torque against the URDF effort limits.
+fn torque_ok_by_hand(robot: &RobotSource, task: &Task, gravity: [f64; 3]) -> Vec<u32> {
+    let collision = modik_collision::CollisionOptions {
+        acm_samples: 500,
+        urdf_dir: robot.path.parent().unwrap().to_path_buf(),
+        ..modik_collision::CollisionOptions::default()
+    };
+    let checker = modik_collision::SelfCollision::new(&robot.urdf, &robot.chain, &collision)
+        .expect("checker");
+    let model = modik_dynamics::Dynamics::from_urdf(
+        &robot.urdf,
+        &robot.chain,
+        &modik_dynamics::ModelOptions {
+            gravity,
+            ..modik_dynamics::ModelOptions::default()
+        },
+    )
+    .unwrap();
+    let mut data = model.data();
+    let mut tau = vec![0.0; 6];
+    task.points
+        .iter()
+        .map(|p| {
+            let Target::Pose(t) = p.target else {
+                unreachable!()
+            };
+            let problem = modik_solver::Problem::new(&robot.chain, t).unwrap();
+            let set =
+                modik_solver::solve(&problem, &modik_solver::SolveOptions::default()).unwrap();
+            assert_eq!(set.solutions.len(), 8);
+            set.solutions
+                .iter()
+                .filter(|s| checker.is_collision_free(&s.q).unwrap())
+                .filter(|s| {
+                    modik_dynamics::gravity_torques(&model, &mut data, &s.q, &mut tau).unwrap();
+                    model
+                        .joints()
+                        .iter()
+                        .zip(&tau)
+                        .all(|(j, t)| j.effort <= 0.0 || t.abs() <= j.effort)
+                })
+                .count() as u32
+        })
+        .collect()
+}
+
+#[test]
+fn static_torque_counts_the_solutions_within_the_effort_limits() {
+    let robot = puma();
+    let task = fk_task(&robot.chain, &QS);
+    let run = |static_torque: Option<modik_sweep::StaticTorque>| {
+        let sweep = Sweep::new(
+            task.clone(),
+            CandidateSource::Robots(vec![puma()]),
+            SweepOptions {
+                static_torque,
+                ..options(4)
+            },
+        )
+        .unwrap();
+        let out = tempfile::tempdir().unwrap();
+        let report = sweep.run(out.path(), false, &()).unwrap();
+        let points = read_points(&out.path().join("points.parquet")).unwrap();
+        let kcs = read_kcs(&out.path().join("kcs.parquet"), true).unwrap();
+        (report.manifest.counts, points, kcs)
+    };
+    // without the stage the columns are null
+    let (counts, points, kcs) = run(None);
+    assert!(points.iter().all(|p| p.torque_ok.is_none()));
+    assert_eq!(kcs[0].min_torque_ok, None);
+    assert_eq!(counts.torque_ok, None);
+    // weightless: every collision-free solution holds
+    let (_, points, _) = run(Some(modik_sweep::StaticTorque {
+        gravity: [0.0; 3],
+        ..Default::default()
+    }));
+    assert!(points.iter().all(|p| p.torque_ok == Some(p.collision_free)));
+    // on Earth the arm holds its collision-free solutions, on a planet of 1.5 g it cannot;
+    // both as counted independently
+    let mut within = Vec::new();
+    for g in [9.81, 14.7] {
+        let gravity = [0.0, 0.0, -g];
+        let (counts, points, kcs) = run(Some(modik_sweep::StaticTorque {
+            gravity,
+            ..Default::default()
+        }));
+        let expected = torque_ok_by_hand(&robot, &task, gravity);
+        let got: Vec<u32> = points.iter().map(|p| p.torque_ok.unwrap()).collect();
+        assert_eq!(got, expected, "gravity {g}");
+        assert!(points.iter().all(|p| p.torque_ok <= Some(p.collision_free)));
+        assert_eq!(kcs[0].min_torque_ok, got.iter().copied().min());
+        assert_eq!(
+            counts.torque_ok,
+            Some(got.iter().filter(|&&n| n > 0).count() as u64)
+        );
+        within.push(got.iter().sum::<u32>());
+    }
+    let free: u32 = points.iter().map(|p| p.collision_free).sum();
+    assert!(free > 0);
+    assert_eq!(within, [free, 0], "all hold on Earth, none at 1.5 g");
+}

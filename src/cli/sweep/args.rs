@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::{ArgGroup, Args};
 
 use crate::cli::collision_args::CollisionArgs;
+use crate::cli::torque::ModelArgs;
 
 /// Arguments of `modik sweep`.
 #[derive(Debug, Args)]
@@ -14,6 +15,11 @@ use crate::cli::collision_args::CollisionArgs;
     "Static obstacles in the task frame (RON, see modik-collision's `Obstacles`); --base moves \
      them into the robot's frame with the targets"
 )))]
+#[command(mut_arg("gravity", |a| a.help(
+    "Gravity in the task frame (m/s²) for --static-torque; --base rotates it into each KC's \
+     base frame"
+).requires("static_torque")))]
+#[command(mut_arg("allow_missing_inertials", |a| a.requires("static_torque")))]
 pub(crate) struct SweepArgs {
     /// The task: a targets file of `modik solve` (JSON: poses as position + quaternion or
     /// matrix, optional per-pose `lock`).
@@ -74,13 +80,10 @@ pub(crate) struct SweepArgs {
     #[arg(long, value_name = "N")]
     pub(crate) threads: Option<usize>,
     /// Ranking order, lexicographic: keys from reached, min-free, total-free, dof, modules,
-    /// mass.
-    #[arg(
-        long,
-        value_name = "KEYS",
-        default_value = "reached,min-free,dof,modules,mass"
-    )]
-    pub(crate) rank: String,
+    /// mass, min-torque-ok [default: reached,min-free,dof,modules,mass; with
+    /// --static-torque reached,min-torque-ok,min-free,dof,modules,mass].
+    #[arg(long, value_name = "KEYS")]
+    pub(crate) rank: Option<String>,
     /// KCs in top.csv (and in the --report heat map).
     #[arg(long, value_name = "K", default_value_t = 20)]
     pub(crate) top: usize,
@@ -103,6 +106,13 @@ pub(crate) struct SweepArgs {
     /// Entries of the IK cache ((chain, point) pairs).
     #[arg(long, value_name = "N", default_value_t = 16_384)]
     pub(crate) cache_entries: usize,
+    /// Filter stage 4: the gravity torque at each collision-free solution (URDF inertials)
+    /// within every joint's URDF effort limit, counted in the `torque_ok` columns.
+    #[arg(long)]
+    pub(crate) static_torque: bool,
+    /// The dynamics model of --static-torque (as `modik torque`).
+    #[command(flatten)]
+    pub(crate) model: ModelArgs,
     /// Write 0 in the `seconds` column: two runs' tables are then byte-identical.
     #[arg(long)]
     pub(crate) deterministic_timings: bool,

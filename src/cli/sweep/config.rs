@@ -7,8 +7,8 @@ use modik_catalog::{Catalog, Inventory, Rules};
 use modik_collision::Obstacles;
 use modik_solver::{Mode as SolveMode, SolveOptions};
 use modik_sweep::{
-    CandidateSource, CollisionSettings, InputFile, RobotSource, Shard, Sweep, SweepOptions, Target,
-    Task, TaskPoint, base_from_xyz_rpy,
+    CandidateSource, CollisionSettings, InputFile, Ranking, RobotSource, Shard, StaticTorque,
+    Sweep, SweepOptions, Target, Task, TaskPoint, base_from_xyz_rpy,
 };
 
 use super::args::{Mode, SweepArgs};
@@ -205,10 +205,22 @@ pub(crate) fn config(args: &SweepArgs) -> Result<SweepConfig> {
         },
         chunk_size: args.chunk_size,
         shard: shard_from(args.shard_index, args.shard_count)?,
-        ranking: args.rank.parse()?,
+        ranking: match &args.rank {
+            Some(r) => r.parse()?,
+            None if args.static_torque => Ranking::with_static_torque(),
+            None => Ranking::default(),
+        },
         top: args.top,
         cache_entries: args.cache_entries,
         deterministic_timings: args.deterministic_timings,
+        static_torque: if args.static_torque {
+            Some(StaticTorque {
+                gravity: parse_fixed::<3>(&args.model.gravity, "--gravity")?,
+                allow_missing_inertials: args.model.allow_missing_inertials,
+            })
+        } else {
+            None
+        },
     };
     let sweep = Sweep::new(task, candidates, options)?.with_inputs(inputs);
     Ok(SweepConfig {

@@ -86,6 +86,9 @@ pub(crate) fn print_summary(
         "  with collision-free ones{:>12} pairs",
         c.collision_free
     );
+    if let Some(t) = c.torque_ok {
+        let _ = writeln!(s, "  within effort limits    {t:>12} pairs");
+    }
     let _ = writeln!(s, "  KCs reaching every point{:>12}", c.kcs_reaching_all);
     let t = &m.timings;
     let rate = if t.sweep_seconds > 0.0 {
@@ -102,20 +105,24 @@ pub(crate) fn print_summary(
         t.sweep_seconds
     );
     if !outcome.top.is_empty() {
+        let torque = c.torque_ok.is_some();
         let _ = writeln!(
             s,
-            "\n rank        kc  dof  reached  min free  total free   mass kg  modules"
+            "\n rank        kc  dof  reached  min free  total free{}   mass kg  modules",
+            if torque { "  min torque-ok" } else { "" }
         );
         for r in outcome.top.iter().take(10) {
             let _ = writeln!(
                 s,
-                "{:>5}  a{:06}  {:>3}  {:>7}  {:>8}  {:>10}  {:>8.3}  {}",
+                "{:>5}  a{:06}  {:>3}  {:>7}  {:>8}  {:>10}{}  {:>8.3}  {}",
                 r.rank,
                 r.kc,
                 r.dof,
                 r.points_reached,
                 r.min_collision_free,
                 r.total_collision_free,
+                r.min_torque_ok
+                    .map_or_else(String::new, |t| format!("  {t:>13}")),
                 r.mass,
                 r.modules
             );
