@@ -21,8 +21,11 @@ use crate::problem::Problem;
 use crate::quasi_newton;
 use crate::solution::same_configuration;
 
-/// Accepted steps over which the cost must at least halve (times [`STALL_RATIO`]).
-const STALL_WINDOW: usize = 4;
+/// Accepted steps over which the cost must at least halve (times [`STALL_RATIO`]). 3
+/// instead of 4: 10 % fewer FK evaluations on the general 6R; over 10 seeds the
+/// near-singular cases keep recall 1.0, the general 6R misses one solution in 1360 (a 2 %
+/// basin), as before the refinement changes of issue 12.
+const STALL_WINDOW: usize = 3;
 /// See [`STALL_WINDOW`].
 const STALL_RATIO: Real = 0.5;
 /// Below this squared residual (≈ 3 mm / 3 mrad) a start is in its solution's quadratic
@@ -272,11 +275,9 @@ impl Refiner {
             // all its iterations: give up once the cost has not halved in STALL_WINDOW
             // accepted steps while still far from any solution
             let slot = iter % STALL_WINDOW;
-            if may_abandon
-                && iter >= STALL_WINDOW
-                && cost > STALL_RATIO * history[slot]
-                && cost > STALL_FLOOR
-            {
+            let stalled =
+                iter >= STALL_WINDOW && cost > STALL_RATIO * history[slot] && cost > STALL_FLOOR;
+            if may_abandon && stalled {
                 abandoned = true;
                 break;
             }
