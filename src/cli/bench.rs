@@ -36,9 +36,28 @@ pub(crate) struct BenchArgs {
     /// Robots (sub-folders of --cases) to run.
     #[arg(long, value_delimiter = ',', default_value = "arm4,puma560,ur5,gen6r")]
     pub(crate) robots: Vec<String>,
-    /// Modes to compare; multistart gets the FK budget fast mode used on the same pose.
-    #[arg(long, value_delimiter = ',', default_value = "fast,multistart,paper")]
+    /// Modes to compare: analytic (closed form), numeric (fast mode with the analytic path
+    /// off), fast (the default mode: analytic when the chain decomposes), multistart (given
+    /// the FK budget numeric fast mode used on the same pose), paper.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "analytic,numeric,multistart,paper"
+    )]
     pub(crate) modes: Vec<String>,
+    /// Chains without ground truth for the main table, `FILE` or `FILE:JOINT=VALUE` (a lock):
+    /// poses by FK of seeded random joint vectors, recall against the union of what every
+    /// mode found (each solution FK-checked). Default: iiwa14 with joint 3 locked and the
+    /// decomposable shipped assemblies.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "tests/data/robots/iiwa14.urdf:iiwa_joint_3=0.4,assemblies/puma_like.ron,assemblies/spatial4.ron"
+    )]
+    pub(crate) chains: Vec<String>,
+    /// Poses per chain of --chains.
+    #[arg(long, default_value_t = 10, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    pub(crate) chain_poses: usize,
     /// At most this many reachable poses per robot (default: all).
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
     pub(crate) poses: Option<usize>,
@@ -59,18 +78,166 @@ pub(crate) struct BenchArgs {
     pub(crate) extra: Vec<PathBuf>,
     /// Folder of near-singular cases (one sub-folder per robot, `tests/data/near_singular`):
     /// recall, extra points and time per distance δ from the singular surface, and whether
-    /// the exactly singular poses (δ = 0) are flagged. Empty string: skip.
+    /// the exactly singular poses (δ = 0) are flagged. `none`: skip.
     #[arg(long, default_value = "tests/data/near_singular")]
     pub(crate) near_singular: PathBuf,
 }
 
-fn parse_mode(s: &str) -> Result<Mode> {
+/// A column of the comparison: a solve mode, numeric fast mode being fast mode with the
+/// analytic path off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Bench {
+    Analytic,
+    Numeric,
+    Fast,
+    Multistart,
+    Paper,
+}
+
+impl Bench {
+    fn name(self) -> &'static str {
+        match self {
+            Bench::Analytic => "analytic",
+            Bench::Numeric => "numeric",
+            Bench::Fast => "fast",
+            Bench::Multistart => "multistart",
+            Bench::Paper => "paper",
+        }
+    }
+
+    /// Options of this mode for run `seed`; `budget` is multistart's FK budget.
+    fn options(self, seed: u64, budget: Option<u64>) -> SolveOptions {
+        let mut opts = SolveOptions {
+            seed,
+            multistart_fk_budget: budget,
+            ..SolveOptions::default()
+        };
+        opts.mode = match self {
+            Bench::Analytic => Mode::Analytic,
+            Bench::Numeric | Bench::Fast => Mode::Fast,
+            Bench::Multistart => Mode::Multistart,
+            Bench::Paper => Mode::Paper,
+        };
+        opts.fast.analytic = self != Bench::Numeric;
+        opts
+    }
+}
+
+fn parse_mode(s: &str) -> Result<Bench> {
     Ok(match s {
-        "fast" => Mode::Fast,
-        "paper" => Mode::Paper,
-        "multistart" => Mode::Multistart,
-        _ => bail!("--modes: unknown mode `{s}` (fast, paper, multistart)"),
+        "analytic" => Bench::Analytic,
+        "numeric" => Bench::Numeric,
+        "fast" => Bench::Fast,
+        "paper" => Bench::Paper,
+        "multistart" => Bench::Multistart,
+        _ => bail!("--modes: unknown mode `{s}` (analytic, numeric, fast, multistart, paper)"),
     })
+}
+
+/// One pose of a [`Subject`]: the locks (joint, value) and the true solutions.
+type SubjectPose = (Vec<(String, f64)>, Option<Vec<Vec<f64>>>);
+
+/// What one mode found on one pose: the solutions, the time (ms) and the FK evaluations.
+type Found = (Vec<Vec<f64>>, f64, u64);
+
+/// A chain of the main table and its poses: the problem and the true solutions (`None`:
+/// the union of what the modes found is the reference).
+struct Subject {
+    name: String,
+    chain: Chain,
+    poses: Vec<SubjectPose>,
+    targets: Vec<modik_kinematics::nalgebra::Isometry3<f64>>,
+}
+
+impl Subject {
+    fn from_cases(name: &str, cases: &CaseSet, chain: &Chain, max: Option<usize>) -> Subject {
+        let chosen: Vec<_> = cases
+            .poses
+            .iter()
+            .filter(|p| p.reachable)
+            .take(max.unwrap_or(usize::MAX))
+            .collect();
+        Subject {
+            name: name.to_string(),
+            chain: chain.clone(),
+            poses: chosen
+                .iter()
+                .map(|p| {
+                    let locks = p.lock.iter().map(|(j, &v)| (j.clone(), v)).collect();
+                    (locks, Some(p.solutions.clone()))
+                })
+                .collect(),
+            targets: chosen.iter().map(|p| p.target()).collect(),
+        }
+    }
+
+    /// `FILE` or `FILE:JOINT=VALUE`, `n` poses by FK of seeded random joint vectors (the
+    /// locked joint at its value).
+    fn from_spec(spec: &str, n: usize) -> Result<Subject> {
+        use rand::{RngExt, SeedableRng};
+        let (file, lock) = match spec.split_once(':') {
+            Some((f, l)) => {
+                let (j, v) = l
+                    .split_once('=')
+                    .with_context(|| format!("--chains {spec}: a lock is JOINT=VALUE"))?;
+                let v: f64 = v
+                    .parse()
+                    .with_context(|| format!("--chains {spec}: `{v}` is no number"))?;
+                (f, Some((j.to_string(), v)))
+            }
+            None => (spec, None),
+        };
+        let path = std::path::Path::new(file);
+        let urdf = if path.extension().is_some_and(|e| e == "ron") {
+            super::common::assembly_urdf(path)?
+        } else {
+            super::common::read_urdf(path)?
+        };
+        let chain =
+            Chain::from_urdf(&urdf, None, None).with_context(|| format!("--chains {file}"))?;
+        let locks: Vec<(String, f64)> = lock.into_iter().collect();
+        for (j, _) in &locks {
+            chain
+                .joint_index(j)
+                .with_context(|| format!("--chains {spec}: no joint `{j}` in {file}"))?;
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut targets = Vec::with_capacity(n);
+        for _ in 0..n {
+            let q: Vec<f64> = chain
+                .joints()
+                .iter()
+                .map(|j| {
+                    locks
+                        .iter()
+                        .find(|(name, _)| *name == j.name)
+                        .map_or_else(|| rng.random_range(j.lower..=j.upper), |l| l.1)
+                })
+                .collect();
+            targets.push(chain.fk(&q)?);
+        }
+        let stem = path
+            .file_stem()
+            .map_or_else(|| file.into(), |s| s.to_string_lossy());
+        let name = match locks.first() {
+            Some((j, v)) => format!("{stem} {j}={v}"),
+            None => stem.into_owned(),
+        };
+        Ok(Subject {
+            name,
+            poses: (0..n).map(|_| (locks.clone(), None)).collect(),
+            chain,
+            targets,
+        })
+    }
+
+    fn problem(&self, i: usize) -> Result<Problem<'_>> {
+        let mut p = Problem::new(&self.chain, self.targets[i])?;
+        for (j, v) in &self.poses[i].0 {
+            p = p.with_lock(j, *v)?;
+        }
+        Ok(p)
+    }
 }
 
 /// One solve with its wall time in ms.
@@ -113,7 +280,7 @@ struct Row {
 }
 
 pub(crate) fn run(args: &BenchArgs) -> Result<ExitCode> {
-    let modes: Vec<Mode> = args
+    let modes: Vec<Bench> = args
         .modes
         .iter()
         .map(|s| parse_mode(s))
@@ -124,12 +291,20 @@ pub(crate) fn run(args: &BenchArgs) -> Result<ExitCode> {
             .with_context(|| format!("--robots {r} (in {})", args.cases.display()))?;
         loaded.push((r.clone(), cases, chain));
     }
+    let mut subjects: Vec<Subject> = loaded
+        .iter()
+        .map(|(name, cases, chain)| Subject::from_cases(name, cases, chain, args.poses))
+        .collect();
+    for spec in &args.chains {
+        subjects.push(Subject::from_spec(spec, args.chain_poses)?);
+    }
     out!(
-        "modik bench: single thread, {} run(s) per pose\n",
+        "modik bench: single thread, {} run(s) per pose; numeric = fast mode with the analytic \
+         path off; chains without ground truth: recall against the union of all modes\n",
         args.runs
     );
     out!(
-        "{:<9} {:<10} {:>5} {:>9} {:>9} {:>5} {:>5} {:>9} {:>9} {:>10} {:>8}",
+        "{:<28} {:<10} {:>5} {:>9} {:>9} {:>5} {:>5} {:>10} {:>10} {:>10} {:>8}",
         "robot",
         "mode",
         "poses",
@@ -137,88 +312,150 @@ pub(crate) fn run(args: &BenchArgs) -> Result<ExitCode> {
         "precision",
         "dups",
         "extra",
-        "median ms",
-        "p95 ms",
+        "median µs",
+        "p95 µs",
         "FK evals",
         "all-found"
     );
     // single thread: the table measures the algorithm, not the machine's core count
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     pool.install(|| -> Result<()> {
-        for (name, cases, chain) in &loaded {
-            let poses: Vec<_> = cases
-                .poses
-                .iter()
-                .filter(|p| p.reachable)
-                .take(args.poses.unwrap_or(usize::MAX))
-                .collect();
-            let mut rows: Vec<Row> = modes.iter().map(|_| Row::default()).collect();
-            let bar = progress(poses.len() as u64 * args.runs);
-            bar.set_message(name.clone());
-            for pose in &poses {
-                let problem = Problem::new(chain, pose.target())?;
-                for run in 0..args.runs {
-                    let mut fast_budget = None;
-                    for (mode, row) in modes.iter().zip(rows.iter_mut()) {
-                        let opts = SolveOptions {
-                            mode: *mode,
-                            seed: 1 + run,
-                            multistart_fk_budget: fast_budget,
-                            ..SolveOptions::default()
-                        };
-                        let (set, ms) = timed(&problem, &opts)?;
-                        if *mode == Mode::Fast {
-                            fast_budget = Some(set.stats.fk_evaluations);
-                        }
-                        let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
-                        let m = compare(chain.joints(), &pose.solutions, &found);
-                        row.m.matched += m.matched;
-                        row.m.truth += m.truth;
-                        row.m.extra += m.extra;
-                        row.m.duplicates += m.duplicates;
-                        row.all_found_runs += usize::from(m.matched == m.truth);
-                        row.runs += 1;
-                        row.ms.push(ms);
-                        row.fk.push(set.stats.fk_evaluations as f64);
-                    }
-                    bar.inc(1);
-                }
-            }
-            bar.finish_and_clear();
-            for (mode, row) in modes.iter().zip(rows.iter_mut()) {
-                let found = row.m.matched + row.m.extra + row.m.duplicates;
-                let precision = if found == 0 { 1.0 } else { row.m.matched as f64 / found as f64 };
-                let fk_mean = row.fk.iter().sum::<f64>() / row.fk.len().max(1) as f64;
-                out!(
-                    "{:<9} {:<10} {:>5} {:>9.4} {:>9.4} {:>5} {:>5} {:>9.2} {:>9.2} {:>10.0} {:>7.1}%",
-                    name,
-                    mode.as_str(),
-                    poses.len(),
-                    row.m.matched as f64 / row.m.truth.max(1) as f64,
-                    precision,
-                    row.m.duplicates,
-                    row.m.extra,
-                    percentile(&mut row.ms, 0.5),
-                    percentile(&mut row.ms, 0.95),
-                    fk_mean,
-                    100.0 * row.all_found_runs as f64 / row.runs.max(1) as f64
-                );
-            }
+        for subject in &subjects {
+            main_rows(subject, &modes, args.runs)?;
         }
+        // the near-singular rows are issue 9's: the numeric modes
+        let numeric: Vec<Bench> = modes
+            .iter()
+            .copied()
+            .filter(|b| !matches!(b, Bench::Analytic | Bench::Fast))
+            .collect();
         budget_table(&loaded, &args.budgets, args.runs, args.poses)?;
-        for (name, cases, chain) in loaded.iter().filter(|(n, ..)| args.paper_tables.contains(n)) {
+        for (name, cases, chain) in loaded
+            .iter()
+            .filter(|(n, ..)| args.paper_tables.contains(n))
+        {
             paper_tables(name, cases, chain)?;
         }
         for path in &args.extra {
             extra_chain(path)?;
         }
-        if !args.near_singular.as_os_str().is_empty() {
-            near_singular(&args.near_singular, &modes, args.runs)?;
+        if !skipped(&args.near_singular) {
+            near_singular(&args.near_singular, &numeric, args.runs)?;
         }
         refine_methods(&loaded, &args.near_singular, args.runs, args.poses)?;
         Ok(())
     })?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The main table's rows of one chain: every mode on every pose and run. A mode that does
+/// not apply (analytic on a chain that does not decompose) prints `n/a`.
+fn main_rows(subject: &Subject, modes: &[Bench], runs: u64) -> Result<()> {
+    let joints = subject.chain.joints();
+    let mut rows: Vec<Row> = modes.iter().map(|_| Row::default()).collect();
+    let mut applies = vec![true; modes.len()];
+    let bar = progress(subject.poses.len() as u64 * runs);
+    bar.set_message(subject.name.clone());
+    for (i, (_, truth)) in subject.poses.iter().enumerate() {
+        let problem = subject.problem(i)?;
+        for run in 0..runs {
+            let mut budget = None;
+            let mut found: Vec<Option<Found>> = Vec::new();
+            for (k, &mode) in modes.iter().enumerate() {
+                let opts = mode.options(1 + run, budget);
+                let (set, ms) = match timed(&problem, &opts) {
+                    Err(e) if is_not_decomposable(&e) => {
+                        applies[k] = false;
+                        found.push(None);
+                        continue;
+                    }
+                    r => r?,
+                };
+                if mode == Bench::Numeric || (mode == Bench::Fast && budget.is_none()) {
+                    budget = Some(set.stats.fk_evaluations.max(1));
+                }
+                let q: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
+                found.push(Some((q, ms, set.stats.fk_evaluations)));
+            }
+            // without ground truth, the reference is every distinct solution any mode found
+            let reference: Vec<Vec<f64>> = match truth {
+                Some(t) => t.clone(),
+                None => {
+                    let mut union: Vec<Vec<f64>> = Vec::new();
+                    for q in found.iter().flatten().flat_map(|f| &f.0) {
+                        if !union
+                            .iter()
+                            .any(|u| modik_cases::same_solution(joints, u, q))
+                        {
+                            union.push(q.clone());
+                        }
+                    }
+                    union
+                }
+            };
+            for (row, f) in rows.iter_mut().zip(&found) {
+                let Some((q, ms, fk)) = f else { continue };
+                let m = compare(joints, &reference, q);
+                row.m.matched += m.matched;
+                row.m.truth += m.truth;
+                row.m.extra += m.extra;
+                row.m.duplicates += m.duplicates;
+                row.all_found_runs += usize::from(m.matched == m.truth);
+                row.runs += 1;
+                row.ms.push(*ms);
+                row.fk.push(*fk as f64);
+            }
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    for ((mode, row), ok) in modes.iter().zip(rows.iter_mut()).zip(applies) {
+        if !ok {
+            out!(
+                "{:<28} {:<10} {:>5} {:>9}",
+                subject.name,
+                mode.name(),
+                subject.poses.len(),
+                "n/a"
+            );
+            continue;
+        }
+        let found = row.m.matched + row.m.extra + row.m.duplicates;
+        let precision = if found == 0 {
+            1.0
+        } else {
+            row.m.matched as f64 / found as f64
+        };
+        let fk_mean = row.fk.iter().sum::<f64>() / row.fk.len().max(1) as f64;
+        out!(
+            "{:<28} {:<10} {:>5} {:>9.4} {:>9.4} {:>5} {:>5} {:>10.1} {:>10.1} {:>10.0} {:>7.1}%",
+            subject.name,
+            mode.name(),
+            subject.poses.len(),
+            row.m.matched as f64 / row.m.truth.max(1) as f64,
+            precision,
+            row.m.duplicates,
+            row.m.extra,
+            1e3 * percentile(&mut row.ms, 0.5),
+            1e3 * percentile(&mut row.ms, 0.95),
+            fk_mean,
+            100.0 * row.all_found_runs as f64 / row.runs.max(1) as f64
+        );
+    }
+    Ok(())
+}
+
+/// `--near-singular none` (or an empty path) turns the near-singular rows off.
+fn skipped(path: &std::path::Path) -> bool {
+    path.as_os_str().is_empty() || path == std::path::Path::new("none")
+}
+
+/// Whether a solve error says the chain has no closed form (analytic mode only).
+fn is_not_decomposable(e: &anyhow::Error) -> bool {
+    matches!(
+        e.downcast_ref::<modik_solver::Error>(),
+        Some(modik_solver::Error::NotDecomposable { .. })
+    )
 }
 
 /// Recall of fast vs multistart mode when both stop at the same FK budget.
@@ -245,7 +482,12 @@ fn budget_table(
             .take(max_poses.unwrap_or(usize::MAX))
             .collect();
         for mode in [Mode::Fast, Mode::Multistart] {
-            out_inline!("{:<9} {:<10}", name, mode.as_str());
+            let label = if mode == Mode::Fast {
+                "numeric"
+            } else {
+                mode.as_str()
+            };
+            out_inline!("{:<9} {:<10}", name, label);
             for &budget in budgets {
                 let (mut hit, mut total) = (0, 0);
                 for pose in &poses {
@@ -258,6 +500,7 @@ fn budget_table(
                             ..SolveOptions::default()
                         };
                         opts.fast.max_fk_evaluations = Some(budget);
+                        opts.fast.analytic = false;
                         let set = solve(&problem, &opts)?;
                         let found: Vec<Vec<f64>> =
                             set.solutions.iter().map(|s| s.q.clone()).collect();
@@ -403,7 +646,7 @@ fn extra_chain(path: &std::path::Path) -> Result<()> {
 /// The near-singular row of issue 9: per mode and distance δ from the singular surface,
 /// recall and the points that are no solution (extra: approximations; dups: a branch twice),
 /// against `tests/data/near_singular` with roots closer than 1e-4 rad counted as one.
-fn near_singular(dir: &std::path::Path, modes: &[Mode], runs: u64) -> Result<()> {
+fn near_singular(dir: &std::path::Path, modes: &[Bench], runs: u64) -> Result<()> {
     let mut robots: Vec<PathBuf> = std::fs::read_dir(dir)
         .with_context(|| format!("--near-singular {}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -446,11 +689,7 @@ fn near_singular(dir: &std::path::Path, modes: &[Mode], runs: u64) -> Result<()>
                     let problem = pose.problem(chain)?;
                     poses += 1;
                     for run in 0..runs {
-                        let opts = SolveOptions {
-                            mode,
-                            seed: 1 + run,
-                            ..SolveOptions::default()
-                        };
+                        let opts = mode.options(1 + run, None);
                         let (set, t) = timed(&problem, &opts)?;
                         ms.push(t);
                         if delta == 0.0 {
@@ -481,7 +720,7 @@ fn near_singular(dir: &std::path::Path, modes: &[Mode], runs: u64) -> Result<()>
             };
             out!(
                 "{:<10} {:>7.0e} {:>5} {:>9} {:>5} {:>5} {:>9.2} {:>9.2}",
-                mode.as_str(),
+                mode.name(),
                 delta,
                 poses,
                 recall,
@@ -509,7 +748,7 @@ fn refine_methods(
         .map(|(n, c, ch)| (n.clone(), c, ch, 1e-3))
         .collect();
     let mut near_sets = Vec::new();
-    if !near.as_os_str().is_empty() {
+    if !skipped(near) {
         let mut dirs: Vec<PathBuf> = std::fs::read_dir(near)
             .with_context(|| format!("--near-singular {}", near.display()))?
             .filter_map(|e| e.ok().map(|e| e.path()))
@@ -523,7 +762,9 @@ fn refine_methods(
     for (cases, chain) in &near_sets {
         sets.push((format!("ns:{}", cases.robot), cases, chain, 1e-4));
     }
-    out!("\nrefinement method (fast mode, single thread; ns: near-singular poses with delta > 0)");
+    out!(
+        "\nrefinement method (numeric fast mode, single thread; ns: near-singular poses with delta > 0)"
+    );
     out!(
         "{:<30} {:<20} {:>5} {:>9} {:>5} {:>9} {:>10}",
         "cases",
@@ -551,6 +792,7 @@ fn refine_methods(
                         ..SolveOptions::default()
                     };
                     opts.refine.method = method;
+                    opts.fast.analytic = false;
                     let (set, t) = timed(&problem, &opts)?;
                     ms.push(t);
                     fk += set.stats.fk_evaluations;
