@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::Real;
 use crate::error::{Error, Result};
-use crate::self_collision::{CollisionOptions, Other, SelfCollision};
+use crate::self_collision::{CollisionOptions, Other, Placed, SelfCollision};
 
 /// Configurations drawn at a time when sampling: memory stays bounded however many samples
 /// are asked for.
@@ -107,10 +107,16 @@ impl AllowedPairs {
     /// The matrix of `checker`'s links (built without one): the structural pairs, then
     /// either the pairs of `options.allowed` or, when `options.acm_samples > 0`, the sampled
     /// `Always`, `Default` and `Never` pairs; sorted in chain order.
+    ///
+    /// `always_only` (with `disable_never_colliding` off, where only the `Always` pairs are
+    /// skipped): the sampling looks for the `Always` pairs alone and drops a pair at its first
+    /// sample without contact, so the `Default` and `Never` entries are not recorded; the
+    /// checked pairs are the same.
     pub(crate) fn build(
         checker: &SelfCollision,
         robot: &urdf_rs::Robot,
         options: &CollisionOptions,
+        always_only: bool,
     ) -> Result<AllowedPairs> {
         let links = &checker.links;
         let index: HashMap<&str, usize> = links
@@ -143,6 +149,9 @@ impl AllowedPairs {
                 acm.samples = given.samples;
                 acm.seed = given.seed;
                 acm.safety_margin = given.safety_margin;
+            }
+            None if options.acm_samples > 0 && always_only && !options.disable_never_colliding => {
+                acm.insert_always(checker, options)?;
             }
             None if options.acm_samples > 0 => acm.insert_sampled(checker, options)?,
             None => {}
@@ -215,6 +224,89 @@ impl AllowedPairs {
         out
     }
 
+    /// The seeded random configurations of the matrix, block by block (drawn from one RNG
+    /// stream: the same samples as drawing all at once).
+    fn sample_block(
+        rng: &mut ChaCha8Rng,
+        joints: &[modik_kinematics::Joint],
+        n: usize,
+    ) -> Vec<Vec<Real>> {
+        (0..n)
+            .map(|_| {
+                joints
+                    .iter()
+                    .map(|j| {
+                        if j.upper > j.lower {
+                            rng.random_range(j.lower..=j.upper)
+                        } else {
+                            j.lower
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Adds the `Always` pairs of [`AllowedPairs::insert_sampled`]'s samples, and only them:
+    /// a pair stops being a candidate at its first sample without contact, so a matrix whose
+    /// pairs all move apart somewhere costs a few samples, not all of them.
+    fn insert_always(&mut self, checker: &SelfCollision, options: &CollisionOptions) -> Result<()> {
+        let links = &checker.links;
+        let mut alive = self.open_pairs(links);
+        let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+        let joints = checker.chain().joints();
+        let n_samples = options.acm_samples;
+        let margin = checker.margin;
+        // in contact exactly as insert_sampled counts `touching`
+        let touching = |placed: &Placed<'_>, a: usize, b: usize| -> Result<bool> {
+            Ok(checker.pair_hits(placed, a, Other::Link(b))?
+                && (margin <= 0.0 || checker.pair_hits_within(placed, a, Other::Link(b), 0.0)?))
+        };
+        let mut drawn = 0;
+        while drawn < n_samples && !alive.is_empty() {
+            // the first blocks small: most pairs leave at the first sample
+            let block = if drawn == 0 {
+                1
+            } else {
+                SAMPLE_BLOCK.min(n_samples - drawn)
+            };
+            drawn += block;
+            let samples = Self::sample_block(&mut rng, joints, block);
+            let keep = samples
+                .par_chunks(256)
+                .map(|chunk| -> Result<Vec<bool>> {
+                    let mut keep = vec![true; alive.len()];
+                    for q in chunk {
+                        checker.place(q, |placed| -> Result<()> {
+                            for (k, &(a, b)) in alive.iter().enumerate() {
+                                if keep[k] && !touching(placed, a, b)? {
+                                    keep[k] = false;
+                                }
+                            }
+                            Ok(())
+                        })??;
+                    }
+                    Ok(keep)
+                })
+                .try_reduce(
+                    || vec![true; alive.len()],
+                    |x, y| Ok(x.iter().zip(y).map(|(a, b)| *a && b).collect()),
+                )?;
+            let mut k = 0;
+            alive.retain(|_| {
+                k += 1;
+                keep[k - 1]
+            });
+        }
+        for &(a, b) in &alive {
+            self.insert(&links[a], &links[b], Reason::Always);
+        }
+        self.samples = n_samples;
+        self.seed = options.seed;
+        self.safety_margin = options.safety_margin;
+        Ok(())
+    }
+
     /// Adds the `Always`, `Default` and `Never` pairs over seeded random configurations.
     fn insert_sampled(
         &mut self,
@@ -233,20 +325,7 @@ impl AllowedPairs {
         while drawn < n_samples {
             let block = SAMPLE_BLOCK.min(n_samples - drawn);
             drawn += block;
-            let samples: Vec<Vec<Real>> = (0..block)
-                .map(|_| {
-                    joints
-                        .iter()
-                        .map(|j| {
-                            if j.upper > j.lower {
-                                rng.random_range(j.lower..=j.upper)
-                            } else {
-                                j.lower
-                            }
-                        })
-                        .collect()
-                })
-                .collect();
+            let samples = Self::sample_block(&mut rng, joints, block);
             // Counts are sums over samples, so the result does not depend on the thread count.
             // per pair: samples in real contact (margin 0) and samples within the margin.
             // "Always" must mean touching in every sample: a pair that is merely within a

@@ -186,6 +186,28 @@ impl SelfCollision {
         chain: &Chain,
         options: &CollisionOptions,
     ) -> Result<SelfCollision> {
+        SelfCollision::build(robot, chain, options, false)
+    }
+
+    /// As [`SelfCollision::new`], with the same checks (the same pairs, the same answers),
+    /// for callers that check and never save the matrix: with `disable_never_colliding` off
+    /// only the `Always` pairs are skipped, so the sampling searches for them alone and drops
+    /// a pair at its first sample without contact — a few samples instead of all of them for
+    /// most robots. [`SelfCollision::allowed`] then lacks the `Default` and `Never` entries.
+    pub fn new_for_checking(
+        robot: &urdf_rs::Robot,
+        chain: &Chain,
+        options: &CollisionOptions,
+    ) -> Result<SelfCollision> {
+        SelfCollision::build(robot, chain, options, true)
+    }
+
+    fn build(
+        robot: &urdf_rs::Robot,
+        chain: &Chain,
+        options: &CollisionOptions,
+        always_only: bool,
+    ) -> Result<SelfCollision> {
         if !(options.safety_margin.is_finite()
             && (0.0..=MAX_MAGNITUDE).contains(&options.safety_margin))
         {
@@ -292,7 +314,7 @@ impl SelfCollision {
             obstacle_pairs,
             margin: options.safety_margin,
         };
-        model.allowed = AllowedPairs::build(&model, robot, options)?;
+        model.allowed = AllowedPairs::build(&model, robot, options, always_only)?;
         model.pairs = model.unskipped_pairs();
         Ok(model)
     }
