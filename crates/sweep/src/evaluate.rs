@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use modik_collision::{CollisionOptions, Obstacles, SelfCollision};
 use modik_dynamics::{Dynamics, DynamicsData, ModelOptions, gravity_torques};
+use modik_kinematics::nalgebra::Vector3;
 use modik_kinematics::{Chain, JointKind, PoseError, pose_error};
 use modik_solver::{Problem, SolveOptions, solve};
 
@@ -41,6 +42,76 @@ pub fn max_reach(chain: &Chain) -> Real {
         .map(|j| j.lower.abs().max(j.upper.abs()))
         .sum();
     links + travel
+}
+
+/// The reach bound of one KC, computed once per KC.
+///
+/// Every test is a necessary condition for a solution within the solver's tolerances, so
+/// a rejected point has none (exact: no reachable point is dropped):
+/// - the tip is within [`max_reach`] of the first joint's origin;
+/// - for a pose target and a revolute last joint, the last joint's origin — fixed by the
+///   target pose alone, since the joint turns about an axis through it — is within the link
+///   lengths between the first and the last joint (the tool offset does not count), and no
+///   nearer than the longest of them minus the others (reverse triangle inequality).
+#[derive(Debug)]
+pub(crate) struct Reach {
+    first: Vector3<Real>,
+    reach: Real,
+    /// Origin of the last joint's frame in the tip frame; `None` when the last joint is
+    /// prismatic (its origin then moves with it).
+    wrist_in_tip: Option<Vector3<Real>>,
+    /// Most and fewest distance between the first and the last joint's origin.
+    wrist_max: Real,
+    wrist_min: Real,
+}
+
+impl Reach {
+    pub(crate) fn of(chain: &Chain) -> Reach {
+        let joints = chain.joints();
+        let first = joints
+            .first()
+            .map(|j| j.origin.translation.vector)
+            .unwrap_or_default();
+        let lengths: Vec<Real> = joints
+            .iter()
+            .skip(1)
+            .map(|j| j.origin.translation.vector.norm())
+            .collect();
+        let travel: Real = joints
+            .iter()
+            .filter(|j| j.kind == JointKind::Prismatic)
+            .map(|j| j.lower.abs().max(j.upper.abs()))
+            .sum();
+        let sum: Real = lengths.iter().sum();
+        let longest = lengths.iter().copied().fold(0.0, Real::max);
+        let last_revolute = joints
+            .last()
+            .is_some_and(|j| j.kind != JointKind::Prismatic);
+        Reach {
+            first,
+            reach: max_reach(chain),
+            wrist_in_tip: last_revolute.then(|| chain.tip_offset().inverse().translation.vector),
+            wrist_max: sum + travel,
+            wrist_min: (2.0 * longest - sum - travel).max(0.0),
+        }
+    }
+
+    /// Whether `target` passes the bound, with the solver's tolerances `tol_p` (m) and
+    /// `tol_o` (rad): a tip pose within them moves the wrist point by at most
+    /// `tol_p + tol_o·|wrist offset|`.
+    pub(crate) fn admits(&self, target: &Target, tol_p: Real, tol_o: Real) -> bool {
+        let slack = |r: Real| tol_p + REACH_SLACK * (1.0 + r);
+        if (target.position() - self.first).norm() > self.reach + slack(self.reach) {
+            return false;
+        }
+        if let (Target::Pose(t), Some(w)) = (target, &self.wrist_in_tip) {
+            let wrist = t.rotation * w + t.translation.vector;
+            let d = (wrist - self.first).norm();
+            let s = slack(self.wrist_max) + tol_o * w.norm();
+            return d <= self.wrist_max + s && d + s >= self.wrist_min;
+        }
+        true
+    }
 }
 
 /// One solved (key, point): joint vectors in chain order.
@@ -173,7 +244,11 @@ impl<'a> Evaluator<'a> {
             allowed: None,
             obstacles: self.obstacles.clone(),
         };
-        Ok(SelfCollision::new(&built.urdf, &built.chain, &options)?)
+        Ok(SelfCollision::new_for_checking(
+            &built.urdf,
+            &built.chain,
+            &options,
+        )?)
     }
 
     /// Whether the gravity torque at `q` is within every joint's effort limit (a joint
@@ -196,12 +271,7 @@ impl<'a> Evaluator<'a> {
     pub(crate) fn evaluate(&self, kc: u64, built: &Built) -> Result<(KcRow, Vec<PointRow>)> {
         let chain = &built.chain;
         let key = Arc::new(ChainKey::of(chain));
-        let first = chain
-            .joints()
-            .first()
-            .map(|j| j.origin.translation.vector)
-            .unwrap_or_default();
-        let reach = max_reach(chain);
+        let reach = Reach::of(chain);
         let tol_p = self.solve.refine.position_tol;
         let tol_o = self.solve.refine.orientation_tol;
         let mut checker: Option<SelfCollision> = None;
@@ -215,8 +285,7 @@ impl<'a> Evaluator<'a> {
             let mut row = PointRow {
                 kc,
                 point,
-                reach_ok: (target.position() - first).norm()
-                    <= reach + tol_p + REACH_SLACK * (1.0 + reach),
+                reach_ok: reach.admits(target, tol_p, tol_o),
                 solutions: 0,
                 collision_free: 0,
                 continuum: false,
@@ -321,4 +390,89 @@ impl<'a> Evaluator<'a> {
 /// σ_min of a solution: the smallest singular value of the free-joint Jacobian there.
 fn sigma_min_of(s: &modik_solver::Solution) -> Option<Real> {
     s.sigma_min.is_finite().then_some(s.sigma_min)
+}
+
+#[cfg(test)]
+mod tests {
+    use modik_catalog::{Catalog, Inventory, Rules};
+    use modik_kinematics::nalgebra::{Isometry3, Translation3, UnitQuaternion};
+
+    use super::*;
+    use crate::CandidateSource;
+    use crate::candidates::{Stream, build};
+
+    /// Catalog KCs of the shipped inventory: the first `n` (6 DOF) and the first `n` of 3.
+    fn kcs(n: usize) -> Vec<Chain> {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../modules");
+        let mut out = Vec::new();
+        for max_dof in [6, 3] {
+            let source = CandidateSource::Catalog {
+                catalog: Catalog::from_file(format!("{dir}/wmrr.ron")).unwrap(),
+                catalog_dir: dir.into(),
+                inventory: Inventory::from_file(format!("{dir}/wmrr_inventory.ron")).unwrap(),
+                rules: Rules {
+                    max_dof: Some(max_dof),
+                    ..Rules::default()
+                },
+                limit: Some(n as u64),
+            };
+            for (kc, item) in Stream::new(&source).unwrap() {
+                out.push(build(&source, kc, &item).unwrap().chain);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_reach_bound_never_drops_a_reachable_pose_and_rejects_far_ones() {
+        let (tol_p, tol_o) = (1e-6, 1e-6);
+        let mut rejected = 0;
+        let mut tried = 0;
+        for (c, chain) in kcs(40).iter().enumerate() {
+            let reach = Reach::of(chain);
+            for s in 0..25 {
+                // joint vectors spread over the limits, FK poses: reachable by construction,
+                // also when moved by the tolerances
+                let q: Vec<Real> = chain
+                    .joints()
+                    .iter()
+                    .enumerate()
+                    .map(|(j, joint)| {
+                        let u = (((c * 31 + s * 17 + j * 7) as Real) * 0.618).fract();
+                        joint.lower + u * (joint.upper - joint.lower)
+                    })
+                    .collect();
+                let pose = chain.fk(&q).unwrap();
+                let nudge = Isometry3::from_parts(
+                    Translation3::new(0.9 * tol_p, 0.0, 0.0),
+                    UnitQuaternion::from_euler_angles(0.0, 0.0, 0.9 * tol_o),
+                );
+                for target in [pose, pose * nudge, nudge * pose] {
+                    assert!(
+                        reach.admits(&Target::Pose(target), tol_p, tol_o),
+                        "KC {c} q {q:?}"
+                    );
+                    assert!(reach.admits(
+                        &Target::Position(target.translation.vector),
+                        tol_p,
+                        tol_o
+                    ));
+                }
+                // the same orientation 2 m further out: beyond the wrist's reach
+                let far = Isometry3::from_parts(
+                    Translation3::from(
+                        pose.translation.vector
+                            * (1.0 + 2.0 / pose.translation.vector.norm().max(0.1)),
+                    ),
+                    pose.rotation,
+                );
+                tried += 1;
+                rejected += usize::from(!reach.admits(&Target::Pose(far), tol_p, tol_o));
+            }
+        }
+        assert!(
+            rejected * 2 > tried,
+            "far poses rejected: {rejected} of {tried}"
+        );
+    }
 }

@@ -438,3 +438,59 @@ fn static_torque_counts_the_solutions_within_the_effort_limits() {
     assert!(free > 0);
     assert_eq!(within, [free, 0], "all hold on Earth, none at 1.5 g");
 }
+
+#[test]
+fn the_checking_only_matrix_checks_the_same_pairs_as_the_full_one() {
+    // the sweep's checker searches the Always pairs alone; its checks must be the full
+    // matrix's: the same pairs, the same answers, for any margin
+    let (mut free, mut total) = (0, 0);
+    for name in ["puma_like", "canadarm2_like", "spatial4"] {
+        let robot = RobotSource::from_file(&repo().join(format!("assemblies/{name}.ron"))).unwrap();
+        for margin in [0.0, 0.02] {
+            let options = modik_collision::CollisionOptions {
+                acm_samples: 2000,
+                safety_margin: margin,
+                disable_never_colliding: false,
+                urdf_dir: repo().join("assemblies"),
+                ..modik_collision::CollisionOptions::default()
+            };
+            let full =
+                modik_collision::SelfCollision::new(&robot.urdf, &robot.chain, &options).unwrap();
+            let fast = modik_collision::SelfCollision::new_for_checking(
+                &robot.urdf,
+                &robot.chain,
+                &options,
+            )
+            .unwrap();
+            assert_eq!(
+                full.checked_pairs(),
+                fast.checked_pairs(),
+                "{name} {margin}"
+            );
+            assert!(!full.checked_pairs().is_empty());
+            let always = |c: &modik_collision::SelfCollision| {
+                c.allowed()
+                    .pairs
+                    .iter()
+                    .filter(|p| p.reason == modik_collision::Reason::Always)
+                    .map(|p| (p.a.clone(), p.b.clone()))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(always(&full), always(&fast), "{name} {margin}");
+            let dof = robot.chain.dof();
+            for i in 0..200 {
+                let q: Vec<f64> = (0..dof)
+                    .map(|j| ((i * 7 + j * 13) as f64 * 0.37).sin() * 1.5)
+                    .collect();
+                let a = full.is_collision_free(&q).unwrap();
+                assert_eq!(a, fast.is_collision_free(&q).unwrap(), "{name} {q:?}");
+                free += usize::from(a);
+                total += 1;
+            }
+        }
+    }
+    assert!(
+        0 < free && free < total,
+        "both kinds of answer ({free} of {total})"
+    );
+}
