@@ -15,6 +15,7 @@ use crate::solution::{
     RunStats, SINGULAR_SIGMA, Solution, SolutionKind, SolutionSet, map_into_limits,
     same_configuration,
 };
+use crate::valley;
 
 const MAX_LOCAL_OPTIMA: usize = 8;
 /// Known solutions with σ_min above this end other refinements that come within the
@@ -28,6 +29,12 @@ const POLISH_NOISE: Real = 1e-9;
 /// 1e-15 … 1e-13 (measured on both case sets), while the valley of a near-singular pose
 /// has stationary points of the residual at 1e-9 … 1e-6 that pass the user's tolerance.
 const UNPOLISHED: Real = 1e-10;
+/// Errors at or below this (per metre of reach) are rounding: a root whatever the
+/// conditioning.
+const MACHINE_FLOOR: Real = 1e-14;
+/// Largest remaining Gauss–Newton step (rad or m) of a polished point that is a root; the
+/// identity tolerance is 1e-4, true roots polish to ≈ 1e-9 even at σ_min ≈ 1e-7.
+const ROOT_STEP: Real = 1e-6;
 /// Local optima closer than this (rad or m per joint) are one optimum: refinement stalls
 /// short of the exact stationary point.
 const SAME_LOCAL: Real = 1e-2;
@@ -56,6 +63,8 @@ pub(crate) struct Collector<'a, 'o> {
     /// the largest E_P among them.
     near_misses: usize,
     worst_near_miss: Real,
+    /// Near-misses the valley search turned into roots.
+    valley_roots: usize,
     /// [`UNPOLISHED`] scaled by the chain's reach (rounding grows with the lengths).
     polish_floor: Real,
     /// Sentences for [`SolutionSet::notes`].
@@ -89,6 +98,7 @@ impl<'a, 'o> Collector<'a, 'o> {
             notes: Vec::new(),
             near_misses: 0,
             worst_near_miss: 0.0,
+            valley_roots: 0,
             polish_floor: UNPOLISHED * problem.chain().link_lengths().iter().sum::<Real>().max(1.0),
             correction: (0.0, 0),
             best_centre: Real::INFINITY,
@@ -171,6 +181,36 @@ impl<'a, 'o> Collector<'a, 'o> {
         }
     }
 
+    /// Whether the polished point `q` with pose error `e` is a root: its error is at the
+    /// arithmetic's floor, or below [`UNPOLISHED`] with the Gauss–Newton step it would still
+    /// take, ‖r‖/σ_min, below [`ROOT_STEP`]: near a fold a point 1e-3 rad from the root can
+    /// have E_P 1e-10 (σ_min ≈ 1e-7), and only the step size tells it from the root.
+    fn is_root(&self, q: &[Real], e: &PoseError) -> bool {
+        if e.position > self.polish_floor || e.orientation > UNPOLISHED {
+            return false;
+        }
+        let r = e.position.hypot(e.orientation);
+        r <= MACHINE_FLOOR * self.polish_floor / UNPOLISHED
+            || r <= ROOT_STEP * self.problem.sigma_min(q)
+    }
+
+    /// The root in the valley through the near-miss `q` (full, in limits), its error and
+    /// the FK evaluations spent; `None` when there is no fold to follow or the root falls
+    /// outside the limits.
+    fn follow_valley(&self, q: &[Real]) -> Option<(Vec<Real>, PoseError, u64)> {
+        let found = valley::descend(self.problem, &self.problem.gather(q))?;
+        let mut full = q.to_vec();
+        self.problem.scatter(&found.x, &mut full);
+        let mut root = map_into_limits(self.problem, &full)?;
+        for (i, v) in self.problem.locks() {
+            root[i] = v;
+        }
+        let error = self
+            .problem
+            .error_of_pose(&self.problem.chain().fk_unchecked(&root));
+        Some((root, error, found.fk_evals + 1))
+    }
+
     /// Adds one refinement; true when it is a new global solution.
     pub(crate) fn add(&mut self, r: &Refined) -> bool {
         self.observer.on_refined(r);
@@ -191,12 +231,23 @@ impl<'a, 'o> Collector<'a, 'o> {
         for (i, v) in self.problem.locks() {
             q[i] = v;
         }
-        let error = self
+        let mut error = self
             .problem
             .error_of_pose(&self.problem.chain().fk_unchecked(&q));
         let within = error.position <= self.params.position_tol
             && error.orientation <= self.params.orientation_tol;
-        let polished = error.position <= self.polish_floor && error.orientation <= UNPOLISHED;
+        let mut polished = self.is_root(&q, &error);
+        if within && !polished {
+            // a near-miss on the floor of a near-singular valley: follow the valley to its
+            // root rather than report the point (see valley.rs)
+            if let Some((root, root_error, evals)) = self.follow_valley(&q) {
+                self.stats.fk_evaluations += evals;
+                if self.is_root(&root, &root_error) {
+                    (q, error, polished) = (root, root_error, true);
+                    self.valley_roots += 1;
+                }
+            }
+        }
         let converged = within && polished;
         if within && !polished {
             self.near_misses += 1;
@@ -341,6 +392,13 @@ impl<'a, 'o> Collector<'a, 'o> {
                 "{} double root(s): two branches closer than the identity tolerance ({} rad) \
                  reported once, marked singular",
                 twins, self.params.same_angle
+            ));
+        }
+        if self.valley_roots > 0 {
+            self.notes.push(format!(
+                "near-singular pose: {} refined point(s) stalled in the flat valley of the \
+                 residual and were followed along it to a root",
+                self.valley_roots
             ));
         }
         if self.near_misses > 0 {

@@ -44,6 +44,7 @@ mod refine;
 mod sbx;
 mod solution;
 mod solve;
+mod valley;
 
 pub use cluster::{subtractive_clustering, wrap_2pi, wrap_pi};
 pub use error::{Error, Result};

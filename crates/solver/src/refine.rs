@@ -125,7 +125,7 @@ impl Refiner {
     }
 
     /// Residual [ΔP; rotation vector of R_t·Rᵀ] (3 or 6 rows) at the current FK pose.
-    fn residual(
+    pub(crate) fn residual(
         problem: &Problem<'_>,
         pose: &modik_kinematics::nalgebra::Isometry3<Real>,
     ) -> [Real; 6] {

@@ -113,7 +113,7 @@ fn check_set(
 }
 
 #[test]
-fn puma_elbow_1e_4_from_singular_reports_no_valley_points_as_solutions() {
+fn puma_elbow_1e_4_from_singular_gets_the_8_true_roots_in_every_mode() {
     // issue 9: ~250 points were returned, 7 of 8 true solutions missed
     let (cases, _) = modik_cases::CaseSet::load(
         &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/cases/puma560"),
@@ -128,27 +128,41 @@ fn puma_elbow_1e_4_from_singular_reports_no_valley_points_as_solutions() {
     assert!(problem(&q).sigma_min(&q) < 1e-9);
     q[2] = q3s + 1e-4;
     let target = chain.fk(&q).unwrap();
-    for mode in [Mode::Fast, Mode::Paper] {
-        let opts = SolveOptions {
+    // the 8 true roots, from the closed form (crates/analytic; its own tests check it)
+    let exact = solve(&problem(&q), &SolveOptions::default()).unwrap();
+    assert!(exact.method.starts_with("analytic"), "{}", exact.method);
+    assert_eq!(exact.solutions.len(), 8);
+    for (name, mode, analytic) in [
+        ("numeric fast", Mode::Fast, false),
+        ("paper", Mode::Paper, false),
+    ] {
+        let mut opts = SolveOptions {
             mode,
             ..SolveOptions::default()
         };
+        opts.fast.analytic = analytic;
         let set = solve(&problem(&q), &opts).unwrap();
+        eprintln!("{name}: {} solutions, {:?}", set.solutions.len(), set.notes);
         check_set(&chain, &target, &set);
         // this elbow surface is a tangency of joint3's scan line (σ_min ∝ δ², see
-        // tests/data/near_singular/README.md): what refinement reaches there are stationary
-        // points of a flat valley at E_P ≈ 1e-6, near-misses, not solutions (once ~250 were
-        // reported as solutions); they are said to be
+        // tests/data/near_singular/README.md): refinement stalls on the floor of a flat
+        // valley at E_P ≈ 1e-9 … 1e-6 (once ~250 such points were reported as solutions);
+        // following the valley turns them into the true roots
+        let missed: Vec<_> = exact
+            .solutions
+            .iter()
+            .filter(|e| {
+                !set.solutions.iter().any(|s| {
+                    modik_solver::same_configuration(chain.joints(), &e.q, &s.q, 1e-6, 1e-6)
+                })
+            })
+            .collect();
         assert!(
-            set.solutions.len() <= 8,
-            "{mode:?}: {}",
-            set.solutions.len()
+            missed.is_empty(),
+            "{name}: missed {} of 8: {missed:?}",
+            missed.len()
         );
-        assert!(
-            set.solutions.len() == 8 || set.notes.iter().any(|n| n.contains("near-misses")),
-            "{mode:?}: {:?}",
-            set.notes
-        );
+        assert_eq!(set.solutions.len(), 8, "{name}");
     }
 }
 
