@@ -35,6 +35,9 @@ const MACHINE_FLOOR: Real = 1e-14;
 /// Largest remaining Gauss–Newton step (rad or m) of a polished point that is a root; the
 /// identity tolerance is 1e-4, true roots polish to ≈ 1e-9 even at σ_min ≈ 1e-7.
 const ROOT_STEP: Real = 1e-6;
+/// Valley searches per solve: on a singular family every refined point is a near-miss,
+/// and a few dozen searches already find what the family tracing does not.
+const MAX_VALLEY_SEARCHES: usize = 64;
 /// Local optima closer than this (rad or m per joint) are one optimum: refinement stalls
 /// short of the exact stationary point.
 const SAME_LOCAL: Real = 1e-2;
@@ -63,8 +66,9 @@ pub(crate) struct Collector<'a, 'o> {
     /// the largest E_P among them.
     near_misses: usize,
     worst_near_miss: Real,
-    /// Near-misses the valley search turned into roots.
+    /// Near-misses the valley search turned into roots, and the searches made.
     valley_roots: usize,
+    valley_searches: usize,
     /// [`UNPOLISHED`] scaled by the chain's reach (rounding grows with the lengths).
     polish_floor: Real,
     /// Sentences for [`SolutionSet::notes`].
@@ -99,6 +103,7 @@ impl<'a, 'o> Collector<'a, 'o> {
             near_misses: 0,
             worst_near_miss: 0.0,
             valley_roots: 0,
+            valley_searches: 0,
             polish_floor: UNPOLISHED * problem.chain().link_lengths().iter().sum::<Real>().max(1.0),
             correction: (0.0, 0),
             best_centre: Real::INFINITY,
@@ -194,6 +199,34 @@ impl<'a, 'o> Collector<'a, 'o> {
             || r <= ROOT_STEP * self.problem.sigma_min(q)
     }
 
+    /// Near a fold the two branches of a root pair share one flat valley, and the starts
+    /// may have found only one: search each ill-conditioned solution's valley for the
+    /// others (see valley.rs).
+    fn add_fold_partners(&mut self) {
+        let roots: Vec<Vec<Real>> = self.solutions.iter().map(|s| s.q.clone()).collect();
+        for q in roots {
+            let (found, evals) = valley::partners(self.problem, &self.problem.gather(&q));
+            self.stats.fk_evaluations += evals;
+            for x in found {
+                self.problem.scatter(&x, &mut self.full);
+                let pose = self.problem.chain().fk_unchecked(&self.full);
+                let error = self.problem.error_of_pose(&pose);
+                let r = Refined {
+                    converged: error.position <= self.params.position_tol
+                        && error.orientation <= self.params.orientation_tol,
+                    x,
+                    error,
+                    duplicate_of: None,
+                    abandoned: false,
+                    fk_evals: 0,
+                };
+                if r.converged && self.add(&r) {
+                    self.valley_roots += 1;
+                }
+            }
+        }
+    }
+
     /// The root in the valley through the near-miss `q` (full, in limits), its error and
     /// the FK evaluations spent; `None` when there is no fold to follow or the root falls
     /// outside the limits.
@@ -237,9 +270,10 @@ impl<'a, 'o> Collector<'a, 'o> {
         let within = error.position <= self.params.position_tol
             && error.orientation <= self.params.orientation_tol;
         let mut polished = self.is_root(&q, &error);
-        if within && !polished {
+        if within && !polished && self.valley_searches < MAX_VALLEY_SEARCHES {
             // a near-miss on the floor of a near-singular valley: follow the valley to its
             // root rather than report the point (see valley.rs)
+            self.valley_searches += 1;
             if let Some((root, root_error, evals)) = self.follow_valley(&q) {
                 self.stats.fk_evaluations += evals;
                 if self.is_root(&root, &root_error) {
@@ -347,6 +381,7 @@ impl<'a, 'o> Collector<'a, 'o> {
             let mut k = keep.iter();
             self.local.retain(|_| !*k.next().unwrap_or(&true));
         }
+        self.add_fold_partners();
         let problem = self.problem;
         let mut flags = Vec::with_capacity(self.solutions.len());
         for (s, &merged) in self.solutions.iter_mut().zip(&self.merged_roots) {
