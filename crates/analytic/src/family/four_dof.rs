@@ -4,17 +4,14 @@
 
 use nalgebra::Vector3;
 
-use super::{Candidates, Degeneracy, angles, perpendicular};
+use super::{Candidates, perpendicular};
 use crate::Real;
 use crate::poe::{Rigid, Screw};
 use crate::subproblem::{sp1, sp3};
 
 pub(super) fn solve(s: &[Screw], g: &Rigid, n: &Vector3<Real>, out: &mut Candidates) {
     let (p2, p3, p4) = (s[1].point, s[2].point, s[3].point);
-    let (q1s, ls1, free1) = angles(&sp1(&s[0].axis, n, &(g.r * n)));
-    if free1 {
-        out.mark(Degeneracy::OnAxis(0));
-    }
+    let (q1s, ls1) = out.angles(0, &sp1(&s[0].axis, n, &(g.r * n)));
     let y = perpendicular(n);
     for q1 in q1s {
         let r_sum = s[0].rotation(q1).transpose() * g.r;
@@ -22,16 +19,13 @@ pub(super) fn solve(s: &[Screw], g: &Rigid, n: &Vector3<Real>, out: &mut Candida
             continue;
         };
         let m4 = s[0].motion(-q1).mul(g).apply(&p4);
-        let (q3s, ls3, free3) = angles(&sp3(&s[2].axis, &(p4 - p3), &(p2 - p3), (m4 - p2).norm()));
-        if free3 {
-            out.mark(Degeneracy::OnAxis(2));
-        }
+        let (q3s, ls3) = out.angles(
+            2,
+            &sp3(&s[2].axis, &(p4 - p3), &(p2 - p3), (m4 - p2).norm()),
+        );
         for q3 in q3s {
             let z = s[2].point_moved(q3, &p4);
-            let (q2s, ls2, free2) = angles(&sp1(&s[1].axis, &(z - p2), &(m4 - p2)));
-            if free2 {
-                out.mark(Degeneracy::OnAxis(1));
-            }
+            let (q2s, ls2) = out.angles(1, &sp1(&s[1].axis, &(z - p2), &(m4 - p2)));
             for q2 in q2s {
                 out.push([q1, q2, q3, sum - q2 - q3, 0.0, 0.0], ls1 || ls3 || ls2);
             }

@@ -51,6 +51,20 @@ impl Candidates {
     pub(crate) fn mark(&mut self, d: Degeneracy) {
         self.degeneracy.get_or_insert(d);
     }
+
+    /// The values of a one-angle subproblem for solve-order joint `joint` and whether it was
+    /// least-squares; a free angle is sampled and marks the set a continuum.
+    pub(crate) fn angles<const N: usize>(
+        &mut self,
+        joint: usize,
+        s: &Solutions<Real, N>,
+    ) -> (ArrayVec<Real, SAMPLES>, bool) {
+        let (values, least_squares, free) = angles(s);
+        if free {
+            self.mark(Degeneracy::OnAxis(joint));
+        }
+        (values, least_squares)
+    }
 }
 
 /// The values of a one-angle subproblem, with a free angle sampled; and whether it was

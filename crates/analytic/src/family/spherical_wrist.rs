@@ -4,7 +4,7 @@
 use arrayvec::ArrayVec;
 use nalgebra::Vector3;
 
-use super::{Candidates, Degeneracy, angles, perpendicular, sample};
+use super::{Candidates, Degeneracy, perpendicular, sample};
 use crate::Real;
 use crate::classify::Position;
 use crate::poe::{Rigid, Screw};
@@ -53,22 +53,13 @@ fn parallel23(
 ) {
     let n = s[1].axis;
     let (p1, p2, p3) = (s[0].point, s[1].point, s[2].point);
-    let (q1s, ls1, free1) = angles(&sp4(&n, &(-s[0].axis), &(wt - p1), n.dot(&(w - p1))));
-    if free1 {
-        out.mark(Degeneracy::OnAxis(0));
-    }
+    let (q1s, ls1) = out.angles(0, &sp4(&n, &(-s[0].axis), &(wt - p1), n.dot(&(w - p1))));
     for q1 in q1s {
         let y = s[0].point_moved(-q1, wt);
-        let (q3s, ls3, free3) = angles(&sp3(&s[2].axis, &(w - p3), &(p2 - p3), (y - p2).norm()));
-        if free3 {
-            out.mark(Degeneracy::OnAxis(2));
-        }
+        let (q3s, ls3) = out.angles(2, &sp3(&s[2].axis, &(w - p3), &(p2 - p3), (y - p2).norm()));
         for q3 in q3s {
             let z = s[2].point_moved(q3, w);
-            let (q2s, ls2, free2) = angles(&sp1(&s[1].axis, &(z - p2), &(y - p2)));
-            if free2 {
-                out.mark(Degeneracy::OnAxis(1));
-            }
+            let (q2s, ls2) = out.angles(1, &sp1(&s[1].axis, &(z - p2), &(y - p2)));
             for q2 in q2s {
                 push(arm, [q1, q2, q3], ls1 || ls2 || ls3);
             }
@@ -87,22 +78,13 @@ fn parallel12(
 ) {
     let n = s[0].axis;
     let (p1, p2, p3) = (s[0].point, s[1].point, s[2].point);
-    let (q3s, ls3, free3) = angles(&sp4(&n, &s[2].axis, &(w - p3), n.dot(&(wt - p3))));
-    if free3 {
-        out.mark(Degeneracy::OnAxis(2));
-    }
+    let (q3s, ls3) = out.angles(2, &sp4(&n, &s[2].axis, &(w - p3), n.dot(&(wt - p3))));
     for q3 in q3s {
         let z = s[2].point_moved(q3, w);
-        let (q2s, ls2, free2) = angles(&sp3(&s[1].axis, &(z - p2), &(p1 - p2), (wt - p1).norm()));
-        if free2 {
-            out.mark(Degeneracy::OnAxis(1));
-        }
+        let (q2s, ls2) = out.angles(1, &sp3(&s[1].axis, &(z - p2), &(p1 - p2), (wt - p1).norm()));
         for q2 in q2s {
             let u = s[1].point_moved(q2, &z);
-            let (q1s, ls1, free1) = angles(&sp1(&s[0].axis, &(u - p1), &(wt - p1)));
-            if free1 {
-                out.mark(Degeneracy::OnAxis(0));
-            }
+            let (q1s, ls1) = out.angles(0, &sp1(&s[0].axis, &(u - p1), &(wt - p1)));
             for q1 in q1s {
                 push(arm, [q1, q2, q3], ls1 || ls2 || ls3);
             }
@@ -121,10 +103,7 @@ fn intersecting12(
     out: &mut Candidates,
 ) {
     let p3 = s[2].point;
-    let (q3s, ls3, free3) = angles(&sp3(&s[2].axis, &(w - p3), &(o - p3), (wt - o).norm()));
-    if free3 {
-        out.mark(Degeneracy::OnAxis(2));
-    }
+    let (q3s, ls3) = out.angles(2, &sp3(&s[2].axis, &(w - p3), &(o - p3), (wt - o).norm()));
     for q3 in q3s {
         let z = s[2].point_moved(q3, w);
         let pair = sp2(&s[1].axis, &(z - o), &s[0].axis, &(wt - o));
@@ -145,10 +124,10 @@ fn intersecting23(
     out: &mut Candidates,
 ) {
     let p1 = s[0].point;
-    let (q1s, ls1, free1) = angles(&sp3(&(-s[0].axis), &(wt - p1), &(o - p1), (w - o).norm()));
-    if free1 {
-        out.mark(Degeneracy::OnAxis(0));
-    }
+    let (q1s, ls1) = out.angles(
+        0,
+        &sp3(&(-s[0].axis), &(wt - p1), &(o - p1), (w - o).norm()),
+    );
     for q1 in q1s {
         let y = s[0].point_moved(-q1, wt);
         let pair = sp2(&s[2].axis, &(w - o), &s[1].axis, &(y - o));

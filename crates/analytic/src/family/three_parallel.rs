@@ -68,10 +68,7 @@ pub(super) fn solve(
             }
             for q3 in q3s {
                 let z = s[2].point_moved(q3, &p4);
-                let (q2s, ls2, free2) = angles(&sp1(&s[1].axis, &(z - p2), &(m4 - p2)));
-                if free2 {
-                    out.mark(Degeneracy::OnAxis(1));
-                }
+                let (q2s, ls2) = out.angles(1, &sp1(&s[1].axis, &(z - p2), &(m4 - p2)));
                 for q2 in q2s {
                     let q4 = sum - q2 - q3;
                     out.push([q1, q2, q3, q4, q5, q6], ls15 || ls6 || ls3 || ls2);
