@@ -26,6 +26,12 @@ const SECANT_ITERS: usize = 40;
 /// root, the two roots of a fold (the PUMA's elbow-up/-down pair 1e-4 rad from straight)
 /// about 0.2 apart.
 const MAX_T: Real = 0.3;
+/// σ_min/σ_max below which a near-miss is followed along its valley.
+const NEAR_MISS_RATIO: Real = 1e-3;
+/// σ_min/σ_max below which a root's valley is searched for its fold partner: the PUMA's
+/// elbow pair 1e-4 rad from straight has 1e-7; regular case roots stay above 1e-3, and their
+/// partners are ordinary roots the starts find.
+const FOLD_RATIO: Real = 1e-5;
 /// Steps of the march along the valley looking for a fold's second root.
 const MARCH_STEPS: usize = 30;
 
@@ -68,8 +74,12 @@ struct Valley<'p, 'c> {
 
 impl<'p, 'c> Valley<'p, 'c> {
     /// The valley at free values `x0`, with the residual there; `None` unless the Jacobian is
-    /// square and rank-deficient by about one (σ_min < 1e-3 σ_max): no fold to follow.
-    fn at(problem: &'p Problem<'c>, x0: &[Real]) -> Option<(Valley<'p, 'c>, DVector<Real>)> {
+    /// square and rank-deficient by about one (σ_min < `ratio`·σ_max): no fold to follow.
+    fn at(
+        problem: &'p Problem<'c>,
+        x0: &[Real],
+        ratio: Real,
+    ) -> Option<(Valley<'p, 'c>, DVector<Real>)> {
         let m = x0.len();
         let mut full = problem.full_buffer();
         let (r0, j0) = linearise(problem, x0, &mut full);
@@ -83,7 +93,7 @@ impl<'p, 'c> Valley<'p, 'c> {
             (0..m).min_by(|&a, &b| svd.singular_values[a].total_cmp(&svd.singular_values[b]))?;
         let sigma = svd.singular_values[k];
         let largest = svd.singular_values.max();
-        if !(sigma > 0.0 && sigma < 1e-3 * largest) {
+        if !(sigma > 0.0 && sigma < ratio * largest) {
             return None;
         }
         let valley = Valley {
@@ -165,7 +175,7 @@ impl<'p, 'c> Valley<'p, 'c> {
 /// Searches the valley through the near-miss `x0` (free values) for a root: `None` when
 /// the Jacobian there is not rank-deficient by about one (no fold to follow).
 pub(crate) fn descend(problem: &Problem<'_>, x0: &[Real]) -> Option<ValleyPoint> {
-    let (mut valley, r0) = Valley::at(problem, x0)?;
+    let (mut valley, r0) = Valley::at(problem, x0, NEAR_MISS_RATIO)?;
     let (x_start, s0) = valley.settle(x0.to_vec());
     // the Gauss–Newton estimate of the move along the valley: s(t) ≈ s0 − σt
     let t1 = (valley.u.dot(&r0) / valley.sigma).clamp(-MAX_T, MAX_T);
@@ -188,7 +198,7 @@ pub(crate) fn descend(problem: &Problem<'_>, x0: &[Real]) -> Option<ValleyPoint>
 /// refines every sign change of s by the secant method. Empty when `x0` is well
 /// conditioned.
 pub(crate) fn partners(problem: &Problem<'_>, x0: &[Real]) -> (Vec<Vec<Real>>, u64) {
-    let Some((mut valley, _)) = Valley::at(problem, x0) else {
+    let Some((mut valley, _)) = Valley::at(problem, x0, FOLD_RATIO) else {
         return (Vec::new(), 0);
     };
     let h = MAX_T / MARCH_STEPS as Real;
