@@ -12,7 +12,8 @@
 use modik_kinematics::PoseError;
 use modik_kinematics::nalgebra::allocator::Allocator;
 use modik_kinematics::nalgebra::{
-    Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, Matrix6xX, OMatrix, OVector, Vector3,
+    Const, DMatrix, DVector, DefaultAllocator, Dim, Dyn, Isometry3, Matrix6xX, OMatrix, OVector,
+    Vector3,
 };
 
 use crate::Real;
@@ -125,10 +126,7 @@ impl Refiner {
     }
 
     /// Residual [ΔP; rotation vector of R_t·Rᵀ] (3 or 6 rows) at the current FK pose.
-    pub(crate) fn residual(
-        problem: &Problem<'_>,
-        pose: &modik_kinematics::nalgebra::Isometry3<Real>,
-    ) -> [Real; 6] {
+    pub(crate) fn residual(problem: &Problem<'_>, pose: &Isometry3<Real>) -> [Real; 6] {
         let t = problem.target();
         let dp: Vector3<Real> = t.translation.vector - pose.translation.vector;
         if problem.is_position_only() {
@@ -205,6 +203,31 @@ impl Refiner {
             }
             _ => false,
         }
+    }
+
+    /// The trial point x + step (left in `trial`): its pose, residual and squared residual,
+    /// with the Jacobian there in `jac_trial`, which costs little more than FK and is what
+    /// the next iteration needs when the step is accepted, as it mostly is.
+    fn evaluate_step(
+        &mut self,
+        problem: &Problem<'_>,
+        rows: usize,
+    ) -> (Isometry3<Real>, [Real; 6], Real) {
+        for ((t, x), s) in self.trial.iter_mut().zip(&self.x).zip(&self.step) {
+            *t = x + s;
+        }
+        problem.scatter(&self.trial, &mut self.full);
+        let pose = problem
+            .chain()
+            .jacobian_unchecked(&self.full, &mut self.jac_trial);
+        let r = Self::residual(problem, &pose);
+        (pose, r, sq(&r[..rows]))
+    }
+
+    /// Moves the iterate to the trial point of the last [`Refiner::evaluate_step`].
+    fn accept(&mut self) {
+        self.x.copy_from_slice(&self.trial);
+        std::mem::swap(&mut self.jac, &mut self.jac_trial);
     }
 
     /// Normal equations on the free columns: A = JᵀJ, g = Jᵀr.
@@ -318,22 +341,11 @@ impl Refiner {
                     lambda *= 4.0;
                     continue;
                 }
-                for k in 0..m {
-                    self.trial[k] = self.x[k] + self.step[k];
-                }
-                problem.scatter(&self.trial, &mut self.full);
-                // the Jacobian at the trial point costs little more than FK and is what the
-                // next iteration needs when the step is accepted, as it mostly is
-                let p_trial = chain.jacobian_unchecked(&self.full, &mut self.jac_trial);
+                let (p_trial, r_trial, c_trial) = self.evaluate_step(problem, rows);
                 evals += 1;
-                let r_trial = Self::residual(problem, &p_trial);
-                let c_trial = sq(&r_trial[..rows]);
                 if c_trial < cost {
-                    self.x.copy_from_slice(&self.trial);
-                    std::mem::swap(&mut self.jac, &mut self.jac_trial);
-                    pose = p_trial;
-                    r = r_trial;
-                    cost = c_trial;
+                    self.accept();
+                    (pose, r, cost) = (p_trial, r_trial, c_trial);
                     lambda = (lambda * 0.25).max(1e-12);
                     improved = true;
                     break;
@@ -361,25 +373,16 @@ impl Refiner {
                 if !self.polish_step(free, rows, &r, damping) {
                     break;
                 }
-                for k in 0..m {
-                    self.trial[k] = self.x[k] + self.step[k];
-                }
-                problem.scatter(&self.trial, &mut self.full);
-                let p_trial = chain.jacobian_unchecked(&self.full, &mut self.jac_trial);
+                let (p_trial, r_trial, c_trial) = self.evaluate_step(problem, rows);
                 evals += 1;
-                let r_trial = Self::residual(problem, &p_trial);
-                let c_trial = sq(&r_trial[..rows]);
                 if c_trial < cost {
                     no_progress = if c_trial <= POLISH_PROGRESS * cost {
                         0
                     } else {
                         no_progress + 1
                     };
-                    self.x.copy_from_slice(&self.trial);
-                    std::mem::swap(&mut self.jac, &mut self.jac_trial);
-                    pose = p_trial;
-                    r = r_trial;
-                    cost = c_trial;
+                    self.accept();
+                    (pose, r, cost) = (p_trial, r_trial, c_trial);
                 } else {
                     no_progress += 1;
                     damping *= 10.0;
