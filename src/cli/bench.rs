@@ -151,12 +151,7 @@ struct Subject {
 
 impl Subject {
     fn from_cases(name: &str, cases: &CaseSet, chain: &Chain, max: Option<usize>) -> Subject {
-        let chosen: Vec<_> = cases
-            .poses
-            .iter()
-            .filter(|p| p.reachable)
-            .take(max.unwrap_or(usize::MAX))
-            .collect();
+        let chosen = reachable(cases, max);
         Subject {
             name: name.to_string(),
             chain: chain.clone(),
@@ -445,6 +440,16 @@ fn main_rows(subject: &Subject, modes: &[Bench], runs: u64) -> Result<()> {
     Ok(())
 }
 
+/// The first `max` (default: all) reachable poses of `cases`.
+fn reachable(cases: &CaseSet, max: Option<usize>) -> Vec<&modik_cases::CasePose> {
+    cases
+        .poses
+        .iter()
+        .filter(|p| p.reachable)
+        .take(max.unwrap_or(usize::MAX))
+        .collect()
+}
+
 /// `--near-singular none` (or an empty path) turns the near-singular rows off.
 fn skipped(path: &std::path::Path) -> bool {
     path.as_os_str().is_empty() || path == std::path::Path::new("none")
@@ -475,12 +480,7 @@ fn budget_table(
     }
     out!();
     for (name, cases, chain) in loaded {
-        let poses: Vec<_> = cases
-            .poses
-            .iter()
-            .filter(|p| p.reachable)
-            .take(max_poses.unwrap_or(usize::MAX))
-            .collect();
+        let poses = reachable(cases, max_poses);
         for mode in [Mode::Fast, Mode::Multistart] {
             let label = if mode == Mode::Fast {
                 "numeric"
