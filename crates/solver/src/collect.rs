@@ -292,7 +292,7 @@ impl<'a, 'o> Collector<'a, 'o> {
         } else {
             SolutionKind::LocalOptimum
         };
-        // conditioning is filled in by `finish`, for the solutions that are kept
+        // conditioning: a new global solution's here, the rest by `finish` for those kept
         let sol = Solution {
             q,
             error,
@@ -309,6 +309,9 @@ impl<'a, 'o> Collector<'a, 'o> {
                     // identity tolerance, inside what the known-basin exit would call this
                     // one's basin: only well-conditioned solutions stop other starts early
                     let sigma = self.problem.sigma_min(&q);
+                    if let Some(s) = self.solutions.last_mut() {
+                        s.sigma_min = sigma;
+                    }
                     if sigma > KNOWN_EXIT_SIGMA {
                         self.known_radius.push(basin_radius(sigma));
                         self.known.push(q);
@@ -385,7 +388,10 @@ impl<'a, 'o> Collector<'a, 'o> {
         let problem = self.problem;
         let mut flags = Vec::with_capacity(self.solutions.len());
         for (s, &merged) in self.solutions.iter_mut().zip(&self.merged_roots) {
-            s.sigma_min = problem.sigma_min(&s.q);
+            // NaN: replaced by a more accurate equal after `add` measured it
+            if s.sigma_min.is_nan() {
+                s.sigma_min = problem.sigma_min(&s.q);
+            }
             s.singular = s.sigma_min <= SINGULAR_SIGMA || merged;
             flags.push(merged);
         }
