@@ -1,6 +1,7 @@
 //! The ranking of KCs: a lexicographic order over columns of `kcs.parquet`.
 
 use std::cmp::Ordering;
+use std::collections::HashMap;
 use std::fmt;
 use std::str::FromStr;
 
@@ -162,6 +163,100 @@ impl Ranked {
     }
 }
 
+/// The ranking of a stream of KCs in memory bounded by the number of distinct keys:
+/// [`RankCounter::count`] every KC, [`RankCounter::settle`], then [`RankCounter::next_rank`]
+/// every KC again in id order. The ranks are those of sorting all KCs with
+/// [`Ranking::compare`] (ties by id).
+#[derive(Debug)]
+pub(crate) struct RankCounter {
+    ranking: Ranking,
+    /// Per key (the KC's fields the ranking looks at): a representative and its KC count,
+    /// then, settled, the rank of its next KC minus 1.
+    keys: HashMap<KeyBits, (Ranked, u64)>,
+}
+
+/// A [`Ranked`] without its id, as bits: equal exactly when the ranking sees no difference
+/// (`mass` compares with `total_cmp`, equal only for equal bits).
+type KeyBits = (u64, u64, u32, u32, u32, u8, u16);
+
+impl RankCounter {
+    pub(crate) fn new(ranking: &Ranking) -> RankCounter {
+        RankCounter {
+            ranking: ranking.clone(),
+            keys: HashMap::new(),
+        }
+    }
+
+    /// The fields the ranking looks at; the others zero.
+    fn project(&self, r: &Ranked) -> Ranked {
+        let mut p = Ranked {
+            kc: 0,
+            total_free: 0,
+            mass: 0.0,
+            points_reached: 0,
+            min_free: 0,
+            min_torque_ok: 0,
+            dof: 0,
+            modules: 0,
+        };
+        for k in &self.ranking.0 {
+            match k {
+                RankKey::Reached => p.points_reached = r.points_reached,
+                RankKey::MinFree => p.min_free = r.min_free,
+                RankKey::TotalFree => p.total_free = r.total_free,
+                RankKey::Dof => p.dof = r.dof,
+                RankKey::Modules => p.modules = r.modules,
+                RankKey::Mass => p.mass = r.mass,
+                RankKey::MinTorqueOk => p.min_torque_ok = r.min_torque_ok,
+            }
+        }
+        p
+    }
+
+    fn bits(p: &Ranked) -> KeyBits {
+        (
+            p.total_free,
+            p.mass.to_bits(),
+            p.points_reached,
+            p.min_free,
+            p.min_torque_ok,
+            p.dof,
+            p.modules,
+        )
+    }
+
+    /// Pass 1: one more KC.
+    pub(crate) fn count(&mut self, r: &Ranked) {
+        let p = self.project(r);
+        self.keys.entry(Self::bits(&p)).or_insert((p, 0)).1 += 1;
+    }
+
+    /// Between the passes: each key's count becomes the number of KCs ranked before it.
+    pub(crate) fn settle(&mut self) {
+        let mut order: Vec<(KeyBits, Ranked)> =
+            self.keys.iter().map(|(b, (p, _))| (*b, *p)).collect();
+        order.sort_by(|a, b| self.ranking.compare(&a.1, &b.1));
+        let mut before = 0;
+        for (bits, _) in order {
+            let entry = self.keys.get_mut(&bits).expect("a counted key");
+            let n = entry.1;
+            entry.1 = before;
+            before += n;
+        }
+    }
+
+    /// Pass 2, KCs in id order: the rank of this one (1 = best).
+    pub(crate) fn next_rank(&mut self, r: &Ranked) -> u64 {
+        let bits = Self::bits(&self.project(r));
+        let entry = self
+            .keys
+            .get_mut(&bits)
+            .expect("pass 2 meets the KCs of pass 1");
+        entry.1 += 1;
+        entry.1
+    }
+}
+
 impl Ranking {
     pub(crate) fn compare(&self, a: &Ranked, b: &Ranked) -> Ordering {
         self.0
@@ -207,6 +302,49 @@ mod tests {
         r.sort_by(|a, b| ranking.compare(a, b));
         let order: Vec<u64> = r.iter().map(|x| x.kc).collect();
         assert_eq!(order, [5, 6, 4, 3, 2, 1]);
+    }
+
+    #[test]
+    fn counted_ranks_equal_sorted_ranks() {
+        // many ties, in every field, and rankings that ignore some fields
+        let rows: Vec<KcRow> = (1..=400u64)
+            .map(|kc| {
+                let mut r = row(
+                    kc,
+                    (kc * 7 % 4) as u32,
+                    (kc * 11 % 3) as u32,
+                    (kc % 3) as u8 + 4,
+                    ["a b", "a b c", "a"][(kc * 5 % 3) as usize],
+                    [1.5, 2.0, 1.5, 3.25][(kc * 13 % 4) as usize],
+                );
+                r.total_collision_free = kc * 17 % 5;
+                r.min_torque_ok = Some((kc * 3 % 2) as u32);
+                r
+            })
+            .collect();
+        for ranking in [
+            Ranking::default(),
+            Ranking::with_static_torque(),
+            "mass".parse().unwrap(),
+            "total-free,modules".parse().unwrap(),
+        ] {
+            let mut sorted: Vec<Ranked> = rows.iter().map(Ranked::of).collect();
+            sorted.sort_by(|a, b| ranking.compare(a, b));
+            let mut expected = vec![0u64; rows.len()];
+            for (i, k) in sorted.iter().enumerate() {
+                expected[(k.kc - 1) as usize] = i as u64 + 1;
+            }
+            let mut counter = RankCounter::new(&ranking);
+            for r in &rows {
+                counter.count(&Ranked::of(r));
+            }
+            counter.settle();
+            let got: Vec<u64> = rows
+                .iter()
+                .map(|r| counter.next_rank(&Ranked::of(r)))
+                .collect();
+            assert_eq!(got, expected, "{ranking}");
+        }
     }
 
     #[test]

@@ -15,7 +15,7 @@ use crate::candidates::{self, CandidateSource, Item, Stream};
 use crate::error::{Error, Result, io};
 use crate::evaluate::Evaluator;
 use crate::manifest::{self, CacheStats, Manifest, StageCounts, Timings};
-use crate::rank::{Ranked, Ranking};
+use crate::rank::{RankCounter, Ranked, Ranking};
 use crate::table::{
     self, KcRow, PointRow, TableWriter, kcs_batch, kcs_schema, points_batch, points_schema,
     read_batches, read_kcs,
@@ -493,8 +493,11 @@ fn assemble(out: &Path, dirs: &[PathBuf], file: &SweepFile, total: u64) -> Resul
             )));
         }
     }
-    // the ranking: one compact key per KC
-    let mut keys: Vec<Ranked> = Vec::with_capacity(usize::try_from(total).unwrap_or(0));
+    // The ranking in memory bounded by the number of distinct ranking keys, not of KCs (a
+    // billion KCs share a few thousand keys): pass 1 counts the KCs of each key, so a KC's
+    // rank is the number of KCs with a better key, plus those with its key and a smaller id
+    // (pass 2 meets them first: it reads the parts in id order), plus 1.
+    let mut ranks = RankCounter::new(&file.ranking);
     for c in 0..chunks {
         let path = part("kcs", c);
         let rows = read_kcs(&path, false)?;
@@ -511,17 +514,28 @@ fn assemble(out: &Path, dirs: &[PathBuf], file: &SweepFile, total: u64) -> Resul
                 reason: format!("expected KCs {first}–{}", first + expected - 1),
             });
         }
-        keys.extend(rows.iter().map(Ranked::of));
+        for r in &rows {
+            ranks.count(&Ranked::of(r));
+        }
     }
-    keys.par_sort_by(|a, b| file.ranking.compare(a, b));
-    let mut rank = vec![0u64; keys.len()];
-    for (i, k) in keys.iter().enumerate() {
-        rank[(k.kc - 1) as usize] = i as u64 + 1;
-    }
-    let top_kcs: HashSet<u64> = keys.iter().take(file.top).map(|k| k.kc).collect();
-    drop(keys);
+    ranks.settle();
 
     let mut counts = StageCounts::default();
+    let mut top = Vec::new();
+    let mut w = TableWriter::create(&out.join("kcs.parquet"), kcs_schema(true))?;
+    for c in 0..chunks {
+        let mut rows = read_kcs(&part("kcs", c), false)?;
+        for r in &mut rows {
+            r.rank = ranks.next_rank(&Ranked::of(r));
+            counts.kcs += 1;
+            counts.kcs_reaching_all += u64::from(u64::from(r.points_reached) == file.task_points);
+        }
+        top.extend(rows.iter().filter(|r| r.rank <= file.top as u64).cloned());
+        w.write(&kcs_batch(&rows, true)?)?;
+    }
+    w.finish()?;
+    let top_kcs: HashSet<u64> = top.iter().map(|r| r.kc).collect();
+
     let mut top_points = Vec::new();
     let mut w = TableWriter::create(&out.join("points.parquet"), points_schema())?;
     for c in 0..chunks {
@@ -542,19 +556,6 @@ fn assemble(out: &Path, dirs: &[PathBuf], file: &SweepFile, total: u64) -> Resul
         for b in &batches {
             w.write(b)?;
         }
-    }
-    w.finish()?;
-    let mut top = Vec::new();
-    let mut w = TableWriter::create(&out.join("kcs.parquet"), kcs_schema(true))?;
-    for c in 0..chunks {
-        let mut rows = read_kcs(&part("kcs", c), false)?;
-        for r in &mut rows {
-            r.rank = rank[(r.kc - 1) as usize];
-            counts.kcs += 1;
-            counts.kcs_reaching_all += u64::from(u64::from(r.points_reached) == file.task_points);
-        }
-        top.extend(rows.iter().filter(|r| top_kcs.contains(&r.kc)).cloned());
-        w.write(&kcs_batch(&rows, true)?)?;
     }
     w.finish()?;
     top.sort_by_key(|r| r.rank);
