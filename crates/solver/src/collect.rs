@@ -35,6 +35,9 @@ const MACHINE_FLOOR: Real = 1e-14;
 /// Largest remaining Gauss–Newton step (rad or m) of a polished point that is a root; the
 /// identity tolerance is 1e-4, true roots polish to ≈ 1e-9 even at σ_min ≈ 1e-7.
 const ROOT_STEP: Real = 1e-6;
+/// Solutions with σ_min above this have no fold partner to search for (valley.rs checks
+/// σ_min/σ_max < 1e-5 itself; σ_max of an arm is of the order of its reach in m).
+const FOLD_SIGMA: Real = 1e-4;
 /// Valley searches per solve: on a singular family every refined point is a near-miss,
 /// and a few dozen searches already find what the family tracing does not.
 const MAX_VALLEY_SEARCHES: usize = 64;
@@ -203,7 +206,14 @@ impl<'a, 'o> Collector<'a, 'o> {
     /// may have found only one: search each ill-conditioned solution's valley for the
     /// others (see valley.rs).
     fn add_fold_partners(&mut self) {
-        let roots: Vec<Vec<Real>> = self.solutions.iter().map(|s| s.q.clone()).collect();
+        // σ_min was measured when each solution was added: well-conditioned roots (all of a
+        // regular pose) cost nothing here
+        let roots: Vec<Vec<Real>> = self
+            .solutions
+            .iter()
+            .filter(|s| s.sigma_min.is_nan() || s.sigma_min <= FOLD_SIGMA)
+            .map(|s| s.q.clone())
+            .collect();
         for q in roots {
             let (found, evals) = valley::partners(self.problem, &self.problem.gather(&q));
             self.stats.fk_evaluations += evals;
