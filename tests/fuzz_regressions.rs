@@ -40,6 +40,7 @@ fn committed_fuzz_inputs_do_not_crash() {
             }
         }
     }
+    fuzz::remove_scratch();
     // the seeds alone are four files: a moved folder must not make this test pass vacuously
     assert!(replayed >= 4, "replayed only {replayed} inputs");
 }

@@ -45,6 +45,12 @@ fn scratch() -> &'static Path {
     })
 }
 
+/// Removes the scratch folder (the regression replay calls it; a fuzzing process keeps it to
+/// its end).
+pub fn remove_scratch() {
+    let _ = std::fs::remove_dir_all(scratch());
+}
+
 fn text(data: &[u8]) -> Option<&str> {
     std::str::from_utf8(data).ok()
 }
