@@ -42,6 +42,7 @@ mod problem;
 mod quasi_newton;
 mod refine;
 mod sbx;
+mod sigma;
 mod solution;
 mod solve;
 mod valley;

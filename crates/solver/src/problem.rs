@@ -219,14 +219,15 @@ impl<'a> Problem<'a> {
     }
 
     /// σ_min: the smallest singular value of [`Problem::free_jacobian`] at `q` (the
-    /// min(rows, free joints)-th), 0 at a singular configuration.
+    /// min(rows, free joints)-th), 0 at a singular configuration. Relative error ≤ 1e-8
+    /// against an SVD, and the SVD's own value below 1e-2 or at a condition number above
+    /// 10³ (see `sigma.rs`).
     #[must_use]
     pub fn sigma_min(&self, q: &[Real]) -> Real {
-        self.free_jacobian(q)
-            .singular_values()
-            .iter()
-            .copied()
-            .fold(Real::INFINITY, Real::min)
+        let mut jac = Matrix6xX::zeros(self.chain.dof());
+        let _ = self.chain.jacobian_unchecked(q, &mut jac);
+        let rows = if self.position_only { 3 } else { 6 };
+        crate::sigma::sigma_min(&jac, rows, &self.free)
     }
 
     /// Objective f (eq. 8) at free values `x`; `full` is scratch of length dof.

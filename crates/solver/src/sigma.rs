@@ -1,0 +1,221 @@
+//! σ_min of a free Jacobian without an SVD: the smallest eigenvalue of the Gram matrix by
+//! Newton's method on its tridiagonal form, with the SVD where that is not accurate enough.
+//!
+//! Every solution gets its σ_min, and a 6×6 SVD (nalgebra, Golub–Kahan) costs ≈ 2 µs,
+//! more than the closed-form solve of a whole pose. Here `G = JᵀJ` (or `JJᵀ` when `J` is
+//! wide) is reduced to tridiagonal `T` by Householder reflections, and Newton's method on
+//! det(T − xI) started at x = 0 climbs monotonically to the smallest eigenvalue λ₁ (all
+//! roots are real and ≥ 0, so every step stays below λ₁): ≈ 0.2 µs.
+//!
+//! Accuracy: the reduction and Newton are backward stable, so λ₁ carries an absolute error
+//! of a few ε‖G‖ and σ_min = √λ₁ a relative one of a few ε‖G‖/(2λ₁) = ε·κ²-ish. The fast
+//! value is used only when λ₁ ≥ [`FAST_RATIO`]·trace(G) (κ ≤ 10³, so the relative error is
+//! ≤ 1e-8; measured ≤ 5e-12 on random matrices, `tests` below) and σ_min ≥
+//! [`FAST_FLOOR`]; otherwise the SVD gives the value as before. Every decision the solver
+//! takes on σ_min (thresholds 1e-3 and below: `KNOWN_EXIT_SIGMA`, `FOLD_SIGMA`,
+//! `SINGULAR_SIGMA`, `FAMILY_SIGMA`, valley.rs's σ_min/σ_max < 1e-5) is therefore taken on
+//! the SVD's value, exactly as before.
+
+use modik_kinematics::nalgebra::{DMatrix, Matrix6xX};
+
+use crate::Real;
+
+/// The fast value needs λ₁ ≥ this × trace(G) (σ_min/‖J‖_F ≥ 1e-3).
+const FAST_RATIO: Real = 1e-6;
+/// … and σ_min ≥ this: ten times the largest threshold the solver compares σ_min with.
+const FAST_FLOOR: Real = 1e-2;
+/// Newton steps at most (a near-double λ₁ converges linearly at first; typical: 4–8).
+const MAX_NEWTON: usize = 60;
+
+/// σ_min of the columns `cols` of the first `rows` rows of `jac` (the min(rows, cols)-th
+/// singular value).
+pub(crate) fn sigma_min(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> Real {
+    fast_sigma(jac, rows, cols).unwrap_or_else(|| svd_sigma(jac, rows, cols))
+}
+
+/// The Newton value where it is accurate to 1e-8 relative and no threshold is near.
+fn fast_sigma(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> Option<Real> {
+    let m = cols.len();
+    let k = rows.min(m);
+    if k == 0 || k > 6 {
+        return None;
+    }
+    // Gram matrix of the smaller side: JᵀJ (m × m) or JJᵀ (rows × rows)
+    let mut g = [[0.0; 6]; 6];
+    let mut trace = 0.0;
+    for a in 0..k {
+        for b in 0..=a {
+            let v: Real = if m <= rows {
+                (0..rows)
+                    .map(|r| jac[(r, cols[a])] * jac[(r, cols[b])])
+                    .sum()
+            } else {
+                cols.iter().map(|&c| jac[(a, c)] * jac[(b, c)]).sum()
+            };
+            g[a][b] = v;
+            g[b][a] = v;
+        }
+        trace += g[a][a];
+    }
+    smallest_eigenvalue(&mut g, k)
+        .filter(|&l| l >= FAST_RATIO * trace && l.sqrt() >= FAST_FLOOR)
+        .map(Real::sqrt)
+}
+
+/// The reference: an SVD of the free Jacobian.
+fn svd_sigma(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> Real {
+    DMatrix::from_fn(rows, cols.len(), |r, c| jac[(r, cols[c])])
+        .singular_values()
+        .iter()
+        .copied()
+        .fold(Real::INFINITY, Real::min)
+}
+
+/// The smallest eigenvalue of the symmetric positive semi-definite `k × k` leading block of
+/// `g` (overwritten); `None` when `G` is singular to rounding or Newton did not settle.
+fn smallest_eigenvalue(g: &mut [[Real; 6]; 6], k: usize) -> Option<Real> {
+    let (d, e) = tridiagonalise(g, k);
+    // Newton on p(x) = det(T − xI) = Π q_i, q_0 = d_0 − x, q_i = d_i − x − e²_{i−1}/q_{i−1}:
+    // p'/p = Σ q_i'/q_i. Below λ₁ every q_i > 0 (Sturm), and the step −p/p' is positive.
+    let mut x: Real = 0.0;
+    for _ in 0..MAX_NEWTON {
+        let (mut q, mut dq) = (d[0] - x, -1.0);
+        if q <= 0.0 {
+            return (x > 0.0).then_some(x);
+        }
+        let mut s = dq / q;
+        for i in 1..k {
+            let r = e[i - 1] * e[i - 1] / q;
+            dq = -1.0 + r * dq / q;
+            q = d[i] - x - r;
+            if q <= 0.0 {
+                // at λ₁ to rounding (x cannot pass it in exact arithmetic)
+                return (x > 0.0).then_some(x);
+            }
+            s += dq / q;
+        }
+        let step = -1.0 / s;
+        x += step;
+        if step <= 1e-15 * x {
+            return Some(x);
+        }
+    }
+    None
+}
+
+/// Householder reduction of the symmetric `k × k` block of `a` to tridiagonal form: the
+/// diagonal and the sub-diagonal (eigenvalues only, the reflections are not kept).
+fn tridiagonalise(a: &mut [[Real; 6]; 6], k: usize) -> ([Real; 6], [Real; 6]) {
+    let (mut d, mut e) = ([0.0; 6], [0.0; 6]);
+    for c in 0..k.saturating_sub(2) {
+        // reflect a[c+1.., c] onto its first entry: v = x − α·e₁, α = −sign(x₀)‖x‖
+        let mut v = [0.0; 6];
+        let mut norm2 = 0.0;
+        for i in c + 1..k {
+            v[i] = a[i][c];
+            norm2 += v[i] * v[i];
+        }
+        let norm = norm2.sqrt();
+        if norm == 0.0 {
+            continue;
+        }
+        let alpha = if v[c + 1] >= 0.0 { -norm } else { norm };
+        v[c + 1] -= alpha;
+        let vv = norm2 - 2.0 * alpha * a[c + 1][c] + alpha * alpha;
+        e[c] = alpha;
+        // A₂₂ ← H·A₂₂·H with H = I − 2vvᵀ/vᵀv: p = 2A₂₂v/vᵀv, w = p − (vᵀp/vᵀv)·v,
+        // A₂₂ −= v·wᵀ + w·vᵀ
+        let mut p = [0.0; 6];
+        let mut vp = 0.0;
+        for i in c + 1..k {
+            let mut s = 0.0;
+            for j in c + 1..k {
+                s += a[i][j] * v[j];
+            }
+            p[i] = 2.0 * s / vv;
+            vp += v[i] * p[i];
+        }
+        let kf = vp / vv;
+        for i in c + 1..k {
+            p[i] -= kf * v[i];
+        }
+        for i in c + 1..k {
+            for j in c + 1..k {
+                a[i][j] -= v[i] * p[j] + p[i] * v[j];
+            }
+        }
+    }
+    for i in 0..k {
+        d[i] = a[i][i];
+    }
+    if k >= 2 {
+        e[k - 2] = a[k - 1][k - 2];
+    }
+    (d, e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn random_jacobian(rng: &mut ChaCha8Rng, cols: usize) -> Matrix6xX<Real> {
+        Matrix6xX::from_fn(cols, |_, _| rng.random_range(-1.0..1.0))
+    }
+
+    #[test]
+    fn matches_the_svd_to_1e_9_on_random_matrices_of_every_shape() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut fast = 0;
+        let mut worst: Real = 0.0;
+        for cols in 1..=7 {
+            let all: Vec<usize> = (0..cols).collect();
+            for rows in [3, 6] {
+                for _ in 0..500 {
+                    let jac = random_jacobian(&mut rng, cols);
+                    let reference = svd_sigma(&jac, rows, &all);
+                    if let Some(s) = fast_sigma(&jac, rows, &all) {
+                        worst = worst.max((s - reference).abs() / reference);
+                        fast += 1;
+                    }
+                }
+            }
+        }
+        eprintln!("{fast} of 7000 fast, worst relative error {worst:e}");
+        assert!(worst <= 1e-9, "relative error {worst:e}");
+        // most of them took the fast path (those that did not are ill-conditioned)
+        assert!(fast > 5000, "{fast} of 7000 fast");
+    }
+
+    #[test]
+    fn ill_conditioned_and_singular_matrices_get_the_svd_value() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let all: Vec<usize> = (0..6).collect();
+        for scale in [1e-2, 1e-4, 1e-8, 0.0] {
+            let mut jac = random_jacobian(&mut rng, 6);
+            // column 5 almost a combination of 0 and 1
+            for r in 0..6 {
+                jac[(r, 5)] = 0.3 * jac[(r, 0)] - 0.7 * jac[(r, 1)] + scale * jac[(r, 5)];
+            }
+            assert_eq!(fast_sigma(&jac, 6, &all), None, "{scale}");
+            assert_eq!(
+                sigma_min(&jac, 6, &all),
+                svd_sigma(&jac, 6, &all),
+                "{scale}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_double_smallest_singular_value_converges() {
+        // diag(0.5, 0.5, 1, 2, 3, 4) rotated: Newton's slow start on a double root
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let q = random_jacobian(&mut rng, 6).qr().q();
+        let s = [0.5, 0.5, 1.0, 2.0, 3.0, 4.0];
+        let jac = Matrix6xX::from_fn(6, |r, c| q[(r, c)] * s[c]);
+        let all: Vec<usize> = (0..6).collect();
+        let s = fast_sigma(&jac, 6, &all).expect("well-conditioned");
+        assert!((s - 0.5).abs() <= 1e-12, "{s}");
+    }
+}
