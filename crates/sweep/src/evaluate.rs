@@ -179,10 +179,8 @@ impl<'a> Evaluator<'a> {
             collision: &options.collision,
             deterministic: options.deterministic_timings,
             torque: options.static_torque.as_ref().map(|t| ModelOptions {
-                gravity: (task.base.rotation.inverse()
-                    * modik_kinematics::nalgebra::Vector3::from(t.gravity))
-                .into(),
-                allow_missing_inertials: t.allow_missing_inertials,
+                gravity: (task.base.rotation.inverse() * Vector3::from(t.gravity)).into(),
+                ..t.clone()
             }),
             cache: quick_cache::sync::Cache::new(options.cache_entries.max(1)),
             counters: Counters::default(),

@@ -171,23 +171,30 @@ pub fn point_seed(seed: u64, key_id: u64, point: u32) -> u64 {
 mod tests {
     use super::*;
 
-    const URDF: &str = r#"<robot name="r">
-      <link name="b"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="t"/>
-      <joint name="j1" type="revolute"><parent link="b"/><child link="l1"/>
-        <origin xyz="0 0 0.3" rpy="0.1 0 0"/><axis xyz="0 0 1"/>
-        <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-      <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
-        <origin xyz="0.1 0.2 0.4" rpy="0 0.5 0.2"/><axis xyz="0 1 0"/>
-        <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
-      <joint name="j3" type="prismatic"><parent link="l2"/><child link="l3"/>
-        <origin xyz="0.3 0 0" rpy="0 0 0.4"/><axis xyz="1 0 0"/>
-        <limit lower="0" upper="0.5" effort="1" velocity="1"/></joint>
-      <joint name="t" type="fixed"><parent link="l3"/><child link="t"/>
-        <origin xyz="0.05 0.1 0.2" rpy="0.3 0.2 0.1"/></joint></robot>"#;
+    /// Three joints (revolute, revolute, prismatic) with rotated origins and a rotated tool,
+    /// written from a table rather than by hand.
+    fn urdf() -> String {
+        let joints = [
+            ("revolute", "0 0 0.3", "0.1 0 0", "0 0 1", "-3", "3"),
+            ("revolute", "0.1 0.2 0.4", "0 0.5 0.2", "0 1 0", "-2", "2"),
+            ("prismatic", "0.3 0 0", "0 0 0.4", "1 0 0", "0", "0.5"),
+        ];
+        let mut s = String::from(r#"<robot name="r"><link name="l0"/>"#);
+        for (i, (kind, xyz, rpy, axis, lo, hi)) in joints.iter().enumerate() {
+            s += &format!(
+                r#"<link name="l{n}"/><joint name="j{n}" type="{kind}"><parent link="l{i}"/>
+                <child link="l{n}"/><origin xyz="{xyz}" rpy="{rpy}"/><axis xyz="{axis}"/>
+                <limit lower="{lo}" upper="{hi}" effort="1" velocity="1"/></joint>"#,
+                n = i + 1
+            );
+        }
+        s + r#"<link name="t"/><joint name="t" type="fixed"><parent link="l3"/><child link="t"/>
+          <origin xyz="0.05 0.1 0.2" rpy="0.3 0.2 0.1"/></joint></robot>"#
+    }
 
     #[test]
     fn canonical_chain_has_the_same_fk_and_key() {
-        let chain = Chain::from_urdf_str(URDF, None, None).unwrap();
+        let chain = Chain::from_urdf_str(&urdf(), None, None).unwrap();
         let key = ChainKey::of(&chain);
         let canon = key.canonical_chain();
         assert_eq!(ChainKey::of(&canon), key);

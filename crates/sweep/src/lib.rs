@@ -5,7 +5,9 @@
 //! **Filter chain** (cheapest first, each stage counted in `manifest.json`):
 //! 1. *reach bound* — a KC whose maximal reach from its first joint ([`max_reach`]: link
 //!    lengths λ-style plus prismatic travel) is shorter than the distance to a task point
-//!    (in the base frame) cannot reach it: no IK;
+//!    (in the base frame) cannot reach it: no IK; for a pose target the last revolute
+//!    joint's origin, which the pose fixes, must also lie within the link lengths between
+//!    the first and the last joint (exact: necessary conditions, tolerances included);
 //! 2. *IK* — `modik_solver::solve` (fast mode unless told otherwise) with seed
 //!    [`point_seed`]`(seed, key id, point)`, through a bounded cache keyed on the chain's
 //!    exact normalised kinematics ([`ChainKey`]): kinematically equal KCs are solved once
@@ -107,26 +109,10 @@ impl Default for CollisionSettings {
 }
 
 /// The static-torque stage: the gravity torque `g(q)` (modik-dynamics, from the URDF
-/// inertials) at each collision-free solution, compared with the URDF effort limits.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct StaticTorque {
-    /// Gravity in the task frame (m/s²; default: 0, 0, −9.81); the task's base rotates it
-    /// into each KC's base frame.
-    pub gravity: [Real; 3],
-    /// Moving links without `<inertial>` count as massless instead of failing the KC
-    /// (default: false).
-    pub allow_missing_inertials: bool,
-}
-
-impl Default for StaticTorque {
-    fn default() -> Self {
-        StaticTorque {
-            gravity: [0.0, 0.0, -9.81],
-            allow_missing_inertials: false,
-        }
-    }
-}
+/// inertials) at each collision-free solution, compared with the URDF effort limits. Its
+/// model options are modik-dynamics' own, except that `gravity` is given in the task frame
+/// (default: 0, 0, −9.81): the task's base rotates it into each KC's base frame.
+pub type StaticTorque = modik_dynamics::ModelOptions;
 
 /// Which part of the candidate stream a process runs: chunks `c` with `c mod count == index`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -292,13 +278,9 @@ impl Sweep {
         }
         // robot files are checked for the dynamics before the first KC runs (catalog KCs
         // are built one by one: a failure there names the candidate)
-        if let (CandidateSource::Robots(r), Some(t)) = (&candidates, &options.static_torque) {
-            let model = modik_dynamics::ModelOptions {
-                gravity: t.gravity,
-                allow_missing_inertials: t.allow_missing_inertials,
-            };
+        if let (CandidateSource::Robots(r), Some(model)) = (&candidates, &options.static_torque) {
             for robot in r {
-                modik_dynamics::Dynamics::from_urdf(&robot.urdf, &robot.chain, &model).map_err(
+                modik_dynamics::Dynamics::from_urdf(&robot.urdf, &robot.chain, model).map_err(
                     |e| {
                         Error::Invalid(format!(
                             "{}: the static-torque stage needs the dynamics: {e}",

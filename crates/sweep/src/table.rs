@@ -182,9 +182,14 @@ pub(crate) fn kcs_batch(rows: &[KcRow], ranked: bool) -> Result<RecordBatch> {
     Ok(RecordBatch::try_new(kcs_schema(ranked), cols)?)
 }
 
+/// Rows per Parquet row group. The writer holds a row group in memory until it is full:
+/// arrow-rs' default (1 Mi rows) made a sweep's memory grow with its first 10⁵ KCs.
+const ROW_GROUP_ROWS: usize = 1 << 16;
+
 fn properties() -> WriterProperties {
     WriterProperties::builder()
         .set_compression(Compression::SNAPPY)
+        .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
         .build()
 }
 
