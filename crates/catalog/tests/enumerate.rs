@@ -340,14 +340,21 @@ fn pose_gap(a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
         .norm()
 }
 
-/// Every generated URDF parses, builds a chain with the assembly's DOF, and its FK (tip and
-/// every link) equals the assembly's.
+/// Every generated URDF parses, equals the model built without XML, builds a chain with the
+/// assembly's DOF, and its FK (tip and every link) equals the assembly's.
 fn check_every_urdf(catalog: &Catalog, inv: &[(&str, u32)], rules: Rules) -> usize {
     let mut rng = ChaCha8Rng::seed_from_u64(21);
     let mut n = 0;
     for c in walk(catalog, inv, rules) {
         let robot = c.assemble(catalog, &format!("a{}", c.id));
         let urdf = robot.to_urdf().unwrap_or_else(|e| panic!("{}: {e}", c.id));
+        // urdf-rs' types have no PartialEq; Debug prints every field, f64s exactly
+        assert_eq!(
+            format!("{:?}", robot.to_urdf_model()),
+            format!("{urdf:?}"),
+            "{}: the direct model differs from the parsed export",
+            c.id
+        );
         let chain = Chain::from_urdf(&urdf, None, None).unwrap_or_else(|e| panic!("{}: {e}", c.id));
         assert_eq!(chain.dof(), c.dof);
         let mut poses = vec![Isometry3::identity(); chain.links().len()];

@@ -110,6 +110,20 @@ fn committed_urdfs_equal_a_fresh_export() {
     }
 }
 
+#[test]
+fn the_direct_urdf_model_equals_the_parsed_export() {
+    for (name, _) in SHIPPED {
+        with_assembly(name, |robot| {
+            // urdf-rs' types have no PartialEq; Debug prints every field, f64s exactly
+            assert_eq!(
+                format!("{:?}", robot.to_urdf_model()),
+                format!("{:?}", robot.to_urdf().unwrap()),
+                "{name}"
+            );
+        });
+    }
+}
+
 /// FK through urdf-rs and the kinematics crate equals FK computed from the modules.
 #[test]
 fn urdf_fk_equals_assembly_fk() {

@@ -236,7 +236,9 @@ pub(crate) fn build(source: &CandidateSource, kc: u64, item: &Item) -> Result<Bu
             Item::Catalog(c),
         ) => {
             let robot = c.assemble(catalog, &catalog_robot_name(catalog, kc));
-            let urdf = robot.to_urdf()?;
+            // the model the exported URDF parses to, without writing and parsing the XML
+            // (most of a candidate's time when no task point is within its reach)
+            let urdf = robot.to_urdf_model();
             let chain = Chain::from_urdf(&urdf, None, None)?;
             let class = KinematicSignature::of(&robot, SIGNATURE_TOLERANCE)?.class_id();
             Ok(Built {
@@ -303,4 +305,77 @@ pub(crate) fn urdf_text_of(source: &CandidateSource, kcs: &[u64]) -> Result<Vec<
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use modik_catalog::{Catalog, Inventory, Rules};
+
+    use super::*;
+    use crate::key::ChainKey;
+
+    fn shipped(max_dof: usize, limit: u64) -> CandidateSource {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../modules");
+        CandidateSource::Catalog {
+            catalog: Catalog::from_file(format!("{dir}/wmrr.ron")).unwrap(),
+            catalog_dir: dir.into(),
+            inventory: Inventory::from_file(format!("{dir}/wmrr_inventory.ron")).unwrap(),
+            rules: Rules {
+                max_dof: Some(max_dof),
+                ..Rules::default()
+            },
+            limit: Some(limit),
+        }
+    }
+
+    /// What a catalog KC was built from before the direct model: its URDF text, parsed.
+    #[test]
+    fn catalog_kcs_equal_the_parsed_export() {
+        let mut checked = 0;
+        // the stream's prefix (6-DOF assemblies) and a spread over the first 10⁵ at
+        // --max-dof 6 and over --max-dof 3 (other DOF, prismatic-free and tool variants)
+        for (max_dof, limit, step) in [(6, 200, 1), (6, 100_000, 1_009), (3, 200_000, 2_003)] {
+            let source = shipped(max_dof, limit);
+            let CandidateSource::Catalog { catalog, .. } = &source else {
+                unreachable!()
+            };
+            for (kc, item) in Stream::new(&source).unwrap().step_by(step) {
+                let Item::Catalog(c) = &item else {
+                    unreachable!()
+                };
+                let built = build(&source, kc, &item).unwrap();
+                let robot = c.assemble(catalog, &catalog_robot_name(catalog, kc));
+                let parsed = robot.to_urdf().unwrap();
+                let chain = Chain::from_urdf(&parsed, None, None).unwrap();
+                assert_eq!(built.chain, chain, "kc {kc}");
+                assert_eq!(ChainKey::of(&built.chain), ChainKey::of(&chain), "kc {kc}");
+                assert_eq!(
+                    built.mass.to_bits(),
+                    urdf_mass(&parsed).to_bits(),
+                    "kc {kc}"
+                );
+                // urdf-rs' types have no PartialEq; Debug prints every field, f64s exactly
+                assert_eq!(
+                    format!("{:?}", built.urdf),
+                    format!("{parsed:?}"),
+                    "kc {kc}"
+                );
+                for s in 0..5 {
+                    let q: Vec<Real> = chain
+                        .joints()
+                        .iter()
+                        .enumerate()
+                        .map(|(j, joint)| {
+                            let u = (((kc as usize * 7 + s * 31 + j * 13) as Real) * 0.618).fract();
+                            joint.lower + u * (joint.upper - joint.lower)
+                        })
+                        .collect();
+                    let (a, b) = (built.chain.fk(&q).unwrap(), chain.fk(&q).unwrap());
+                    assert_eq!(a, b, "kc {kc} q {q:?}");
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked >= 400, "{checked} KCs checked");
+    }
 }
