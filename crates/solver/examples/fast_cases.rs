@@ -4,13 +4,14 @@
 //! ```text
 //! cargo run --release -p modik-solver --example fast_cases -- gen6r 3
 //! ```
-//! (robots comma-separated, the runs (seeds) per pose, optionally `fast.patience` and
-//! `fast.min_starts`). Prints the poses with a missed solution and, per outcome of a
+//! (robots comma-separated — `near_singular/puma560` for a near-singular set —, the runs
+//! (seeds) per pose, optionally `fast.patience`,
+//! `fast.min_starts` and `fast.even_patience`). Prints the poses with a missed solution and, per outcome of a
 //! refinement start, the starts per solve and the FK evaluations per start.
 
 use std::time::Instant;
 
-use modik_cases::{CaseSet, compare};
+use modik_cases::{CaseSet, compare, compare_grouped};
 use modik_solver::{Observe, Refined, SolveOptions, solve_with};
 
 /// Starts and FK evaluations by outcome.
@@ -54,13 +55,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if let Some(p) = args.next() {
         fast.min_starts = p.parse()?;
     }
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/cases");
+    if let Some(p) = args.next() {
+        fast.even_patience = p.parse()?;
+    }
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data");
     for robot in robots.split(',') {
-        let (cases, chain) = CaseSet::load(&root.join(robot))?;
-        let (mut matched, mut truth, mut fk) = (0, 0, 0u64);
+        // `near_singular/NAME`: the near-singular set, δ > 0, roots within 1e-4 one solution
+        let near = robot.strip_prefix("near_singular/");
+        let dir = match near {
+            Some(name) => data.join("near_singular").join(name),
+            None => data.join("cases").join(robot),
+        };
+        let (cases, chain) = CaseSet::load(&dir)?;
+        let (mut matched, mut truth, mut wrong, mut fk) = (0, 0, 0, 0u64);
         let mut us = Vec::new();
         let mut tally = Tally::default();
-        for pose in cases.poses.iter().filter(|p| p.reachable) {
+        let poses = cases
+            .poses
+            .iter()
+            .filter(|p| p.reachable && (near.is_none() || p.delta.is_some_and(|d| d > 0.0)));
+        for pose in poses {
             let problem = pose.problem(&chain)?;
             for run in 0..runs {
                 let opts = SolveOptions {
@@ -72,16 +86,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let set = solve_with(&problem, &opts, &mut tally)?;
                 us.push(t.elapsed().as_secs_f64() * 1e6);
                 let found: Vec<Vec<f64>> = set.solutions.iter().map(|s| s.q.clone()).collect();
-                let m = compare(chain.joints(), &pose.solutions, &found);
-                if m.matched < m.truth {
+                let m = match near {
+                    Some(_) => compare_grouped(chain.joints(), &pose.solutions, &found, 1e-4),
+                    None => compare(chain.joints(), &pose.solutions, &found),
+                };
+                if m.matched < m.truth || m.extra + m.duplicates > 0 {
                     println!(
-                        "    miss: pose {} seed {} found {}/{}",
+                        "    miss: pose {} seed {} found {}/{}, {} extra, {} duplicates",
                         pose.index,
                         1 + run,
                         m.matched,
-                        m.truth
+                        m.truth,
+                        m.extra,
+                        m.duplicates
                     );
                 }
+                wrong += m.extra + m.duplicates;
                 matched += m.matched;
                 truth += m.truth;
                 fk += set.stats.fk_evaluations;
@@ -90,7 +110,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         us.sort_by(f64::total_cmp);
         let at = |p: f64| us[((us.len() - 1) as f64 * p).round() as usize];
         println!(
-            "{robot:<8} solves {:>4} recall {:.5} ({matched}/{truth}) median {:>7.1} µs p95 {:>7.1} µs FK/solve {:>6.0}",
+            "{robot:<8} solves {:>4} recall {:.5} ({matched}/{truth}) wrong {wrong} median {:>7.1} µs p95 {:>7.1} µs FK/solve {:>6.0}",
             us.len(),
             matched as f64 / truth.max(1) as f64,
             at(0.5),

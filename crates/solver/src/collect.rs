@@ -181,6 +181,16 @@ impl<'a, 'o> Collector<'a, 'o> {
         singletons as Real / starts.max(1) as Real
     }
 
+    /// Whether the number of solutions found so far is odd, when that can tell a missing
+    /// root (see `even_root_count` in fast.rs): `None` when there is none yet (an unreachable
+    /// target and one whose basins are all rare look alike) or one is ill-conditioned
+    /// (σ_min ≤ [`KNOWN_EXIT_SIGMA`]): near a singular pose two roots may have merged into
+    /// one, or its partner may lie outside the tolerance the count is made with.
+    pub(crate) fn odd_count(&self) -> Option<bool> {
+        let n = self.solutions.len();
+        (n > 0 && self.known.len() == n).then_some(n % 2 == 1)
+    }
+
     /// The global solutions so far (full joint vectors).
     pub(crate) fn known(&self) -> Avoid<'_> {
         Avoid {

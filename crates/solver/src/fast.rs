@@ -1,7 +1,7 @@
 //! Fast mode: an optional small niching GA whose businessmen are the first starts, then
 //! refinement from random starts until the completion rule says no solution is left.
 
-use modik_kinematics::PoseError;
+use modik_kinematics::{JointKind, PoseError};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -11,6 +11,12 @@ use crate::niching::Niching;
 use crate::params::{GaParams, SolveOptions};
 use crate::problem::Problem;
 use crate::refine::Refiner;
+
+/// A revolute joint whose limits span at least this (rad) turns freely for the parity rule
+/// ([`even_root_count`]): ±π written with 5 decimals falls 5e-6 short of 2π, and a gap
+/// narrower than the identity tolerance (1e-4 rad) almost never holds a solution (if it does,
+/// the count is odd and the search only runs longer).
+const FULL_TURN: Real = std::f64::consts::TAU - 1e-4;
 
 pub(crate) fn run_fast(
     problem: &Problem<'_>,
@@ -73,18 +79,46 @@ pub(crate) fn run_fast(
     let mut x = vec![0.0; m];
     let mut completion = 0usize;
     let budget = fast.max_fk_evaluations.unwrap_or(u64::MAX);
-    while completion < fast.max_starts
-        && out.stats.fk_evaluations < budget
-        && (completion < fast.min_starts
-            || seq.since_new < fast.patience.max(seq.last_new)
-            || out.unseen_mass(seq.starts) > fast.unseen_mass)
-    {
+    let even = even_root_count(problem);
+    loop {
+        // an odd count of well-conditioned roots where every regular pose has an even
+        // number means one is missing: search on (up to max_starts); an even one needs
+        // less patience, since a single rare basin missed would leave it odd
+        let patience = match out.odd_count().filter(|_| even) {
+            Some(true) => fast.max_starts,
+            Some(false) => fast.even_patience,
+            None => fast.patience,
+        };
+        let more = completion < fast.min_starts
+            || seq.since_new < patience.max(seq.last_new)
+            || out.unseen_mass(seq.starts) > fast.unseen_mass;
+        if !more || completion >= fast.max_starts || out.stats.fk_evaluations >= budget {
+            break;
+        }
         for k in 0..m {
             x[k] = rng.random_range(lo[k]..=hi[k]);
         }
         seq.start(&mut refiner, problem, &x, None, opts, out);
         completion += 1;
     }
+}
+
+/// Whether every regular target (one where the Jacobian has full rank at every solution)
+/// has an even number of solutions: the free joints are all rotational over a full turn and
+/// as many as the task's dimensions, so FK maps the torus T^m onto the m-dimensional task
+/// space, and since the arm's reach is bounded some target has no solution: the map's
+/// mod-2 degree, the parity of the solution count at every regular target, is 0.
+/// (Joint limits narrower than a turn or prismatic joints give the domain a boundary, where
+/// solutions leave the set one at a time.)
+pub(crate) fn even_root_count(problem: &Problem<'_>) -> bool {
+    let task = if problem.is_position_only() { 3 } else { 6 };
+    let joints = problem.chain().joints();
+    problem.dim() == task
+        && problem.free_joints().iter().all(|&i| {
+            let j = &joints[i];
+            j.kind == JointKind::Continuous
+                || (j.kind == JointKind::Revolute && j.upper - j.lower >= FULL_TURN)
+        })
 }
 
 /// Counts refinement starts for the completion rule.
@@ -118,5 +152,53 @@ impl StartSequence {
         } else {
             self.since_new += 1;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use modik_kinematics::Chain;
+    use modik_kinematics::nalgebra::{Isometry3, Vector3};
+
+    fn case_chain(robot: &str, edit: impl Fn(String) -> String) -> Chain {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../tests/data/cases")
+            .join(robot);
+        let (cases, _) = modik_cases::CaseSet::load(&dir).unwrap();
+        let urdf = std::fs::read_to_string(dir.join("robot.urdf")).unwrap();
+        Chain::from_urdf_str(&edit(urdf), Some(&cases.base_link), Some(&cases.tip_link)).unwrap()
+    }
+
+    #[test]
+    fn the_parity_rule_holds_for_full_turn_joints_matching_the_task_only() {
+        let pose = Isometry3::translation(0.3, 0.2, 0.4);
+        for robot in ["gen6r", "puma560", "ur5"] {
+            let chain = case_chain(robot, |u| u);
+            assert!(
+                even_root_count(&Problem::new(&chain, pose).unwrap()),
+                "{robot}"
+            );
+            // 5 free joints for 6 task dimensions, 6 for 3: no map between equal dimensions
+            let name = chain.joint_names()[1].to_string();
+            let locked = Problem::new(&chain, pose)
+                .unwrap()
+                .with_lock(&name, 0.1)
+                .unwrap();
+            assert!(!even_root_count(&locked), "{robot} locked");
+            let position = Problem::position_only(&chain, Vector3::new(0.3, 0.2, 0.4)).unwrap();
+            assert!(!even_root_count(&position), "{robot} position only");
+        }
+        let arm4 = case_chain("arm4", |u| u);
+        assert!(!even_root_count(&Problem::new(&arm4, pose).unwrap()));
+        // one joint that cannot turn fully: solutions can leave the set one at a time
+        let limited = case_chain("gen6r", |u| {
+            u.replacen(
+                r#"lower="-3.141592653589793" upper="3.141592653589793""#,
+                r#"lower="-2.0" upper="2.0""#,
+                1,
+            )
+        });
+        assert!(!even_root_count(&Problem::new(&limited, pose).unwrap()));
     }
 }

@@ -297,7 +297,9 @@ impl Default for RefineParams {
 /// (at a budget of 600 FK evaluations: 0.81 vs 0.99 recall on the PUMA, because the GA
 /// spends its budget before the first start; at the full run both reach 100 %), so the
 /// default runs no GA generation; `generations > 0` puts the GA's businessmen first.
-/// Patience 48 instead of 96 missed 7× more solutions on the general 6R.
+/// Patience 48 instead of 96 missed 7× more solutions on the general 6R; with the parity
+/// rule (`even_patience`, see [`crate::solve`]) a single missed root leaves an odd count and
+/// is searched for, and 48 keeps the recall of 96 without it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct FastParams {
@@ -309,11 +311,17 @@ pub struct FastParams {
     /// Stop when this many consecutive refinement starts found no new solution, and at
     /// least as many as it took to find the last new one (default: 96).
     pub patience: usize,
+    /// On a chain whose solution count is even at every regular target (6 free rotational
+    /// joints turning freely for a full pose, 3 for a position; see [`crate::solve`]): the
+    /// patience while a non-zero even number of well-conditioned solutions is known. An odd
+    /// number means a root is missing, and the search goes on up to `max_starts`
+    /// (default: 48).
+    pub even_patience: usize,
     /// ... and while the Good–Turing estimate of the chance that the next start finds a new
     /// solution (solutions reached by one start only / starts) is above this (default: 0.0):
     /// a solution seen once hints at more rare basins.
     pub unseen_mass: Real,
-    /// Never fewer refinement starts than this in the completion phase (default: 64).
+    /// Never fewer refinement starts than this in the completion phase (default: 32).
     pub min_starts: usize,
     /// Never more refinement starts than this in the completion phase (default: 600).
     pub max_starts: usize,
@@ -332,6 +340,7 @@ impl FastParams {
         for (field, v) in [
             ("fast.generations", self.generations),
             ("fast.patience", self.patience),
+            ("fast.even_patience", self.even_patience),
             ("fast.min_starts", self.min_starts),
             ("fast.max_starts", self.max_starts),
         ] {
@@ -372,8 +381,9 @@ impl Default for FastParams {
             generations: 0,
             population_scale: 0.0625,
             patience: 96,
+            even_patience: 48,
             unseen_mass: 0.0,
-            min_starts: 64,
+            min_starts: 32,
             max_starts: 600,
             max_fk_evaluations: None,
             analytic: true,

@@ -25,6 +25,12 @@ use crate::solution::SolutionSet;
 ///   generations whose businessmen are the first starts (off by default, see
 ///   [`FastParams`](crate::FastParams)), then refinement from random starts until no new
 ///   solution has appeared for `patience` starts and as many again as the last one took.
+///   On a chain whose free joints are all rotational with a full turn and as many as the
+///   task's dimensions (a 6R with ±π limits and a full pose), FK maps a torus onto the task
+///   space and misses some targets, so its mod-2 degree is 0 and every regular target has an
+///   even number of solutions: there, while the solutions known are all well-conditioned,
+///   an odd count keeps the search going (up to `max_starts`) and an even one stops after
+///   the shorter `even_patience`.
 /// * [`Mode::Multistart`]: refinement from uniformly random starts only, within an FK budget.
 ///
 /// The same problem, options and seed give the same result on any number of threads.

@@ -102,3 +102,29 @@ fn quasi_newton_refinement_finds_the_puma560_solutions() {
         );
     }
 }
+
+#[test]
+fn an_odd_solution_count_on_a_full_turn_6r_keeps_the_search_going() {
+    // even patience 1: once a root is known the search would stop at the first start
+    // without a new one, and at every regular general-6R pose an odd count means a root is
+    // still missing (its count is even), so the parity rule is what makes every count here
+    // even (patience 32 applies until the first root is found)
+    let (cases, chain) = common::load("gen6r");
+    let mut opts = SolveOptions::default();
+    opts.fast.patience = 32;
+    opts.fast.even_patience = 1;
+    opts.fast.min_starts = 1;
+    for pose in cases.poses.iter().filter(|p| p.reachable) {
+        for seed in 1..=3 {
+            opts.seed = seed;
+            let set = solve(&Problem::new(&chain, pose.target()).unwrap(), &opts).unwrap();
+            assert_eq!(
+                set.solutions.len() % 2,
+                0,
+                "pose {} seed {seed}: {} solutions",
+                pose.index,
+                set.solutions.len()
+            );
+        }
+    }
+}
