@@ -216,15 +216,20 @@ impl<'a> Analytic<'a> {
         }
         let g = Rigid::from_isometry(target).mul(&self.home_inv);
         let g = if self.plan.reversed { g.inverse() } else { g };
-        let mut cands = Candidates::default();
+        let mut cands = Candidates {
+            // 8 for the 6R families, more only on a continuum
+            raw: Vec::with_capacity(8),
+            degeneracy: None,
+        };
         family::solve(&self.plan, &self.screws, &g, &mut cands);
         let m = self.free.len();
         let mut out = AnalyticSet {
+            solutions: Vec::with_capacity(cands.raw.len()),
             candidates: cands.raw.len(),
             continuum: cands.degeneracy.map(|d| self.note(d)),
-            ..AnalyticSet::default()
+            rejected: 0,
         };
-        let mut polish = Polish::new(self.chain.dof());
+        let mut polish = Polish::new();
         for raw in &cands.raw {
             let mut q = self.template.clone();
             for k in 0..m {
@@ -277,7 +282,9 @@ impl<'a> Analytic<'a> {
             a.iter().zip(b).zip(joints).all(|((x, y), j)| {
                 let d = x - y;
                 if j.kind.is_rotational() {
-                    crate::subproblem::roots::wrap(d).abs() <= tol
+                    // the remainder only matters beyond ±π
+                    (d.abs() <= std::f64::consts::PI && d.abs() <= tol)
+                        || crate::subproblem::roots::wrap(d).abs() <= tol
                 } else {
                     d.abs() <= tol
                 }
@@ -297,14 +304,13 @@ impl<'a> Analytic<'a> {
 
 /// Buffers for the Newton polish.
 struct Polish {
-    jac: Matrix6xX<Real>,
+    /// Allocated on the first Newton step: closed-form answers are mostly polished already.
+    jac: Option<Matrix6xX<Real>>,
 }
 
 impl Polish {
-    fn new(dof: usize) -> Polish {
-        Polish {
-            jac: Matrix6xX::zeros(dof),
-        }
+    fn new() -> Polish {
+        Polish { jac: None }
     }
 
     /// Newton (Gauss–Newton for fewer than 6 free joints) on the 6-D pose residual until
@@ -321,10 +327,13 @@ impl Polish {
         let mut steps = 0;
         while steps < MAX_POLISH && (err.position > POLISHED || err.orientation > POLISHED) {
             let r = residual(target, &pose);
-            chain.jacobian_unchecked(q, &mut self.jac);
+            let jac = self
+                .jac
+                .get_or_insert_with(|| Matrix6xX::zeros(chain.dof()));
+            chain.jacobian_unchecked(q, jac);
             let mut j = Matrix6::zeros();
             for (c, &i) in free.iter().enumerate() {
-                j.set_column(c, &self.jac.column(i));
+                j.set_column(c, &jac.column(i));
             }
             // Newton where the Jacobian is regular; near a singularity (or with fewer than 6
             // free joints) a truncated-SVD Gauss–Newton step, which does not overshoot
@@ -346,8 +355,9 @@ impl Polish {
                 for (c, &i) in free.iter().enumerate() {
                     trial_q[c] = q[i] + step[c];
                 }
-                let saved: Vec<Real> = free.iter().map(|&i| q[i]).collect();
+                let mut saved = [0.0; 6];
                 for (c, &i) in free.iter().enumerate() {
+                    saved[c] = q[i];
                     q[i] = trial_q[c];
                 }
                 let trial = chain.fk_unchecked(q);
@@ -356,7 +366,7 @@ impl Polish {
                     improved = Some((trial, e));
                     break;
                 }
-                for (&i, v) in free.iter().zip(saved) {
+                for (&i, &v) in free.iter().zip(&saved) {
                     q[i] = v;
                 }
                 if newton.is_none() {

@@ -89,6 +89,7 @@ impl Answer {
 
     /// Puts the solutions into the collector like refinement results.
     pub(crate) fn collect(self, problem: &Problem<'_>, out: &mut Collector<'_, '_>) -> Outcome {
+        out.closed_form(self.set.solutions.len());
         for s in &self.set.solutions {
             out.add(&Refined {
                 x: problem.gather(&s.q),

@@ -2,6 +2,7 @@
 //! completion statistics and the local optima of unreachable targets.
 
 use modik_kinematics::PoseError;
+use modik_kinematics::nalgebra::Matrix6xX;
 use rayon::prelude::*;
 
 use crate::Real;
@@ -60,6 +61,8 @@ pub(crate) struct Collector<'a, 'o> {
     known_index: Vec<usize>,
     /// Per entry of `known`: its basin radius (see [`basin_radius`]).
     known_radius: Vec<Real>,
+    /// Whether new solutions go into `known` (not when no refinement follows).
+    basin_exit: bool,
     /// How many starts reached each solution.
     hits: Vec<usize>,
     /// Per solution: two distinct polished roots fell within the identity tolerance.
@@ -81,6 +84,8 @@ pub(crate) struct Collector<'a, 'o> {
     /// Objective of the best niche centre so far (its errors are E_GA).
     best_centre: Real,
     full: Vec<Real>,
+    /// Jacobian buffer for σ_min.
+    jac: Matrix6xX<Real>,
 }
 
 impl<'a, 'o> Collector<'a, 'o> {
@@ -99,6 +104,7 @@ impl<'a, 'o> Collector<'a, 'o> {
             known: Vec::new(),
             known_index: Vec::new(),
             known_radius: Vec::new(),
+            basin_exit: true,
             hits: Vec::new(),
             merged_roots: Vec::new(),
             stats: RunStats::default(),
@@ -111,6 +117,7 @@ impl<'a, 'o> Collector<'a, 'o> {
             correction: (0.0, 0),
             best_centre: Real::INFINITY,
             full: problem.full_buffer(),
+            jac: Matrix6xX::zeros(problem.chain().dof()),
         }
     }
 
@@ -255,13 +262,22 @@ impl<'a, 'o> Collector<'a, 'o> {
         let mut full = q.to_vec();
         self.problem.scatter(&found.x, &mut full);
         let mut root = map_into_limits(self.problem, &full)?;
-        for (i, v) in self.problem.locks() {
+        for (i, v) in self.problem.locked() {
             root[i] = v;
         }
         let error = self
             .problem
             .error_of_pose(&self.problem.chain().fk_unchecked(&root));
         Some((root, error, found.fk_evals + 1))
+    }
+
+    /// The closed form brings `n` solutions and no refinement follows: room for them, and
+    /// no known-basin bookkeeping (it only serves later refinement starts).
+    pub(crate) fn closed_form(&mut self, n: usize) {
+        self.solutions.reserve(n);
+        self.hits.reserve(n);
+        self.merged_roots.reserve(n);
+        self.basin_exit = false;
     }
 
     /// Adds one refinement; true when it is a new global solution.
@@ -281,12 +297,19 @@ impl<'a, 'o> Collector<'a, 'o> {
             return false;
         };
         // locked joints keep the value the user gave, not a wrapped equivalent
-        for (i, v) in self.problem.locks() {
+        for (i, v) in self.problem.locked() {
             q[i] = v;
         }
-        let mut error = self
-            .problem
-            .error_of_pose(&self.problem.chain().fk_unchecked(&q));
+        // a converged point is likely a new solution, whose σ_min needs the Jacobian: the
+        // same walk gives the pose (bit-identical to FK), and one walk is saved
+        let chain = self.problem.chain();
+        let mut jac_at_q = r.converged;
+        let pose = if jac_at_q {
+            chain.jacobian_unchecked(&q, &mut self.jac)
+        } else {
+            chain.fk_unchecked(&q)
+        };
+        let mut error = self.problem.error_of_pose(&pose);
         let within = error.position <= self.params.position_tol
             && error.orientation <= self.params.orientation_tol;
         let mut polished = self.is_root(&q, &error);
@@ -298,6 +321,7 @@ impl<'a, 'o> Collector<'a, 'o> {
                 self.stats.fk_evaluations += evals;
                 if self.is_root(&root, &root_error) {
                     (q, error, polished) = (root, root_error, true);
+                    jac_at_q = false;
                     self.valley_roots += 1;
                 }
             }
@@ -322,20 +346,22 @@ impl<'a, 'o> Collector<'a, 'o> {
         };
         if converged {
             let (ang, dist) = (self.params.same_angle, self.params.same_distance);
-            let q = sol.q.clone();
             match insert_distinct(self.problem, &mut self.solutions, sol, ang, dist) {
                 None => {
                     // near a singular configuration a second root may lie just beyond the
                     // identity tolerance, inside what the known-basin exit would call this
                     // one's basin: only well-conditioned solutions stop other starts early
-                    let sigma = self.problem.sigma_min(&q);
-                    if let Some(s) = self.solutions.last_mut() {
-                        s.sigma_min = sigma;
-                    }
-                    if sigma > KNOWN_EXIT_SIGMA {
-                        self.known_radius.push(basin_radius(sigma));
-                        self.known.push(q);
-                        self.known_index.push(self.solutions.len() - 1);
+                    let index = self.solutions.len() - 1;
+                    let s = &mut self.solutions[index];
+                    s.sigma_min = if jac_at_q {
+                        self.problem.sigma_min_of(&self.jac)
+                    } else {
+                        self.problem.sigma_min_with(&s.q, &mut self.jac)
+                    };
+                    if self.basin_exit && s.sigma_min > KNOWN_EXIT_SIGMA {
+                        self.known_radius.push(basin_radius(s.sigma_min));
+                        self.known.push(s.q.clone());
+                        self.known_index.push(index);
                     }
                     self.hits.push(1);
                     self.merged_roots.push(false);
@@ -472,9 +498,10 @@ impl<'a, 'o> Collector<'a, 'o> {
         }
         // sort on values rounded to 1e-6: equal joints that differ by refinement noise
         // must not decide the order
-        let key =
-            |s: &Solution| -> Vec<i64> { s.q.iter().map(|v| (v * 1e6).round() as i64).collect() };
-        self.solutions.sort_by_cached_key(key);
+        fn key(s: &Solution) -> impl Iterator<Item = i64> + '_ {
+            s.q.iter().map(|v| (v * 1e6).round() as i64)
+        }
+        self.solutions.sort_by(|a, b| key(a).cmp(key(b)));
         self.local.sort_by(|a, b| score(a).total_cmp(&score(b)));
         self.local.truncate(MAX_LOCAL_OPTIMA);
         self.stats.niches_nm = self.solutions.len();

@@ -133,10 +133,19 @@ impl<'a> Problem<'a> {
     /// Locked joints as (index, value).
     #[must_use]
     pub fn locks(&self) -> Vec<(usize, Real)> {
-        (0..self.chain.dof())
+        self.locked().collect()
+    }
+
+    /// [`Problem::locks`] without the allocation, for the collector's per-solution loop.
+    pub(crate) fn locked(&self) -> impl Iterator<Item = (usize, Real)> + '_ {
+        let n = if self.free.len() < self.template.len() {
+            self.template.len()
+        } else {
+            0
+        };
+        (0..n)
             .filter(|i| !self.free.contains(i))
             .map(|i| (i, self.template[i]))
-            .collect()
     }
 
     /// Dimension of the search space.
@@ -220,14 +229,23 @@ impl<'a> Problem<'a> {
 
     /// σ_min: the smallest singular value of [`Problem::free_jacobian`] at `q` (the
     /// min(rows, free joints)-th), 0 at a singular configuration. Relative error ≤ 1e-8
-    /// against an SVD, and the SVD's own value below 1e-2 or at a condition number above
+    /// against an SVD, and the SVD's own value below 2e-3 or at a condition number above
     /// 10³ (see `sigma.rs`).
     #[must_use]
     pub fn sigma_min(&self, q: &[Real]) -> Real {
-        let mut jac = Matrix6xX::zeros(self.chain.dof());
-        let _ = self.chain.jacobian_unchecked(q, &mut jac);
+        self.sigma_min_with(q, &mut Matrix6xX::zeros(self.chain.dof()))
+    }
+
+    /// [`Problem::sigma_min`] with a Jacobian buffer of dof columns.
+    pub(crate) fn sigma_min_with(&self, q: &[Real], jac: &mut Matrix6xX<Real>) -> Real {
+        let _ = self.chain.jacobian_unchecked(q, jac);
+        self.sigma_min_of(jac)
+    }
+
+    /// [`Problem::sigma_min`] from the chain's full geometric Jacobian `jac` at `q`.
+    pub(crate) fn sigma_min_of(&self, jac: &Matrix6xX<Real>) -> Real {
         let rows = if self.position_only { 3 } else { 6 };
-        crate::sigma::sigma_min(&jac, rows, &self.free)
+        crate::sigma::sigma_min(jac, rows, &self.free)
     }
 
     /// Objective f (eq. 8) at free values `x`; `full` is scratch of length dof.

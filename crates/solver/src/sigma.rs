@@ -11,7 +11,7 @@
 //! of a few ε‖G‖ and σ_min = √λ₁ a relative one of a few ε‖G‖/(2λ₁) = ε·κ²-ish. The fast
 //! value is used only when λ₁ ≥ [`FAST_RATIO`]·trace(G) (κ ≤ 10³, so the relative error is
 //! ≤ 1e-8; measured ≤ 5e-12 on random matrices, `tests` below) and σ_min ≥
-//! [`FAST_FLOOR`]; otherwise the SVD gives the value as before. Every decision the solver
+//! [`FAST_FLOOR`] (2e-3); otherwise the SVD gives the value as before. Every decision the solver
 //! takes on σ_min (thresholds 1e-3 and below: `KNOWN_EXIT_SIGMA`, `FOLD_SIGMA`,
 //! `SINGULAR_SIGMA`, `FAMILY_SIGMA`, valley.rs's σ_min/σ_max < 1e-5) is therefore taken on
 //! the SVD's value, exactly as before.
@@ -22,8 +22,9 @@ use crate::Real;
 
 /// The fast value needs λ₁ ≥ this × trace(G) (σ_min/‖J‖_F ≥ 1e-3).
 const FAST_RATIO: Real = 1e-6;
-/// … and σ_min ≥ this: ten times the largest threshold the solver compares σ_min with.
-const FAST_FLOOR: Real = 1e-2;
+/// … and σ_min ≥ this: twice the largest threshold the solver compares σ_min with, far
+/// beyond the 1e-8 relative error.
+const FAST_FLOOR: Real = 2e-3;
 /// Newton steps at most (a near-double λ₁ converges linearly at first; typical: 4–8).
 const MAX_NEWTON: usize = 60;
 
@@ -40,26 +41,47 @@ fn fast_sigma(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> Option<Real
     if k == 0 || k > 6 {
         return None;
     }
-    // Gram matrix of the smaller side: JᵀJ (m × m) or JJᵀ (rows × rows)
+    // Gram matrix of the smaller side: JᵀJ (m × m) or JJᵀ (rows × rows), from the
+    // columns copied into fixed arrays (rows beyond `rows` zero)
     let mut g = [[0.0; 6]; 6];
-    let mut trace = 0.0;
-    for a in 0..k {
-        for b in 0..=a {
-            let v: Real = if m <= rows {
-                (0..rows)
-                    .map(|r| jac[(r, cols[a])] * jac[(r, cols[b])])
-                    .sum()
-            } else {
-                cols.iter().map(|&c| jac[(a, c)] * jac[(b, c)]).sum()
-            };
-            g[a][b] = v;
-            g[b][a] = v;
+    if m <= rows {
+        let mut col = [[0.0; 6]; 6];
+        for (a, &c) in cols.iter().enumerate() {
+            col[a][..rows].copy_from_slice(&jac.column(c).as_slice()[..rows]);
         }
-        trace += g[a][a];
+        for a in 0..k {
+            for b in 0..=a {
+                let v: Real = (0..6).map(|r| col[a][r] * col[b][r]).sum();
+                g[a][b] = v;
+                g[b][a] = v;
+            }
+        }
+    } else {
+        for a in 0..k {
+            for b in 0..=a {
+                let v: Real = cols.iter().map(|&c| jac[(a, c)] * jac[(b, c)]).sum();
+                g[a][b] = v;
+                g[b][a] = v;
+            }
+        }
     }
-    smallest_eigenvalue(&mut g, k)
-        .filter(|&l| l >= FAST_RATIO * trace && l.sqrt() >= FAST_FLOOR)
+    let trace: Real = (0..k).map(|a| g[a][a]).sum();
+    // one instance per size, so the loops have constant bounds and unroll
+    let l = match k {
+        1 => Some(g[0][0]),
+        2 => smallest_eigenvalue::<2>(block(&g)),
+        3 => smallest_eigenvalue::<3>(block(&g)),
+        4 => smallest_eigenvalue::<4>(block(&g)),
+        5 => smallest_eigenvalue::<5>(block(&g)),
+        _ => smallest_eigenvalue::<6>(block(&g)),
+    };
+    l.filter(|&l| l >= FAST_RATIO * trace && l.sqrt() >= FAST_FLOOR)
         .map(Real::sqrt)
+}
+
+/// The leading `K × K` block.
+fn block<const K: usize>(g: &[[Real; 6]; 6]) -> [[Real; K]; K] {
+    std::array::from_fn(|i| std::array::from_fn(|j| g[i][j]))
 }
 
 /// The reference: an SVD of the free Jacobian.
@@ -71,10 +93,11 @@ fn svd_sigma(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> Real {
         .fold(Real::INFINITY, Real::min)
 }
 
-/// The smallest eigenvalue of the symmetric positive semi-definite `k × k` leading block of
-/// `g` (overwritten); `None` when `G` is singular to rounding or Newton did not settle.
-fn smallest_eigenvalue(g: &mut [[Real; 6]; 6], k: usize) -> Option<Real> {
-    let (d, e) = tridiagonalise(g, k);
+/// The smallest eigenvalue of the symmetric positive semi-definite `g`; `None` when it is
+/// singular to rounding or Newton did not settle.
+fn smallest_eigenvalue<const K: usize>(mut g: [[Real; K]; K]) -> Option<Real> {
+    let k = K;
+    let (d, e) = tridiagonalise(&mut g);
     // Newton on p(x) = det(T − xI) = Π q_i, q_0 = d_0 − x, q_i = d_i − x − e²_{i−1}/q_{i−1}:
     // p'/p = Σ q_i'/q_i. Below λ₁ every q_i > 0 (Sturm), and the step −p/p' is positive.
     let mut x: Real = 0.0;
@@ -103,13 +126,14 @@ fn smallest_eigenvalue(g: &mut [[Real; 6]; 6], k: usize) -> Option<Real> {
     None
 }
 
-/// Householder reduction of the symmetric `k × k` block of `a` to tridiagonal form: the
-/// diagonal and the sub-diagonal (eigenvalues only, the reflections are not kept).
-fn tridiagonalise(a: &mut [[Real; 6]; 6], k: usize) -> ([Real; 6], [Real; 6]) {
-    let (mut d, mut e) = ([0.0; 6], [0.0; 6]);
+/// Householder reduction of the symmetric `a` to tridiagonal form: the diagonal and the
+/// sub-diagonal (eigenvalues only, the reflections are not kept).
+fn tridiagonalise<const K: usize>(a: &mut [[Real; K]; K]) -> ([Real; K], [Real; K]) {
+    let k = K;
+    let (mut d, mut e) = ([0.0; K], [0.0; K]);
     for c in 0..k.saturating_sub(2) {
         // reflect a[c+1.., c] onto its first entry: v = x − α·e₁, α = −sign(x₀)‖x‖
-        let mut v = [0.0; 6];
+        let mut v = [0.0; K];
         let mut norm2 = 0.0;
         for i in c + 1..k {
             v[i] = a[i][c];
@@ -125,7 +149,7 @@ fn tridiagonalise(a: &mut [[Real; 6]; 6], k: usize) -> ([Real; 6], [Real; 6]) {
         e[c] = alpha;
         // A₂₂ ← H·A₂₂·H with H = I − 2vvᵀ/vᵀv: p = 2A₂₂v/vᵀv, w = p − (vᵀp/vᵀv)·v,
         // A₂₂ −= v·wᵀ + w·vᵀ
-        let mut p = [0.0; 6];
+        let mut p = [0.0; K];
         let mut vp = 0.0;
         for i in c + 1..k {
             let mut s = 0.0;
@@ -192,7 +216,7 @@ mod tests {
     fn ill_conditioned_and_singular_matrices_get_the_svd_value() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let all: Vec<usize> = (0..6).collect();
-        for scale in [1e-2, 1e-4, 1e-8, 0.0] {
+        for scale in [1e-3, 1e-4, 1e-8, 0.0] {
             let mut jac = random_jacobian(&mut rng, 6);
             // column 5 almost a combination of 0 and 1
             for r in 0..6 {

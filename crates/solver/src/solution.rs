@@ -119,28 +119,31 @@ const LIMIT_SLACK: Real = 1e-9;
 #[must_use]
 pub fn map_into_limits(problem: &Problem<'_>, q: &[Real]) -> Option<Vec<Real>> {
     use std::f64::consts::TAU;
-    q.iter()
-        .zip(problem.chain().joints())
-        .map(|(&v, j)| {
-            let (lo, hi) = (j.lower - LIMIT_SLACK, j.upper + LIMIT_SLACK);
-            match j.kind {
-                JointKind::Continuous => Some(wrap_pi(v)),
-                JointKind::Prismatic => (lo..=hi).contains(&v).then(|| v.clamp(j.lower, j.upper)),
-                JointKind::Revolute => {
-                    let w = wrap_pi(v);
-                    if (lo..=hi).contains(&w) {
-                        return Some(w.clamp(j.lower, j.upper));
-                    }
-                    let k_min = ((lo - w) / TAU).ceil() as i64;
-                    let k_max = ((hi - w) / TAU).floor() as i64;
-                    (k_min..=k_max)
-                        .map(|k| w + k as Real * TAU)
-                        .min_by(|a, b| a.abs().total_cmp(&b.abs()))
-                        .map(|v| v.clamp(j.lower, j.upper))
+    // one allocation of the right size (collecting into `Option<Vec>` grows from empty)
+    let mut out = Vec::with_capacity(q.len());
+    let mapped = q.iter().zip(problem.chain().joints()).map(|(&v, j)| {
+        let (lo, hi) = (j.lower - LIMIT_SLACK, j.upper + LIMIT_SLACK);
+        match j.kind {
+            JointKind::Continuous => Some(wrap_pi(v)),
+            JointKind::Prismatic => (lo..=hi).contains(&v).then(|| v.clamp(j.lower, j.upper)),
+            JointKind::Revolute => {
+                let w = wrap_pi(v);
+                if (lo..=hi).contains(&w) {
+                    return Some(w.clamp(j.lower, j.upper));
                 }
+                let k_min = ((lo - w) / TAU).ceil() as i64;
+                let k_max = ((hi - w) / TAU).floor() as i64;
+                (k_min..=k_max)
+                    .map(|k| w + k as Real * TAU)
+                    .min_by(|a, b| a.abs().total_cmp(&b.abs()))
+                    .map(|v| v.clamp(j.lower, j.upper))
             }
-        })
-        .collect()
+        }
+    });
+    for v in mapped {
+        out.push(v?);
+    }
+    Some(out)
 }
 
 #[cfg(test)]
