@@ -66,6 +66,47 @@ fn puma_like_assembly_gets_the_ground_truth_count_on_every_point() {
     assert_eq!(report.manifest.cache.fk_rejected, 0);
 }
 
+/// Two `rot` modules stacked on the base turn about one line: the chain's Jacobian is
+/// rank-deficient everywhere, and the sweep solves the chain with the two merged.
+#[test]
+fn a_kc_with_coaxial_joints_reaches_its_own_fk_poses() {
+    let catalog = Catalog::from_file(repo().join("modules/wmrr.ron")).unwrap();
+    let inventory = Inventory::from_file(repo().join("modules/wmrr_inventory.ron")).unwrap();
+    let rules = Rules {
+        max_dof: Some(6),
+        ..Rules::default()
+    };
+    let first = modik_catalog::Enumeration::new(&catalog, &inventory, rules.clone())
+        .unwrap()
+        .next()
+        .unwrap();
+    assert_eq!(
+        first.module_names(&catalog)[..3],
+        ["base", "rot", "rot"],
+        "the stream starts with the coaxial pair"
+    );
+    let urdf = first.assemble(&catalog, "a1").to_urdf_model();
+    let chain = Chain::from_urdf(&urdf, None, None).unwrap();
+    let source = CandidateSource::Catalog {
+        catalog,
+        catalog_dir: repo().join("modules"),
+        inventory,
+        rules,
+        limit: Some(1),
+    };
+    let sweep = Sweep::new(fk_task(&chain, &QS), source, SweepOptions::default()).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let report = sweep.run(out.path(), false, &()).unwrap();
+    for p in read_points(&out.path().join("points.parquet")).unwrap() {
+        assert!(p.reach_ok, "point {}", p.point);
+        assert!(p.continuum, "point {}", p.point);
+        assert!(p.solutions >= 1, "point {}: no solution", p.point);
+        assert!(p.solutions as usize <= 8 * modik_sweep::CONTINUUM_SAMPLES);
+    }
+    // every sample of the merged chain's solutions is a solution of the KC's own chain
+    assert_eq!(report.manifest.cache.fk_rejected, 0);
+}
+
 fn wmrr(limit: u64, max_dof: usize) -> CandidateSource {
     let catalog = Catalog::from_file(repo().join("modules/wmrr.ron")).unwrap();
     let inventory =
