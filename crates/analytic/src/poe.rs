@@ -110,7 +110,10 @@ pub(crate) fn poe(chain: &Chain, template: &[Real], free: &[usize]) -> Result<Po
                 point: frame.translation.vector,
             });
         }
-        frame *= j.motion(template[i]);
+        // a free joint at home: the identity, and skipping it is exact
+        if template[i] != 0.0 {
+            frame *= j.motion(template[i]);
+        }
     }
     frame *= chain.tip_offset();
     Ok(Poe {

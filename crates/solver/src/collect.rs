@@ -498,10 +498,7 @@ impl<'a, 'o> Collector<'a, 'o> {
         }
         // sort on values rounded to 1e-6: equal joints that differ by refinement noise
         // must not decide the order
-        fn key(s: &Solution) -> impl Iterator<Item = i64> + '_ {
-            s.q.iter().map(|v| (v * 1e6).round() as i64)
-        }
-        self.solutions.sort_by(|a, b| key(a).cmp(key(b)));
+        sort_by_rounded_joints(&mut self.solutions);
         self.local.sort_by(|a, b| score(a).total_cmp(&score(b)));
         self.local.truncate(MAX_LOCAL_OPTIMA);
         self.stats.niches_nm = self.solutions.len();
@@ -516,6 +513,29 @@ impl<'a, 'o> Collector<'a, 'o> {
             notes: self.notes,
             stats: self.stats,
         }
+    }
+}
+
+/// Sorts `list` (full joint vectors, one length) by the joint values rounded to 1e-6
+/// (lexicographic, stable), each key computed once into one buffer.
+fn sort_by_rounded_joints(list: &mut Vec<Solution>) {
+    let Some(n) = list.first().map(|s| s.q.len()) else {
+        return;
+    };
+    debug_assert!(list.iter().all(|s| s.q.len() == n));
+    let mut keys = Vec::with_capacity(list.len() * n);
+    for s in list.iter() {
+        keys.extend(s.q.iter().map(|v| (v * 1e6).round() as i64));
+    }
+    let mut order: Vec<usize> = (0..list.len()).collect();
+    order.sort_by(|&a, &b| keys[a * n..(a + 1) * n].cmp(&keys[b * n..(b + 1) * n]));
+    // apply the permutation in place: position k takes the element at order[k]
+    for k in 0..order.len() {
+        let mut from = order[k];
+        while from < k {
+            from = order[from];
+        }
+        list.swap(k, from);
     }
 }
 
@@ -557,6 +577,43 @@ pub(crate) fn insert_distinct(
         None => {
             list.push(sol);
             None
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn sorting_by_rounded_joints_matches_a_stable_sort_by_the_key_vectors() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        for len in 0..12 {
+            for _ in 0..50 {
+                // few distinct values, so equal keys (stability) and ties on the first joints
+                let list: Vec<Solution> = (0..len)
+                    .map(|i| Solution {
+                        q: (0..3)
+                            .map(|_| rng.random_range(0..3) as Real * 0.5)
+                            .collect(),
+                        error: PoseError::default(),
+                        kind: SolutionKind::Global,
+                        sigma_min: i as Real,
+                        singular: false,
+                    })
+                    .collect();
+                let mut expected = list.clone();
+                expected.sort_by_cached_key(|s| {
+                    s.q.iter()
+                        .map(|v| (v * 1e6).round() as i64)
+                        .collect::<Vec<_>>()
+                });
+                let mut sorted = list;
+                sort_by_rounded_joints(&mut sorted);
+                assert_eq!(sorted, expected);
+            }
         }
     }
 }
