@@ -90,15 +90,21 @@ impl Answer {
     /// Puts the solutions into the collector like refinement results.
     pub(crate) fn collect(self, problem: &Problem<'_>, out: &mut Collector<'_, '_>) -> Outcome {
         out.closed_form(self.set.solutions.len());
+        // one buffer for the free values of every solution
+        let mut r = Refined {
+            x: Vec::with_capacity(problem.dim()),
+            error: Default::default(),
+            converged: true,
+            duplicate_of: None,
+            abandoned: false,
+            fk_evals: 0,
+        };
         for s in &self.set.solutions {
-            out.add(&Refined {
-                x: problem.gather(&s.q),
-                error: s.error,
-                converged: true,
-                duplicate_of: None,
-                abandoned: false,
-                fk_evals: 1 + s.polish_steps as u64,
-            });
+            r.x.clear();
+            r.x.extend(problem.free_joints().iter().map(|&i| s.q[i]));
+            r.error = s.error;
+            r.fk_evals = 1 + s.polish_steps as u64;
+            out.add(&r);
         }
         // rejected least-squares candidates cost one FK check each
         out.stats.fk_evaluations += self.set.rejected as u64;

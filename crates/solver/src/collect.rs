@@ -518,7 +518,7 @@ impl<'a, 'o> Collector<'a, 'o> {
 
 /// Sorts `list` (full joint vectors, one length) by the joint values rounded to 1e-6
 /// (lexicographic, stable), each key computed once into one buffer.
-fn sort_by_rounded_joints(list: &mut Vec<Solution>) {
+fn sort_by_rounded_joints(list: &mut [Solution]) {
     let Some(n) = list.first().map(|s| s.q.len()) else {
         return;
     };

@@ -1,20 +1,23 @@
 //! σ_min of a free Jacobian without an SVD: the smallest eigenvalue of the Gram matrix by
-//! Newton's method on its tridiagonal form, with the SVD where that is not accurate enough.
+//! Laguerre's method on its tridiagonal form, with the SVD where that is not accurate enough.
 //!
 //! Every solution gets its σ_min, and a 6×6 SVD (nalgebra, Golub–Kahan) costs ≈ 2 µs,
 //! more than the closed-form solve of a whole pose. Here `G = JᵀJ` (or `JJᵀ` when `J` is
-//! wide) is reduced to tridiagonal `T` by Householder reflections, and Newton's method on
+//! wide) is reduced to tridiagonal `T` by Householder reflections, and Laguerre's method on
 //! det(T − xI) started at x = 0 climbs monotonically to the smallest eigenvalue λ₁ (all
-//! roots are real and ≥ 0, so every step stays below λ₁): ≈ 0.2 µs.
+//! roots are real and ≥ 0, so no step passes λ₁): ≈ 2.5k instructions, ≈ 0.2 µs. (Newton
+//! needs fewer instructions but two more steps, each a chain of dependent divisions: it
+//! measured 0.6 µs more per PUMA solve.)
 //!
-//! Accuracy: the reduction and Newton are backward stable, so λ₁ carries an absolute error
-//! of a few ε‖G‖ and σ_min = √λ₁ a relative one of a few ε‖G‖/(2λ₁) = ε·κ²-ish. The fast
-//! value is used only when λ₁ ≥ [`FAST_RATIO`]·trace(G) (κ ≤ 10³, so the relative error is
-//! ≤ 1e-8; measured ≤ 5e-12 on random matrices, `tests` below) and σ_min ≥
-//! [`FAST_FLOOR`] (2e-3); otherwise the SVD gives the value as before. Every decision the solver
-//! takes on σ_min (thresholds 1e-3 and below: `KNOWN_EXIT_SIGMA`, `FOLD_SIGMA`,
-//! `SINGULAR_SIGMA`, `FAMILY_SIGMA`, valley.rs's σ_min/σ_max < 1e-5) is therefore taken on
-//! the SVD's value, exactly as before.
+//! Accuracy: the reduction and the LDLᵀ recurrence are backward stable, so λ₁ carries an
+//! absolute error of a few ε‖G‖ and σ_min = √λ₁ a relative one of a few ε‖G‖/(2λ₁), of
+//! the order of ε·κ². The fast value is used only when λ₁ ≥ [`FAST_RATIO`]·trace(G)
+//! (κ ≤ 10³, so the relative error is ≤ 1e-8; measured ≤ 1.5e-11 on random matrices,
+//! `tests` below, and ≤ 2e-11 on the solutions of the case robots, examples/analytic_cases.rs)
+//! and σ_min ≥ [`FAST_FLOOR`] (2e-3); otherwise the SVD gives the value as before. Every
+//! decision the solver takes on σ_min (thresholds 1e-3 and below: `KNOWN_EXIT_SIGMA`,
+//! `FOLD_SIGMA`, `SINGULAR_SIGMA`, `FAMILY_SIGMA`, valley.rs's σ_min/σ_max < 1e-5) is
+//! therefore taken on the SVD's value, exactly as before.
 
 use modik_kinematics::nalgebra::{DMatrix, Matrix6xX};
 
@@ -25,8 +28,8 @@ const FAST_RATIO: Real = 1e-6;
 /// … and σ_min ≥ this: twice the largest threshold the solver compares σ_min with, far
 /// beyond the 1e-8 relative error.
 const FAST_FLOOR: Real = 2e-3;
-/// Newton steps at most (a near-double λ₁ converges linearly at first; typical: 4–8).
-const MAX_NEWTON: usize = 60;
+/// Laguerre steps at most (a near-double λ₁ converges linearly at first; typical: 3–4).
+const MAX_STEPS: usize = 60;
 
 /// σ_min of the columns `cols` of the first `rows` rows of `jac` (the min(rows, cols)-th
 /// singular value).
@@ -34,7 +37,7 @@ pub(crate) fn sigma_min(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> R
     fast_sigma(jac, rows, cols).unwrap_or_else(|| svd_sigma(jac, rows, cols))
 }
 
-/// The Newton value where it is accurate to 1e-8 relative and no threshold is near.
+/// The Laguerre value where it is accurate to 1e-8 relative and no threshold is near.
 fn fast_sigma(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> Option<Real> {
     let m = cols.len();
     let k = rows.min(m);
@@ -94,30 +97,38 @@ fn svd_sigma(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> Real {
 }
 
 /// The smallest eigenvalue of the symmetric positive semi-definite `g`; `None` when it is
-/// singular to rounding or Newton did not settle.
+/// singular to rounding or the iteration did not settle.
 fn smallest_eigenvalue<const K: usize>(mut g: [[Real; K]; K]) -> Option<Real> {
-    let k = K;
     let (d, e) = tridiagonalise(&mut g);
-    // Newton on p(x) = det(T − xI) = Π q_i, q_0 = d_0 − x, q_i = d_i − x − e²_{i−1}/q_{i−1}:
-    // p'/p = Σ q_i'/q_i. Below λ₁ every q_i > 0 (Sturm), and the step −p/p' is positive.
+    let e2: [Real; K] = std::array::from_fn(|i| e[i] * e[i]);
+    let n = K as Real;
+    // Laguerre on p(x) = det(T − xI) = Π q_i, q_0 = d_0 − x, q_i = d_i − x − e²_{i−1}/q_{i−1}
+    // (one division per entry): s1 = Σ 1/(λ − x) = −Σ q_i'/q_i and
+    // s2 = Σ 1/(λ − x)² = −Σ (q_i''/q_i − (q_i'/q_i)²). Below λ₁ every q_i > 0 (Sturm), and
+    // for a polynomial with real roots only the step climbs monotonically to λ₁, cubically
+    // once near it (3–4 steps; Newton took 5–6).
     let mut x: Real = 0.0;
-    for _ in 0..MAX_NEWTON {
-        let (mut q, mut dq) = (d[0] - x, -1.0);
-        if q <= 0.0 {
-            return (x > 0.0).then_some(x);
-        }
-        let mut s = dq / q;
-        for i in 1..k {
-            let r = e[i - 1] * e[i - 1] / q;
-            dq = -1.0 + r * dq / q;
-            q = d[i] - x - r;
+    for _ in 0..MAX_STEPS {
+        let (mut q, mut dq, mut ddq) = (d[0] - x, -1.0, 0.0);
+        let (mut s1, mut s2, mut inv) = (0.0, 0.0, 0.0);
+        for i in 0..K {
+            if i > 0 {
+                let r = e2[i - 1] * inv;
+                ddq = r * inv * (ddq - 2.0 * dq * dq * inv);
+                dq = -1.0 + r * dq * inv;
+                q = d[i] - x - r;
+            }
             if q <= 0.0 {
                 // at λ₁ to rounding (x cannot pass it in exact arithmetic)
                 return (x > 0.0).then_some(x);
             }
-            s += dq / q;
+            inv = 1.0 / q;
+            let t = dq * inv;
+            s1 -= t;
+            s2 -= ddq * inv - t * t;
         }
-        let step = -1.0 / s;
+        let spread = ((n - 1.0) * (n * s2 - s1 * s1)).max(0.0);
+        let step = n / (s1 + spread.sqrt());
         x += step;
         if step <= 1e-15 * x {
             return Some(x);
@@ -233,7 +244,7 @@ mod tests {
 
     #[test]
     fn a_double_smallest_singular_value_converges() {
-        // diag(0.5, 0.5, 1, 2, 3, 4) rotated: Newton's slow start on a double root
+        // diag(0.5, 0.5, 1, 2, 3, 4) rotated: a double root, where convergence starts slowly
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let q = random_jacobian(&mut rng, 6).qr().q();
         let s = [0.5, 0.5, 1.0, 2.0, 3.0, 4.0];
