@@ -30,6 +30,7 @@
 
 mod analytic;
 mod cluster;
+mod coaxial;
 mod collect;
 mod error;
 mod family;

@@ -33,6 +33,11 @@ use crate::solution::SolutionSet;
 ///   the shorter `even_patience`.
 /// * [`Mode::Multistart`]: refinement from uniformly random starts only, within an FK budget.
 ///
+/// Free rotational joints in a row about one line (two base rotations stacked) move the tip
+/// through the sum of their angles only: such a chain is solved with each run merged into
+/// one joint, and each solution is reported as samples of its continuum (`continuum`, a
+/// note naming the joints; σ_min is the merged chain's, the original's being 0).
+///
 /// The same problem, options and seed give the same result on any number of threads.
 pub fn solve(problem: &Problem<'_>, opts: &SolveOptions) -> Result<SolutionSet> {
     solve_with(problem, opts, &mut ())
@@ -46,6 +51,23 @@ pub fn solve_with<O: Observe>(
 ) -> Result<SolutionSet> {
     let start = Instant::now();
     opts.validate()?;
+    if let Some(merged) = crate::coaxial::Merged::of(problem) {
+        let mut set = merged.solve(problem, |p| solve_regular(p, opts, observer))?;
+        set.stats.seconds = start.elapsed().as_secs_f64();
+        return Ok(set);
+    }
+    solve_regular(problem, opts, observer).map(|mut set| {
+        set.stats.seconds = start.elapsed().as_secs_f64();
+        set
+    })
+}
+
+/// [`solve_with`] on a chain without coaxial neighbours.
+fn solve_regular<O: Observe>(
+    problem: &Problem<'_>,
+    opts: &SolveOptions,
+    observer: &mut O,
+) -> Result<SolutionSet> {
     let (ga_params, capped) = opts
         .ga
         .clone()
@@ -82,7 +104,6 @@ pub fn solve_with<O: Observe>(
         set.method = a.method;
         set.continuum |= a.continuum;
     }
-    set.stats.seconds = start.elapsed().as_secs_f64();
     Ok(set)
 }
 
