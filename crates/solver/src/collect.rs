@@ -46,6 +46,17 @@ const MAX_VALLEY_SEARCHES: usize = 64;
 /// short of the exact stationary point.
 const SAME_LOCAL: Real = 1e-2;
 
+/// See [`Collector::parity`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Parity {
+    /// Odd, and no solution singular (σ_min ≤ [`SINGULAR_SIGMA`]) or merged with a twin.
+    Odd,
+    /// Even and non-zero, every solution well-conditioned.
+    Even,
+    /// Neither.
+    Unknown,
+}
+
 /// Gathers refined results into deduplicated, in-limit solution lists.
 pub(crate) struct Collector<'a, 'o> {
     problem: &'a Problem<'a>,
@@ -67,6 +78,8 @@ pub(crate) struct Collector<'a, 'o> {
     hits: Vec<usize>,
     /// Per solution: two distinct polished roots fell within the identity tolerance.
     merged_roots: Vec<bool>,
+    /// Per solution: σ_min measured when it was added.
+    sigma_at_add: Vec<Real>,
     pub(crate) stats: RunStats,
     /// Polished points within the tolerances that are no roots (see [`UNPOLISHED`]), and
     /// the largest E_P among them.
@@ -107,6 +120,7 @@ impl<'a, 'o> Collector<'a, 'o> {
             basin_exit: true,
             hits: Vec::new(),
             merged_roots: Vec::new(),
+            sigma_at_add: Vec::new(),
             stats: RunStats::default(),
             notes: Vec::new(),
             near_misses: 0,
@@ -188,14 +202,29 @@ impl<'a, 'o> Collector<'a, 'o> {
         singletons as Real / starts.max(1) as Real
     }
 
-    /// Whether the number of solutions found so far is odd, when that can tell a missing
-    /// root (see `even_root_count` in fast.rs): `None` when there is none yet (an unreachable
-    /// target and one whose basins are all rare look alike) or one is ill-conditioned
-    /// (σ_min ≤ [`KNOWN_EXIT_SIGMA`]): near a singular pose two roots may have merged into
-    /// one, or its partner may lie outside the tolerance the count is made with.
-    pub(crate) fn odd_count(&self) -> Option<bool> {
+    /// What the parity of the solution count so far can tell (see `even_root_count` in
+    /// fast.rs). Odd means a root is missing unless two roots merged into one, so it needs
+    /// every solution above the singular threshold and none merged; even stops the search
+    /// sooner, so it needs them all well-conditioned (σ_min > [`KNOWN_EXIT_SIGMA`]): near a
+    /// singular pose the two roots of a fold are one rare pair, found or missed together.
+    /// Nothing found tells nothing: an unreachable target and one whose basins are all rare
+    /// look alike.
+    pub(crate) fn parity(&self) -> Parity {
         let n = self.solutions.len();
-        (n > 0 && self.known.len() == n).then_some(n % 2 == 1)
+        let lowest = self
+            .sigma_at_add
+            .iter()
+            .copied()
+            .fold(Real::INFINITY, Real::min);
+        if n == 0 || self.merged_roots.iter().any(|&m| m) {
+            Parity::Unknown
+        } else if !n.is_multiple_of(2) && lowest > SINGULAR_SIGMA {
+            Parity::Odd
+        } else if n.is_multiple_of(2) && lowest > KNOWN_EXIT_SIGMA {
+            Parity::Even
+        } else {
+            Parity::Unknown
+        }
     }
 
     /// The global solutions so far (full joint vectors).
@@ -365,6 +394,7 @@ impl<'a, 'o> Collector<'a, 'o> {
                     }
                     self.hits.push(1);
                     self.merged_roots.push(false);
+                    self.sigma_at_add.push(sigma);
                     true
                 }
                 Some((i, other)) => {

@@ -6,7 +6,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::Real;
-use crate::collect::Collector;
+use crate::collect::{Collector, Parity};
 use crate::niching::Niching;
 use crate::params::{GaParams, SolveOptions};
 use crate::problem::Problem;
@@ -81,13 +81,13 @@ pub(crate) fn run_fast(
     let budget = fast.max_fk_evaluations.unwrap_or(u64::MAX);
     let even = even_root_count(problem);
     loop {
-        // an odd count of well-conditioned roots where every regular pose has an even
-        // number means one is missing: search on (up to max_starts); an even one needs
-        // less patience, since a single rare basin missed would leave it odd
-        let patience = match out.odd_count().filter(|_| even) {
-            Some(true) => fast.max_starts,
-            Some(false) => fast.even_patience,
-            None => fast.patience,
+        // where every regular pose has an even number of roots an odd count means one is
+        // missing: search on (up to max_starts); an even one needs less patience, since a
+        // single rare basin missed would leave it odd
+        let patience = match out.parity() {
+            Parity::Odd if even => fast.max_starts,
+            Parity::Even if even => fast.even_patience,
+            _ => fast.patience,
         };
         let more = completion < fast.min_starts
             || seq.since_new < patience.max(seq.last_new)

@@ -33,6 +33,12 @@ const STALL_RATIO: Real = 0.5;
 /// basin and is never abandoned.
 const STALL_FLOOR: Real = 1e-5;
 
+/// Damping factor after a rejected trial step (÷4 after an accepted one). 8 rather than
+/// 4 takes fewer trials per accepted step (FK evaluations: −11 % on the general 6R,
+/// −5 … −10 % on PUMA and UR5; over 100 seeds 6 roots missed instead of 8); 16 and 32
+/// missed UR5 pairs within 10 seeds, 6 within 40.
+const LAMBDA_UP: Real = 8.0;
+
 /// Polishing stops after this many Gauss–Newton steps at most (a near-double root
 /// converges linearly, halving its distance per step, until within the roots' separation).
 const POLISH_ITERS: usize = 40;
@@ -350,7 +356,7 @@ impl Refiner {
                     improved = true;
                     break;
                 }
-                lambda *= 4.0;
+                lambda *= LAMBDA_UP;
             }
             if !improved {
                 break; // stalled: a local optimum of the residual
