@@ -306,6 +306,7 @@ impl<'a, 'o> Collector<'a, 'o> {
         self.solutions.reserve(n);
         self.hits.reserve(n);
         self.merged_roots.reserve(n);
+        self.sigma_at_add.reserve(n);
         self.basin_exit = false;
     }
 
@@ -394,7 +395,7 @@ impl<'a, 'o> Collector<'a, 'o> {
                     }
                     self.hits.push(1);
                     self.merged_roots.push(false);
-                    self.sigma_at_add.push(sigma);
+                    self.sigma_at_add.push(self.solutions[index].sigma_min);
                     true
                 }
                 Some((i, other)) => {
