@@ -24,62 +24,75 @@ use crate::{CollisionSettings, SweepOptions};
 /// computed from rounded URDF numbers.
 const REACH_SLACK: Real = 1e-9;
 
-/// The most distant point the tip can reach from the first joint's origin: the link lengths
-/// after the first joint (λ-style) plus the travel of prismatic joints. Revolute joint `k`
-/// turns about an axis through its origin, so the next origin stays at a fixed distance; a
-/// prismatic joint adds at most its travel.
-#[must_use]
-pub fn max_reach(chain: &Chain) -> Real {
-    let joints = chain.joints();
-    let links: Real = joints
-        .iter()
-        .skip(1)
-        .map(|j| j.origin.translation.vector.norm())
-        .sum::<Real>()
-        + chain.tip_offset().translation.vector.norm();
-    let travel: Real = joints
-        .iter()
-        .filter(|j| j.kind == JointKind::Prismatic)
-        .map(|j| j.lower.abs().max(j.upper.abs()))
-        .sum();
-    links + travel
-}
+/// How far (m) a joint origin may lie from an earlier joint's axis line and still count as
+/// on it (the slack of the bound grows by twice the distances).
+const ON_AXIS: Real = 1e-9;
 
 /// The reach bound of one KC, computed once per KC.
 ///
 /// Every test is a necessary condition for a solution within the solver's tolerances, so
-/// a rejected point has none (exact: no reachable point is dropped):
-/// - the tip is within [`max_reach`] of the first joint's origin;
+/// a rejected point has none (exact: no reachable point is dropped). The centre is the
+/// *fixed origin*: the origin of the deepest joint that no joint before it moves (every
+/// joint before it rotational, the origin on each of their axis lines: the first joint's
+/// origin, or further out when the first joints are coaxial or their axes meet there, as
+/// in `base rot rot pivot`, whose pivot origin stays put):
+/// - the tip is within the link lengths after the fixed origin (λ-style, the tool offset
+///   included) plus the travel of prismatic joints, of the fixed origin;
 /// - for a pose target and a revolute last joint, the last joint's origin — fixed by the
 ///   target pose alone, since the joint turns about an axis through it — is within the link
-///   lengths between the first and the last joint (the tool offset does not count), and no
-///   nearer than the longest of them minus the others (reverse triangle inequality).
+///   lengths between the fixed origin and the last joint (the tool offset does not count),
+///   and no nearer than the longest of them minus the others (reverse triangle inequality).
 #[derive(Debug)]
 pub(crate) struct Reach {
-    first: Vector3<Real>,
+    centre: Vector3<Real>,
     reach: Real,
     /// Origin of the last joint's frame in the tip frame; `None` when the last joint is
     /// prismatic (its origin then moves with it).
     wrist_in_tip: Option<Vector3<Real>>,
-    /// Most and fewest distance between the first and the last joint's origin.
+    /// Most and fewest distance between the fixed and the last joint's origin.
     wrist_max: Real,
     wrist_min: Real,
+    /// How far the fixed origin may move after all (m): twice its distances to the axes.
+    drift: Real,
 }
 
 impl Reach {
     pub(crate) fn of(chain: &Chain) -> Reach {
         let joints = chain.joints();
-        let first = joints
-            .first()
-            .map(|j| j.origin.translation.vector)
-            .unwrap_or_default();
+        // origins and axis directions in the base frame at q = 0
+        let mut frame = modik_kinematics::nalgebra::Isometry3::identity();
+        let (mut origins, mut axes) = (Vec::new(), Vec::new());
+        for j in joints {
+            frame *= j.origin;
+            origins.push(frame.translation.vector);
+            axes.push(frame.rotation * j.axis.into_inner());
+        }
+        // a rotation leaves the points of its axis line where they are, and an origin on
+        // the lines of every earlier joint stays on them as they turn
+        let (mut fixed, mut drift) = (0, 0.0);
+        for k in 1..joints.len() {
+            if !joints[k - 1].kind.is_rotational() {
+                break;
+            }
+            let distances: Vec<Real> = (0..k)
+                .map(|i| {
+                    let v = origins[k] - origins[i];
+                    (v - axes[i] * axes[i].dot(&v)).norm()
+                })
+                .collect();
+            if distances.iter().all(|&d| d <= ON_AXIS) {
+                fixed = k;
+                drift = 2.0 * distances.iter().sum::<Real>();
+            }
+        }
         let lengths: Vec<Real> = joints
             .iter()
-            .skip(1)
+            .skip(fixed + 1)
             .map(|j| j.origin.translation.vector.norm())
             .collect();
         let travel: Real = joints
             .iter()
+            .skip(fixed)
             .filter(|j| j.kind == JointKind::Prismatic)
             .map(|j| j.lower.abs().max(j.upper.abs()))
             .sum();
@@ -89,11 +102,12 @@ impl Reach {
             .last()
             .is_some_and(|j| j.kind != JointKind::Prismatic);
         Reach {
-            first,
-            reach: max_reach(chain),
+            centre: origins.get(fixed).copied().unwrap_or_default(),
+            reach: sum + chain.tip_offset().translation.vector.norm() + travel,
             wrist_in_tip: last_revolute.then(|| chain.tip_offset().inverse().translation.vector),
             wrist_max: sum + travel,
             wrist_min: (2.0 * longest - sum - travel).max(0.0),
+            drift,
         }
     }
 
@@ -101,13 +115,13 @@ impl Reach {
     /// `tol_o` (rad): a tip pose within them moves the wrist point by at most
     /// `tol_p + tol_o·|wrist offset|`.
     pub(crate) fn admits(&self, target: &Target, tol_p: Real, tol_o: Real) -> bool {
-        let slack = |r: Real| tol_p + REACH_SLACK * (1.0 + r);
-        if (target.position() - self.first).norm() > self.reach + slack(self.reach) {
+        let slack = |r: Real| tol_p + REACH_SLACK * (1.0 + r) + self.drift;
+        if (target.position() - self.centre).norm() > self.reach + slack(self.reach) {
             return false;
         }
         if let (Target::Pose(t), Some(w)) = (target, &self.wrist_in_tip) {
             let wrist = t.rotation * w + t.translation.vector;
-            let d = (wrist - self.first).norm();
+            let d = (wrist - self.centre).norm();
             let s = slack(self.wrist_max) + tol_o * w.norm();
             return d <= self.wrist_max + s && d + s >= self.wrist_min;
         }
@@ -454,8 +468,10 @@ mod tests {
         let (tol_p, tol_o) = (1e-6, 1e-6);
         let mut rejected = 0;
         let mut tried = 0;
+        let mut deeper = 0;
         for (c, chain) in kcs(40).iter().enumerate() {
             let reach = Reach::of(chain);
+            deeper += usize::from(reach.centre != chain.joints()[0].origin.translation.vector);
             for s in 0..25 {
                 // joint vectors spread over the limits, FK poses: reachable by construction,
                 // also when moved by the tolerances
@@ -499,6 +515,11 @@ mod tests {
         assert!(
             rejected * 2 > tried,
             "far poses rejected: {rejected} of {tried}"
+        );
+        // the prefix's `base rot rot pivot`: the pivot's origin is on both rot axes
+        assert!(
+            deeper >= 40,
+            "{deeper} KCs with a fixed origin beyond the first joint"
         );
     }
 }

@@ -3,11 +3,12 @@
 //! into two Parquet tables and a ranking.
 //!
 //! **Filter chain** (cheapest first, each stage counted in `manifest.json`):
-//! 1. *reach bound* — a KC whose maximal reach from its first joint ([`max_reach`]: link
-//!    lengths λ-style plus prismatic travel) is shorter than the distance to a task point
-//!    (in the base frame) cannot reach it: no IK; for a pose target the last revolute
-//!    joint's origin, which the pose fixes, must also lie within the link lengths between
-//!    the first and the last joint (exact: necessary conditions, tolerances included);
+//! 1. *reach bound* — the tip cannot be further from the *fixed origin* (the first joint's,
+//!    or that of a deeper joint no joint before it moves: origins on the axis lines of every
+//!    earlier joint) than the link lengths after it (λ-style) plus prismatic travel; for a
+//!    pose target the last revolute joint's origin, which the pose fixes, must also lie
+//!    within the link lengths between the fixed and the last joint's origin: otherwise no
+//!    IK for that point (exact: necessary conditions, tolerances included);
 //! 2. *IK* — `modik_solver::solve` (fast mode unless told otherwise) with seed
 //!    [`point_seed`]`(seed, key id, point)`, through a bounded cache keyed on the chain's
 //!    exact normalised kinematics ([`ChainKey`]): kinematically equal KCs are solved once
@@ -65,7 +66,6 @@ use serde::{Deserialize, Serialize};
 pub use candidates::{CandidateSource, RobotSource, class_of_chain, urdf_mass};
 pub use coaxial::CONTINUUM_SAMPLES;
 pub use error::{Error, Result};
-pub use evaluate::max_reach;
 pub use key::{ChainKey, KEY_RESOLUTION, point_seed};
 pub use manifest::{CacheStats, InputFile, Manifest, StageCounts, Timings};
 pub use rank::{RankKey, Ranking};
