@@ -13,7 +13,6 @@ use modik_solver::{Problem, SolveOptions, solve};
 
 use crate::Real;
 use crate::candidates::Built;
-use crate::coaxial::Coaxial;
 use crate::error::Result;
 use crate::key::{ChainKey, point_seed};
 use crate::table::{KcRow, PointRow};
@@ -209,25 +208,12 @@ impl<'a> Evaluator<'a> {
         locks: &[(usize, Real)],
         target: &Target,
     ) -> Result<Solved> {
-        // coaxial joints make the Jacobian rank-deficient everywhere: the merged chain is
-        // solved instead (a lock on a merged joint keeps the chain as it is)
-        let coaxial =
-            Coaxial::of(key).filter(|c| locks.iter().all(|&(j, _)| c.merged_index(j).is_some()));
-        let (chain, locks): (Chain, Vec<(usize, Real)>) = match &coaxial {
-            Some(c) => (
-                c.merged().canonical_chain(),
-                locks
-                    .iter()
-                    .map(|&(j, v)| (c.merged_index(j).expect("filtered"), v))
-                    .collect(),
-            ),
-            None => (key.canonical_chain(), locks.to_vec()),
-        };
+        let chain = key.canonical_chain();
         let mut problem = match target {
             Target::Pose(t) => Problem::new(&chain, *t)?,
             Target::Position(p) => Problem::position_only(&chain, *p)?,
         };
-        for &(i, v) in &locks {
+        for &(i, v) in locks {
             problem = match problem.with_lock(&format!("q{}", i + 1), v) {
                 Ok(p) => p,
                 // a lock outside this KC's limits, or one that locks every joint: this KC
@@ -245,19 +231,9 @@ impl<'a> Evaluator<'a> {
             ..self.solve.clone()
         };
         let set = solve(&problem, &options)?;
-        let solutions: Vec<Solution> = match &coaxial {
-            // σ_min of the merged chain: the unmerged one's is 0 everywhere
-            Some(c) => set
-                .solutions
-                .iter()
-                .flat_map(|s| {
-                    c.expand(&s.q).into_iter().map(|q| Solution {
-                        q,
-                        sigma_min: sigma_min_of(s),
-                    })
-                })
-                .collect(),
-            None => set
+        Ok(Solved {
+            continuum: set.continuum,
+            solutions: set
                 .solutions
                 .iter()
                 .map(|s| Solution {
@@ -265,10 +241,6 @@ impl<'a> Evaluator<'a> {
                     sigma_min: sigma_min_of(s),
                 })
                 .collect(),
-        };
-        Ok(Solved {
-            continuum: set.continuum || (coaxial.is_some() && !solutions.is_empty()),
-            solutions,
         })
     }
 

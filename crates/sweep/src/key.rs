@@ -26,7 +26,7 @@ use crate::Real;
 pub const KEY_RESOLUTION: Real = 1e-9;
 
 /// Numbers per joint in the key: kind, lower, upper, ω (3), point (3).
-pub(crate) const PER_JOINT: usize = 9;
+const PER_JOINT: usize = 9;
 
 /// The normalised kinematics of a chain (see the module docs). Equality is exact equality
 /// of the rounded numbers.
@@ -35,28 +35,20 @@ pub struct ChainKey {
     words: Box<[i64]>,
 }
 
-pub(crate) fn quantise(x: Real) -> i64 {
+fn quantise(x: Real) -> i64 {
     // |x| ≤ 1e6 (MAX_MAGNITUDE) → |x / 1e-9| ≤ 1e15 < 2⁶³
     (x / KEY_RESOLUTION).round() as i64
 }
 
-pub(crate) fn value(w: i64) -> Real {
+fn value(w: i64) -> Real {
     w as Real * KEY_RESOLUTION
 }
 
-pub(crate) fn kind_code(k: JointKind) -> i64 {
+fn kind_code(k: JointKind) -> i64 {
     match k {
         JointKind::Revolute => 0,
         JointKind::Continuous => 1,
         JointKind::Prismatic => 2,
-    }
-}
-
-pub(crate) fn kind_of(code: i64) -> JointKind {
-    match code {
-        0 => JointKind::Revolute,
-        1 => JointKind::Continuous,
-        _ => JointKind::Prismatic,
     }
 }
 
@@ -92,24 +84,6 @@ impl ChainKey {
         }
     }
 
-    /// The key of these numbers: [`PER_JOINT`] per joint, then the 12 of the tip.
-    pub(crate) fn from_words(words: Vec<i64>) -> ChainKey {
-        debug_assert_eq!((words.len() - 12) % PER_JOINT, 0);
-        ChainKey {
-            words: words.into_boxed_slice(),
-        }
-    }
-
-    /// The numbers of joint `i`: kind, lower, upper, ω (3), point (3).
-    pub(crate) fn joint_words(&self, i: usize) -> &[i64] {
-        &self.words[PER_JOINT * i..PER_JOINT * (i + 1)]
-    }
-
-    /// The 12 numbers of the tip pose at q = 0 (rotation matrix, translation).
-    pub(crate) fn tip_words(&self) -> &[i64] {
-        &self.words[PER_JOINT * self.dof()..]
-    }
-
     /// Number of joints.
     #[must_use]
     pub fn dof(&self) -> usize {
@@ -137,8 +111,12 @@ impl ChainKey {
         let mut joints = Vec::with_capacity(n);
         let mut prev = Vector3::zeros();
         for i in 0..n {
-            let w = self.joint_words(i);
-            let kind = kind_of(w[0]);
+            let w = &self.words[PER_JOINT * i..PER_JOINT * (i + 1)];
+            let kind = match w[0] {
+                0 => JointKind::Revolute,
+                1 => JointKind::Continuous,
+                _ => JointKind::Prismatic,
+            };
             let axis = Unit::new_normalize(Vector3::new(value(w[3]), value(w[4]), value(w[5])));
             let p = Vector3::new(value(w[6]), value(w[7]), value(w[8]));
             // prismatic joints carry no point: keep the frame where it is

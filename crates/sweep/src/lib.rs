@@ -13,10 +13,7 @@
 //!    [`point_seed`]`(seed, key id, point)`, through a bounded cache keyed on the chain's
 //!    exact normalised kinematics ([`ChainKey`]): kinematically equal KCs are solved once
 //!    per point, on the key's canonical chain, and every solution is FK-checked on each
-//!    KC's own chain. Rotational joints in a row about one axis line (two `rot` modules
-//!    stacked) make the Jacobian rank-deficient everywhere; such a chain is solved with each
-//!    run merged into one joint, and every solution of the merged chain becomes up to
-//!    [`CONTINUUM_SAMPLES`] samples of the continuum (`continuum` is then true);
+//!    KC's own chain;
 //! 3. *collision-free count* — self-collision and obstacles (modik-collision), per KC;
 //! 4. optional *static torque* ([`SweepOptions::static_torque`]) — the gravity torque
 //!    (modik-dynamics) at each collision-free solution within every joint's URDF effort
@@ -46,7 +43,6 @@
 //! ```
 
 mod candidates;
-mod coaxial;
 mod error;
 mod evaluate;
 mod key;
@@ -64,7 +60,6 @@ use modik_solver::SolveOptions;
 use serde::{Deserialize, Serialize};
 
 pub use candidates::{CandidateSource, RobotSource, class_of_chain, urdf_mass};
-pub use coaxial::CONTINUUM_SAMPLES;
 pub use error::{Error, Result};
 pub use key::{ChainKey, KEY_RESOLUTION, point_seed};
 pub use manifest::{CacheStats, InputFile, Manifest, StageCounts, Timings};

@@ -67,7 +67,7 @@ fn puma_like_assembly_gets_the_ground_truth_count_on_every_point() {
 }
 
 /// Two `rot` modules stacked on the base turn about one line: the chain's Jacobian is
-/// rank-deficient everywhere, and the sweep solves the chain with the two merged.
+/// rank-deficient everywhere (the solver answers with samples of the continuum).
 #[test]
 fn a_kc_with_coaxial_joints_reaches_its_own_fk_poses() {
     let catalog = Catalog::from_file(repo().join("modules/wmrr.ron")).unwrap();
@@ -101,9 +101,8 @@ fn a_kc_with_coaxial_joints_reaches_its_own_fk_poses() {
         assert!(p.reach_ok, "point {}", p.point);
         assert!(p.continuum, "point {}", p.point);
         assert!(p.solutions >= 1, "point {}: no solution", p.point);
-        assert!(p.solutions as usize <= 8 * modik_sweep::CONTINUUM_SAMPLES);
     }
-    // every sample of the merged chain's solutions is a solution of the KC's own chain
+    // every sample of the continuum is a solution of the KC's own chain
     assert_eq!(report.manifest.cache.fk_rejected, 0);
 }
 
