@@ -318,6 +318,9 @@ pub(crate) fn run(args: &BenchArgs) -> Result<ExitCode> {
         for subject in &subjects {
             main_rows(subject, &modes, args.runs)?;
         }
+        if modes.contains(&Bench::Analytic) {
+            back_to_back(&subjects)?;
+        }
         // the near-singular rows are issue 9's: the numeric modes
         let numeric: Vec<Bench> = modes
             .iter()
@@ -456,6 +459,65 @@ fn skipped(path: &std::path::Path) -> bool {
 }
 
 /// Whether a solve error says the chain has no closed form (analytic mode only).
+/// Rounds of [`back_to_back`]: enough solves for a stable median, a few ms per chain.
+const BACK_TO_BACK_ROUNDS: usize = 20;
+
+/// The analytic rows of the main table solve each pose right after the other modes solved
+/// the one before (paper mode's GA evicts the caches): here each chain's poses are solved
+/// one after the other, [`BACK_TO_BACK_ROUNDS`] times, as a sweep or a `--targets` batch
+/// does.
+fn back_to_back(subjects: &[Subject]) -> Result<()> {
+    let opts = Bench::Analytic.options(1, None);
+    let mut header = false;
+    for subject in subjects {
+        let problems = (0..subject.poses.len())
+            .map(|i| subject.problem(i))
+            .collect::<Result<Vec<_>>>()?;
+        let mut ms = Vec::with_capacity(problems.len() * BACK_TO_BACK_ROUNDS);
+        let mut solutions = 0;
+        'rounds: for _ in 0..BACK_TO_BACK_ROUNDS {
+            for problem in &problems {
+                match timed(problem, &opts) {
+                    Err(e) if is_not_decomposable(&e) => break 'rounds,
+                    r => {
+                        let (set, t) = r?;
+                        solutions += set.solutions.len();
+                        ms.push(t);
+                    }
+                }
+            }
+        }
+        if ms.is_empty() {
+            continue;
+        }
+        if !header {
+            out!(
+                "\nanalytic solves back to back (each chain's poses in a row, {BACK_TO_BACK_ROUNDS} \
+                 rounds; the main table's rows follow other modes' solves, with cold caches)"
+            );
+            out!(
+                "{:<28} {:>7} {:>10} {:>10} {:>10}",
+                "robot",
+                "solves",
+                "solutions",
+                "median µs",
+                "p95 µs"
+            );
+            header = true;
+        }
+        let n = ms.len();
+        out!(
+            "{:<28} {:>7} {:>10.1} {:>10.1} {:>10.1}",
+            subject.name,
+            n,
+            solutions as f64 / n as f64,
+            percentile(&mut ms, 0.5) * 1e3,
+            percentile(&mut ms, 0.95) * 1e3
+        );
+    }
+    Ok(())
+}
+
 fn is_not_decomposable(e: &anyhow::Error) -> bool {
     matches!(
         e.downcast_ref::<modik_solver::Error>(),

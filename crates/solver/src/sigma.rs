@@ -4,16 +4,18 @@
 //! Every solution gets its σ_min, and a 6×6 SVD (nalgebra, Golub–Kahan) costs ≈ 2 µs,
 //! more than the closed-form solve of a whole pose. Here `G = JᵀJ` (or `JJᵀ` when `J` is
 //! wide) is reduced to tridiagonal `T` by Householder reflections, and Laguerre's method on
-//! det(T − xI) started at x = 0 climbs monotonically to the smallest eigenvalue λ₁ (all
-//! roots are real and ≥ 0, so no step passes λ₁): ≈ 2.5k instructions, ≈ 0.2 µs. (Newton
-//! needs fewer instructions but two more steps, each a chain of dependent divisions: it
-//! measured 0.6 µs more per PUMA solve.)
+//! det(T − xI) (the three-term recurrence of the leading minors) started at x = 0 climbs
+//! monotonically to the smallest eigenvalue λ₁ (all roots are real and ≥ 0, so no step
+//! passes λ₁) in 2–3 steps: ≈ 0.2 µs. The time is latency (square roots and divisions in a
+//! chain), not instructions: Newton's method, or the division-per-entry Sturm recurrence,
+//! took fewer instructions and 0.6 and 0.7 µs more per PUMA solve.
 //!
-//! Accuracy: the reduction and the LDLᵀ recurrence are backward stable, so λ₁ carries an
+//! Accuracy: the reduction and the recurrence are backward stable, so λ₁ carries an
 //! absolute error of a few ε‖G‖ and σ_min = √λ₁ a relative one of a few ε‖G‖/(2λ₁), of
-//! the order of ε·κ². The fast value is used only when λ₁ ≥ [`FAST_RATIO`]·trace(G)
-//! (κ ≤ 10³, so the relative error is ≤ 1e-8; measured ≤ 1.5e-11 on random matrices,
-//! `tests` below, and ≤ 2e-11 on the solutions of the case robots, examples/analytic_cases.rs)
+//! the order of ε·κ²; the iteration stops within 1e-8 relative of λ₁. The fast value is
+//! used only when λ₁ ≥ [`FAST_RATIO`]·trace(G) (κ ≤ 10³, so the relative error is ≤ 1e-8;
+//! measured ≤ 2e-11 on random matrices, `tests` below, and ≤ 3e-11 on the solutions of the
+//! case robots, examples/analytic_cases.rs)
 //! and σ_min ≥ [`FAST_FLOOR`] (2e-3); otherwise the SVD gives the value as before. Every
 //! decision the solver takes on σ_min (thresholds 1e-3 and below: `KNOWN_EXIT_SIGMA`,
 //! `FOLD_SIGMA`, `SINGULAR_SIGMA`, `FAMILY_SIGMA`, valley.rs's σ_min/σ_max < 1e-5) is
@@ -28,7 +30,7 @@ const FAST_RATIO: Real = 1e-6;
 /// … and σ_min ≥ this: twice the largest threshold the solver compares σ_min with, far
 /// beyond the 1e-8 relative error.
 const FAST_FLOOR: Real = 2e-3;
-/// Laguerre steps at most (a near-double λ₁ converges linearly at first; typical: 3–4).
+/// Laguerre steps at most (a near-double λ₁ converges linearly at first; typical: 2–3).
 const MAX_STEPS: usize = 60;
 
 /// σ_min of the columns `cols` of the first `rows` rows of `jac` (the min(rows, cols)-th
@@ -102,37 +104,44 @@ fn smallest_eigenvalue<const K: usize>(mut g: [[Real; K]; K]) -> Option<Real> {
     let (d, e) = tridiagonalise(&mut g);
     let e2: [Real; K] = std::array::from_fn(|i| e[i] * e[i]);
     let n = K as Real;
-    // Laguerre on p(x) = det(T − xI) = Π q_i, q_0 = d_0 − x, q_i = d_i − x − e²_{i−1}/q_{i−1}
-    // (one division per entry): s1 = Σ 1/(λ − x) = −Σ q_i'/q_i and
-    // s2 = Σ 1/(λ − x)² = −Σ (q_i''/q_i − (q_i'/q_i)²). Below λ₁ every q_i > 0 (Sturm), and
-    // for a polynomial with real roots only the step climbs monotonically to λ₁, cubically
-    // once near it (3–4 steps; Newton took 5–6).
+    // Laguerre on p(x) = det(T − xI) by the three-term recurrence of the leading minors,
+    // p_i = (d_i − x)·p_{i−1} − e²_{i−1}·p_{i−2}, and its first two derivatives (no division
+    // in the loop): s1 = Σ 1/(λ − x) = −p'/p, s2 = Σ 1/(λ − x)² = s1² − p''/p. Below λ₁
+    // p > 0, and for a polynomial with real roots only the step climbs monotonically to λ₁,
+    // cubically once near it (2–3 steps; Newton took 5–6). Gram entries stay below 1e13
+    // (links ≤ 1e6 m, modik-kinematics), so a product of K ≤ 6 factors cannot overflow.
     let mut x: Real = 0.0;
+    let mut last = Real::INFINITY;
     for _ in 0..MAX_STEPS {
-        let (mut q, mut dq, mut ddq) = (d[0] - x, -1.0, 0.0);
-        let (mut s1, mut s2, mut inv) = (0.0, 0.0, 0.0);
+        // (p, p', p'') of the minors i − 1 and i − 2
+        let (mut p1, mut dp1, mut ddp1) = (1.0, 0.0, 0.0);
+        let (mut p2, mut dp2, mut ddp2) = (0.0, 0.0, 0.0);
         for i in 0..K {
-            if i > 0 {
-                let r = e2[i - 1] * inv;
-                ddq = r * inv * (ddq - 2.0 * dq * dq * inv);
-                dq = -1.0 + r * dq * inv;
-                q = d[i] - x - r;
-            }
-            if q <= 0.0 {
-                // at λ₁ to rounding (x cannot pass it in exact arithmetic)
-                return (x > 0.0).then_some(x);
-            }
-            inv = 1.0 / q;
-            let t = dq * inv;
-            s1 -= t;
-            s2 -= ddq * inv - t * t;
+            let a = d[i] - x;
+            let b = if i > 0 { e2[i - 1] } else { 0.0 };
+            let p = a * p1 - b * p2;
+            let dp = a * dp1 - p1 - b * dp2;
+            let ddp = a * ddp1 - 2.0 * dp1 - b * ddp2;
+            (p2, dp2, ddp2) = (p1, dp1, ddp1);
+            (p1, dp1, ddp1) = (p, dp, ddp);
         }
+        if p1 <= 0.0 {
+            // at λ₁ to rounding (x cannot pass it in exact arithmetic)
+            return (x > 0.0).then_some(x);
+        }
+        let inv = 1.0 / p1;
+        let s1 = -dp1 * inv;
+        let s2 = s1 * s1 - ddp1 * inv;
         let spread = ((n - 1.0) * (n * s2 - s1 * s1)).max(0.0);
         let step = n / (s1 + spread.sqrt());
         x += step;
-        if step <= 1e-15 * x {
+        // converged to rounding; or a small step that is tiny beside the one before: the
+        // convergence is superlinear (cubic), so what remains is below step·(step/last)
+        // ≤ 1e-8·x, and the pass that would confirm it is saved
+        if step <= 1e-15 * x || (step <= 1e-4 * x && step <= 1e-4 * last) {
             return Some(x);
         }
+        last = step;
     }
     None
 }
@@ -162,15 +171,16 @@ fn tridiagonalise<const K: usize>(a: &mut [[Real; K]; K]) -> ([Real; K], [Real; 
         // A₂₂ −= v·wᵀ + w·vᵀ
         let mut p = [0.0; K];
         let mut vp = 0.0;
+        let two_over_vv = 2.0 / vv;
         for i in c + 1..k {
             let mut s = 0.0;
             for j in c + 1..k {
                 s += a[i][j] * v[j];
             }
-            p[i] = 2.0 * s / vv;
+            p[i] = s * two_over_vv;
             vp += v[i] * p[i];
         }
-        let kf = vp / vv;
+        let kf = 0.5 * vp * two_over_vv;
         for i in c + 1..k {
             p[i] -= kf * v[i];
         }
