@@ -243,7 +243,8 @@ impl<'a, 'o> Collector<'a, 'o> {
         if e.position > self.polish_floor || e.orientation > UNPOLISHED {
             return false;
         }
-        let r = e.position.hypot(e.orientation);
+        // both ≤ 1e-4 here: no overflow, and what underflows is below the floor anyway
+        let r = (e.position * e.position + e.orientation * e.orientation).sqrt();
         r <= MACHINE_FLOOR * self.polish_floor / UNPOLISHED
             || r <= ROOT_STEP * self.problem.sigma_min(q)
     }

@@ -101,8 +101,20 @@ impl<T, const N: usize> Solutions<T, N> {
 #[must_use]
 pub fn rot(k: &Vector3<Real>, theta: Real) -> Matrix3<Real> {
     let (s, c) = theta.sin_cos();
-    let kx = k.cross_matrix();
-    Matrix3::identity() + kx * s + kx * kx * (1.0 - c)
+    // Rodrigues with [k]×² = k·kᵀ − I for a unit k: c·I + s·[k]× + (1 − c)·k·kᵀ
+    let t = 1.0 - c;
+    let (x, y, z) = (k.x, k.y, k.z);
+    Matrix3::new(
+        c + t * x * x,
+        t * x * y - s * z,
+        t * x * z + s * y,
+        t * x * y + s * z,
+        c + t * y * y,
+        t * y * z - s * x,
+        t * x * z - s * y,
+        t * y * z + s * x,
+        c + t * z * z,
+    )
 }
 
 /// Coefficients `(a, b, c)` with `hᵀ·R(k, θ)·p = a·sin θ + b·cos θ + c`.
