@@ -11,7 +11,7 @@ use crate::family::{self, FAMILY_SIGMA, Family};
 use crate::observe::Observe;
 use crate::params::RefineParams;
 use crate::problem::Problem;
-use crate::refine::{Avoid, Refined, Refiner};
+use crate::refine::{Avoid, OPTIMUM_FLOOR, Refined, Refiner, STALL_FLOOR};
 use crate::solution::{
     RunStats, SINGULAR_SIGMA, Solution, SolutionKind, SolutionSet, map_into_limits,
     same_configuration,
@@ -80,6 +80,8 @@ pub(crate) struct Collector<'a, 'o> {
     merged_roots: Vec<bool>,
     /// Per solution: σ_min measured when it was added.
     sigma_at_add: Vec<Real>,
+    /// Stationary local optima with a small residual that starts reached (full vectors).
+    optima: Vec<Vec<Real>>,
     pub(crate) stats: RunStats,
     /// Polished points within the tolerances that are no roots (see [`UNPOLISHED`]), and
     /// the largest E_P among them.
@@ -121,6 +123,7 @@ impl<'a, 'o> Collector<'a, 'o> {
             hits: Vec::new(),
             merged_roots: Vec::new(),
             sigma_at_add: Vec::new(),
+            optima: Vec::new(),
             stats: RunStats::default(),
             notes: Vec::new(),
             near_misses: 0,
@@ -232,6 +235,7 @@ impl<'a, 'o> Collector<'a, 'o> {
         Avoid {
             known: &self.known,
             radius: Some(&self.known_radius),
+            optima: &self.optima,
         }
     }
 
@@ -321,6 +325,12 @@ impl<'a, 'o> Collector<'a, 'o> {
             return false;
         }
         self.problem.scatter(&r.x, &mut self.full);
+        // a stationary local optimum with a small residual: later starts creeping into it
+        // stop early (refine.rs, OPTIMUM_RADIUS)
+        let cost = r.error.position.powi(2) + r.error.orientation.powi(2);
+        if !r.converged && !r.abandoned && cost < STALL_FLOOR && cost > OPTIMUM_FLOOR {
+            self.optima.push(self.full.clone());
+        }
         let Some(mut q) = map_into_limits(self.problem, &self.full) else {
             if r.converged {
                 self.stats.out_of_limits += 1;

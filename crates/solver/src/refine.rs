@@ -31,7 +31,17 @@ const STALL_WINDOW: usize = 3;
 const STALL_RATIO: Real = 0.5;
 /// Below this squared residual (≈ 3 mm / 3 mrad) a start is in its solution's quadratic
 /// basin and is never abandoned.
-const STALL_FLOOR: Real = 1e-5;
+pub(crate) const STALL_FLOOR: Real = 1e-5;
+
+/// A start that ends at a local optimum of the residual below [`STALL_FLOOR`] (the general
+/// 6R has such optima at squared residuals 4e-7 … 7e-6) creeps into it for ~60 FK
+/// evaluations; later starts below the floor within this distance (rad, or m, per joint)
+/// of such an optimum are given up instead (−8 % FK evaluations on the general 6R, recall
+/// unchanged over 100 seeds; 0.02 and 0.1 save the same).
+const OPTIMUM_RADIUS: Real = 0.05;
+/// … for optima above this squared residual only: the stationary points on the floor of a
+/// near-singular valley lie below 1e-12 and next to roots (see collect.rs, `UNPOLISHED`).
+pub(crate) const OPTIMUM_FLOOR: Real = 1e-9;
 
 /// Damping factor after a rejected trial step (÷4 after an accepted one). 8 rather than
 /// 4 takes fewer trials per accepted step (FK evaluations: −11 % on the general 6R,
@@ -72,6 +82,8 @@ const BASIN_CHECK: Real = 1e-2;
 pub(crate) struct Avoid<'k> {
     pub(crate) known: &'k [Vec<Real>],
     pub(crate) radius: Option<&'k [Real]>,
+    /// Local optima that starts reached, full joint vectors (see [`OPTIMUM_RADIUS`]).
+    pub(crate) optima: &'k [Vec<Real>],
 }
 
 /// Result of one refinement.
@@ -165,6 +177,7 @@ impl Refiner {
         let avoid = Avoid {
             known,
             radius: None,
+            optima: &[],
         };
         self.run(problem, x0, params, avoid, params.max_iters, true)
     }
@@ -189,6 +202,7 @@ impl Refiner {
         let avoid = Avoid {
             known: &[],
             radius: None,
+            optima: &[],
         };
         self.run(problem, x0, params, avoid, 4 * params.max_iters, false)
     }
@@ -336,6 +350,28 @@ impl Refiner {
                         converged: false,
                         duplicate_of: Some(i),
                         abandoned: false,
+                        fk_evals: evals,
+                    };
+                }
+            }
+            // below the stall floor but near a local optimum a start reached before: it
+            // would creep into the same optimum for tens of FK evaluations
+            if may_abandon && cost < STALL_FLOOR && cost > OPTIMUM_FLOOR && !avoid.optima.is_empty()
+            {
+                problem.scatter(&self.x, &mut self.full);
+                let joints = chain.joints();
+                let rad = OPTIMUM_RADIUS;
+                if avoid
+                    .optima
+                    .iter()
+                    .any(|k| same_configuration(joints, k, &self.full, rad, rad))
+                {
+                    return Refined {
+                        x: self.x.clone(),
+                        error: problem.error_of_pose(&pose),
+                        converged: false,
+                        duplicate_of: None,
+                        abandoned: true,
                         fk_evals: evals,
                     };
                 }
