@@ -23,7 +23,13 @@ pub struct PoseError {
 #[must_use]
 pub fn rotation_angle(q: &UnitQuaternion<Real>) -> Real {
     let q = q.quaternion();
-    2.0 * q.imag().norm().atan2(q.w.abs())
+    let (s, c) = (q.imag().norm(), q.w.abs());
+    // near the identity (every FK check of a solution) atan(t) = t − t³/3 + … equals t to
+    // within t²/3 ≤ 3e-17 relative, half an ulp: no libm call
+    if s <= 1e-8 * c {
+        return 2.0 * (s / c);
+    }
+    2.0 * s.atan2(c)
 }
 
 /// E_P and E_O of `actual` against `target` (eq. 5–7). Symmetric in its arguments.

@@ -9,7 +9,7 @@
 //!     target/release/examples/analytic_cases puma560 1
 //! ```
 //! (subjects comma-separated: `puma560`, `ur5`, `arm4`, `iiwa14`, `puma_like`, `spatial4`;
-//! then the repetitions per pose). Every solution is FK-checked here again and its σ_min
+//! then the rounds over the poses). Every solution is FK-checked here again and its σ_min
 //! compared with the SVD's.
 
 use std::time::Instant;
@@ -97,23 +97,36 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let (mut matched, mut truth, mut solutions) = (0, 0, 0);
         let mut worst_sigma: f64 = 0.0;
         let mut us = Vec::new();
-        for (target, reference) in subject.targets.iter().zip(&subject.truth) {
+        let mut problems = Vec::new();
+        for target in &subject.targets {
             let mut problem = Problem::new(chain, *target)?;
             if let Some((j, v)) = subject.lock {
                 problem = problem.with_lock(j, v)?;
             }
-            let mut last = None;
-            for _ in 0..reps {
+            problems.push(problem);
+        }
+        // the poses in turn, `reps` rounds: one pose over and over would train the branch
+        // predictors on its path
+        let mut sets = Vec::new();
+        for _ in 0..reps {
+            sets.clear();
+            for problem in &problems {
                 let t = Instant::now();
-                let set = solve(&problem, &opts)?;
+                sets.push(solve(problem, &opts)?);
                 us.push(t.elapsed().as_secs_f64() * 1e6);
-                last = Some(set);
             }
-            let Some(set) = last else { continue };
+        }
+        for (((target, reference), problem), set) in subject
+            .targets
+            .iter()
+            .zip(&subject.truth)
+            .zip(&problems)
+            .zip(&sets)
+        {
             for s in &set.solutions {
                 let e = modik_kinematics::pose_error(target, &chain.fk(&s.q)?);
                 assert!(e.position <= 1e-6 && e.orientation <= 1e-6, "{name}: {e:?}");
-                let reference = svd_sigma(&problem, &s.q);
+                let reference = svd_sigma(problem, &s.q);
                 worst_sigma = worst_sigma.max((s.sigma_min - reference).abs() / reference);
             }
             solutions += set.solutions.len();
@@ -126,8 +139,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         us.sort_by(f64::total_cmp);
         let at = |p: f64| us[((us.len() - 1) as f64 * p).round() as usize];
+        let mean = us.iter().sum::<f64>() / us.len() as f64;
         println!(
-            "{name:<10} solves {:>5} solutions/pose {:>4.1} recall {} median {:>6.1} µs p95 {:>6.1} µs σ_min rel. err. ≤ {worst_sigma:.1e}",
+            "{name:<10} solves {:>5} solutions/pose {:>4.1} recall {} median {:>6.1} µs p95 {:>6.1} µs mean {mean:>6.1} µs σ_min rel. err. ≤ {worst_sigma:.1e}",
             us.len(),
             solutions as f64 / subject.targets.len() as f64,
             if truth > 0 {
