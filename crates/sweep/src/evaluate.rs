@@ -282,7 +282,19 @@ impl<'a> Evaluator<'a> {
     /// The rows of one KC.
     pub(crate) fn evaluate(&self, kc: u64, built: &Built) -> Result<(KcRow, Vec<PointRow>)> {
         let chain = &built.chain;
-        let key = Arc::new(ChainKey::of(chain));
+        // a lock on the last joint is a value in this KC's own coordinates: no turned key
+        let last = chain.joints().last().map(|j| j.name.as_str());
+        let (key, turn) = if self
+            .task
+            .points
+            .iter()
+            .any(|p| p.locks.iter().any(|(name, _)| Some(name.as_str()) == last))
+        {
+            (ChainKey::of(chain), 0.0)
+        } else {
+            ChainKey::of_tip_turned(chain)
+        };
+        let key = Arc::new(key);
         let reach = Reach::of(chain);
         let tol_p = self.solve.refine.position_tol;
         let tol_o = self.solve.refine.orientation_tol;
@@ -326,9 +338,13 @@ impl<'a> Evaluator<'a> {
                 })?;
                 row.continuum = solved.continuum;
                 // the cache solved the canonical chain: check every solution on this KC
-                let verified: Vec<&Solution> = solved
+                let verified: Vec<Solution> = solved
                     .solutions
                     .iter()
+                    .map(|s| Solution {
+                        q: turned(&s.q, turn, chain),
+                        sigma_min: s.sigma_min,
+                    })
                     .filter(|s| {
                         let ok = chain.fk(&s.q).is_ok_and(|pose| {
                             let e = match target {
@@ -397,6 +413,24 @@ impl<'a> Evaluator<'a> {
         };
         Ok((kc_row, rows))
     }
+}
+
+/// A solution of the key's chain as one of `chain`, whose tip is the key's turned by
+/// `turn` about the last joint's axis ([`ChainKey::of_tip_turned`]): the last angle plus
+/// the turn, within that joint's full turn of range.
+fn turned(q: &[Real], turn: Real, chain: &Chain) -> Vec<Real> {
+    let mut q = q.to_vec();
+    if let (Some(x), Some(j)) = (q.last_mut(), chain.joints().last())
+        && turn != 0.0
+    {
+        let v = *x + turn;
+        *x = if j.kind == JointKind::Continuous {
+            modik_solver::wrap_pi(v)
+        } else {
+            v - std::f64::consts::TAU * ((v - j.lower) / std::f64::consts::TAU).floor()
+        };
+    }
+    q
 }
 
 /// σ_min of a solution: the smallest singular value of the free-joint Jacobian there.

@@ -13,6 +13,8 @@
 //! ([`ChainKey::canonical_chain`]), so a key's solutions depend on the key alone — not on
 //! which assembly met it first, the thread, the shard or the resume point.
 
+use std::f64::consts::TAU;
+
 use modik_kinematics::nalgebra::{
     Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3,
 };
@@ -56,7 +58,23 @@ impl ChainKey {
     /// The key of `chain`.
     #[must_use]
     pub fn of(chain: &Chain) -> ChainKey {
+        ChainKey::with_tip_turn(chain, false).0
+    }
+
+    /// The key of `chain` with the tip turned about the last joint's axis line to a
+    /// canonical angle, and the turn δ: `chain`'s FK at q is the key's at q with `q_n − δ`,
+    /// so a solution `q` of the key's chain is one of `chain` with `q_n + δ`. Only for a
+    /// rotational last joint with a full turn of range (any `q_n + δ` has an in-range
+    /// value); otherwise the key of [`ChainKey::of`] and δ = 0. Assemblies that differ in
+    /// the clocking of a tool (or of link modules) mounted along the last joint's axis then
+    /// share a key.
+    pub(crate) fn of_tip_turned(chain: &Chain) -> (ChainKey, Real) {
+        ChainKey::with_tip_turn(chain, true)
+    }
+
+    fn with_tip_turn(chain: &Chain, turn: bool) -> (ChainKey, Real) {
         let mut words = Vec::with_capacity(PER_JOINT * chain.dof() + 12);
+        let mut last_axis = None;
         // q = 0: every joint motion is the identity, the frames are the origins' product
         let mut frame = Isometry3::identity();
         for j in chain.joints() {
@@ -74,14 +92,29 @@ impl ChainKey {
             words.push(quantise(j.upper));
             words.extend(w.iter().map(|&x| quantise(x)));
             words.extend(p.iter().map(|&x| quantise(x)));
+            let full_turn = j.kind == JointKind::Continuous
+                || (j.kind == JointKind::Revolute && j.upper - j.lower >= TAU);
+            last_axis = full_turn.then_some((w, p));
         }
-        let m = frame * chain.tip_offset();
+        let mut m = frame * chain.tip_offset();
+        let mut delta = 0.0;
+        if let (true, Some((w, p))) = (turn, last_axis) {
+            delta = canonical_turn(&m, &w, &p);
+            let r = UnitQuaternion::from_axis_angle(&Unit::new_unchecked(w), delta);
+            m = Isometry3::from_parts(
+                Translation3::from(r * (m.translation.vector - p) + p),
+                r * m.rotation,
+            );
+        }
         let r = m.rotation.to_rotation_matrix();
         words.extend(r.matrix().iter().map(|&x| quantise(x)));
         words.extend(m.translation.vector.iter().map(|&x| quantise(x)));
-        ChainKey {
-            words: words.into_boxed_slice(),
-        }
+        (
+            ChainKey {
+                words: words.into_boxed_slice(),
+            },
+            delta,
+        )
     }
 
     /// Number of joints.
@@ -152,6 +185,27 @@ impl ChainKey {
         let tip = Isometry3::from_parts(Translation3::from(-prev), UnitQuaternion::identity()) * m;
         Chain::from_parts("canonical", "base", "tip", joints, tip, Vec::new())
     }
+}
+
+/// The turn δ about the line (ω = `w`, through `p`) that brings the tip pose `m` to its
+/// canonical angle: the part of the tip offset from the line (or, for a tip on the line, of
+/// the tip's x or y axis) perpendicular to ω turned onto a fixed direction `u ⊥ ω`.
+fn canonical_turn(m: &Isometry3<Real>, w: &Vector3<Real>, p: &Vector3<Real>) -> Real {
+    let perp = |v: Vector3<Real>| v - w * w.dot(&v);
+    // u: ω × the coordinate axis least aligned with ω (never parallel to it)
+    let least = (0..3)
+        .min_by(|&a, &b| w[a].abs().total_cmp(&w[b].abs()))
+        .expect("three axes");
+    let u = w.cross(&Vector3::ith(least, 1.0)).normalize();
+    let v = [
+        perp(m.translation.vector - p),
+        perp(m.rotation * Vector3::x()),
+        perp(m.rotation * Vector3::y()),
+    ]
+    .into_iter()
+    .find(|v| v.norm() > 1e-6)
+    .expect("the tip's x and y axes cannot both be parallel to ω");
+    -w.dot(&u.cross(&v)).atan2(u.dot(&v))
 }
 
 /// The seed of (key, task point) in a run with seed `seed`: a hash of the three, so a
@@ -236,6 +290,67 @@ mod tests {
         let c = two_joints(0.3, 0.4, 2.5);
         assert_ne!(ChainKey::of(&a), ChainKey::of(&c));
         assert_ne!(ChainKey::of(&a).id(), ChainKey::of(&c).id());
+    }
+
+    /// Two revolute joints (the last over a full turn, about its z) and a tool turned by
+    /// `turn` about that z, `off` m off that axis (0: the tool frame's origin on it).
+    fn turned_tool(turn: Real, off: Real) -> Chain {
+        let tool = Isometry3::rotation(Vector3::z() * turn)
+            * Isometry3::from_parts(
+                Translation3::new(off, off / 2.0, 0.2),
+                UnitQuaternion::from_euler_angles(0.3, -0.2, 0.4),
+            );
+        let (r, p, y) = tool.rotation.euler_angles();
+        let t = tool.translation.vector;
+        Chain::from_urdf_str(
+            &format!(
+                r#"<robot name="r"><link name="b"/><link name="l1"/><link name="l2"/>
+                <link name="t"/>
+                <joint name="j1" type="revolute"><parent link="b"/><child link="l1"/>
+                  <origin xyz="0 0 0.3"/><axis xyz="0 1 0"/>
+                  <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+                <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+                  <origin xyz="0.2 0 0.4" rpy="0.5 0 0"/><axis xyz="0 0 1"/>
+                  <limit lower="-3.14159265359" upper="3.14159265359" effort="1" velocity="1"/>
+                </joint>
+                <joint name="t" type="fixed"><parent link="l2"/><child link="t"/>
+                  <origin xyz="{} {} {}" rpy="{r} {p} {y}"/></joint></robot>"#,
+                t.x, t.y, t.z
+            ),
+            None,
+            None,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_tool_turned_about_the_last_axis_shares_the_turned_key() {
+        for off in [0.1, 0.0] {
+            let (key, _) = ChainKey::of_tip_turned(&turned_tool(0.0, off));
+            let canon = key.canonical_chain();
+            for turn in [0.7, 2.0, -2.5, 3.1] {
+                let chain = turned_tool(turn, off);
+                assert_ne!(ChainKey::of(&chain), ChainKey::of(&turned_tool(0.0, off)));
+                let (k, delta) = ChainKey::of_tip_turned(&chain);
+                assert_eq!(k, key, "turn {turn} off {off}");
+                // the key's chain at q is the KC at q with the last angle plus δ
+                for q in [[0.3, -1.0], [-1.5, 2.9], [1.9, -3.0]] {
+                    let a = canon.fk(&q).unwrap();
+                    let b = chain.fk(&[q[0], q[1] + delta]).unwrap();
+                    assert!((a.translation.vector - b.translation.vector).norm() < 1e-9);
+                    assert!(
+                        a.rotation.angle_to(&b.rotation) < 1e-9,
+                        "turn {turn} q {q:?}"
+                    );
+                }
+            }
+        }
+        // a last joint without a full turn keeps the tool where it is
+        let narrow = two_joints(0.3, 0.4, 2.0);
+        assert_eq!(
+            ChainKey::of_tip_turned(&narrow),
+            (ChainKey::of(&narrow), 0.0)
+        );
     }
 
     #[test]

@@ -11,7 +11,8 @@
 //!    IK for that point (exact: necessary conditions, tolerances included);
 //! 2. *IK* — `modik_solver::solve` (fast mode unless told otherwise) with seed
 //!    [`point_seed`]`(seed, key id, point)`, through a bounded cache keyed on the chain's
-//!    exact normalised kinematics ([`ChainKey`]): kinematically equal KCs are solved once
+//!    exact normalised kinematics ([`ChainKey`], the tip turned to a canonical angle about
+//!    a last joint with a full turn of range): kinematically equal KCs are solved once
 //!    per point, on the key's canonical chain, and every solution is FK-checked on each
 //!    KC's own chain;
 //! 3. *collision-free count* — self-collision and obstacles (modik-collision), per KC;
