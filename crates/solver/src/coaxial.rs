@@ -46,6 +46,16 @@ impl Merged {
         let chain = problem.chain();
         let joints = chain.joints();
         let free = problem.free_joints();
+        let joins = |j: usize| {
+            j > 0
+                && free.contains(&j)
+                && free.contains(&(j - 1))
+                && coaxial(&joints[j - 1], &joints[j]).is_some()
+        };
+        // the common case, checked without building the groups: every solve asks
+        if !(1..joints.len()).any(joins) {
+            return None;
+        }
         let mut groups: Vec<Group> = Vec::new();
         let mut sign_to_first = 1.0;
         for j in 0..joints.len() {
