@@ -153,6 +153,37 @@ fn swept_counts_equal_modik_solve_on_the_exported_urdfs() {
     );
 }
 
+/// The README's example writes the heat map into the --out folder, which does not exist
+/// before the sweep creates it.
+#[test]
+fn the_report_can_go_into_the_new_out_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let report = out.join("heat.svg");
+    let mut args = catalog_sweep(4);
+    args.extend([
+        "--out".into(),
+        out.display().to_string(),
+        "--report".into(),
+        report.display().to_string(),
+    ]);
+    ok(modik().args(&args).output().unwrap());
+    let svg = std::fs::read_to_string(&report).unwrap();
+    assert!(svg.starts_with("<svg"), "{svg}");
+    assert!(out.join("kcs.parquet").is_file());
+    // a missing folder that is not the --out folder is still refused before any work
+    let elsewhere = dir.path().join("missing").join("heat.svg");
+    let mut args = catalog_sweep(4);
+    args.extend([
+        "--out".into(),
+        dir.path().join("t").display().to_string(),
+        "--report".into(),
+        elsewhere.display().to_string(),
+    ]);
+    fails(modik().args(&args).output().unwrap(), &["does not exist"]);
+    assert!(!dir.path().join("t").exists());
+}
+
 #[test]
 fn sigkill_then_resume_gives_the_tables_of_an_uninterrupted_run() {
     let dir = tempfile::tempdir().unwrap();

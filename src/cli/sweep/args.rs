@@ -125,7 +125,8 @@ pub(crate) struct SweepArgs {
 /// IK modes (modik-solver).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub(crate) enum Mode {
-    /// Refinement restarts with a completion rule (default).
+    /// Closed form when the chain decomposes, else refinement restarts with a completion rule
+    /// (default).
     Fast,
     /// The paper's niching GA.
     Paper,

@@ -162,6 +162,16 @@ fn candidates(args: &SweepArgs, inputs: &mut Vec<InputFile>) -> Result<Candidate
     Ok(CandidateSource::Robots(robots))
 }
 
+/// Whether `file` names an entry directly in `folder`, compared by path components without
+/// `.` (so `sweep1/heat.svg` is in `./sweep1/`).
+fn inside_folder(file: &Path, folder: &Path) -> bool {
+    use std::path::Component;
+    fn parts(p: &Path) -> Vec<Component<'_>> {
+        p.components().filter(|c| *c != Component::CurDir).collect()
+    }
+    file.parent().is_some_and(|p| parts(p) == parts(folder))
+}
+
 pub(crate) fn config(args: &SweepArgs) -> Result<SweepConfig> {
     if args.threads == Some(0) || args.threads.is_some_and(|t| t > MAX_THREADS) {
         bail!("--threads must be from 1 to {MAX_THREADS}");
@@ -180,7 +190,11 @@ pub(crate) fn config(args: &SweepArgs) -> Result<SweepConfig> {
                 r.display()
             );
         }
-        crate::cli::write::OutputFile::check(r, true, "--report")?;
+        // The heat map may go into the --out folder of a new sweep, which the sweep itself
+        // creates: its folder is checked when it is written.
+        if args.out.is_dir() || !inside_folder(r, &args.out) {
+            crate::cli::write::OutputFile::check(r, true, "--report")?;
+        }
     }
     let mut inputs = Vec::new();
     let task = task(args, &mut inputs)?;
