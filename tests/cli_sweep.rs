@@ -154,7 +154,7 @@ fn swept_counts_equal_modik_solve_on_the_exported_urdfs() {
 }
 
 /// The README's example writes the heat map into the --out folder, which does not exist
-/// before the sweep creates it.
+/// before the sweep creates it; a --report the sweep cannot write is refused before the work.
 #[test]
 fn the_report_can_go_into_the_new_out_folder() {
     let dir = tempfile::tempdir().unwrap();
@@ -182,6 +182,23 @@ fn the_report_can_go_into_the_new_out_folder() {
     ]);
     fails(modik().args(&args).output().unwrap(), &["does not exist"]);
     assert!(!dir.path().join("t").exists());
+    // a shard cannot draw the heat map: refused before the work, not after it
+    let mut args = catalog_sweep(4);
+    args.extend([
+        "--out".into(),
+        dir.path().join("u").display().to_string(),
+        "--report".into(),
+        dir.path().join("u.svg").display().to_string(),
+        "--shard-index".into(),
+        "0".into(),
+        "--shard-count".into(),
+        "2".into(),
+    ]);
+    fails(
+        modik().args(&args).output().unwrap(),
+        &["shard 0 of 2", "sweep-merge"],
+    );
+    assert!(!dir.path().join("u").exists());
 }
 
 #[test]

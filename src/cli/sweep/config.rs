@@ -196,6 +196,17 @@ pub(crate) fn config(args: &SweepArgs) -> Result<SweepConfig> {
             crate::cli::write::OutputFile::check(r, true, "--report")?;
         }
     }
+    let shard = shard_from(args.shard_index, args.shard_count)?;
+    if let (Some(r), true) = (&args.report, shard.count > 1) {
+        // Refused before the work, not after it: a failing exit would fail the array task.
+        bail!(
+            "--report {}: this is shard {} of {}, and the heat map needs every shard's tables: \
+             draw it with `modik sweep-merge OUT SHARD_DIR... --report FILE.svg`",
+            r.display(),
+            shard.index,
+            shard.count
+        );
+    }
     let mut inputs = Vec::new();
     let task = task(args, &mut inputs)?;
     let candidates = candidates(args, &mut inputs)?;
@@ -218,7 +229,7 @@ pub(crate) fn config(args: &SweepArgs) -> Result<SweepConfig> {
             disable_never_colliding: args.collision.disable_never_colliding,
         },
         chunk_size: args.chunk_size,
-        shard: shard_from(args.shard_index, args.shard_count)?,
+        shard,
         ranking: match &args.rank {
             Some(r) => r.parse()?,
             None if args.static_torque => Ranking::with_static_torque(),
