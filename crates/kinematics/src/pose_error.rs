@@ -83,3 +83,29 @@ impl Objective {
         self.eval(&pose_error(target, &Isometry3::identity()))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Unit, Vector3};
+
+    #[test]
+    fn rotation_angle_near_the_identity_is_atan2_to_the_last_bits() {
+        let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
+        for e in 4..=300 {
+            let angle = 10f64.powf(-(e as f64) / 20.0);
+            let q = UnitQuaternion::from_axis_angle(&axis, angle);
+            let (s, c) = (q.quaternion().imag().norm(), q.quaternion().w.abs());
+            let reference = 2.0 * s.atan2(c);
+            let got = rotation_angle(&q);
+            assert!(
+                (got - reference).abs() <= 2.0 * f64::EPSILON * reference,
+                "{angle:e}: {got:e} vs {reference:e}"
+            );
+            assert!(
+                (got - angle).abs() <= 1e-15 * angle.max(1e-3),
+                "{angle:e}: {got:e}"
+            );
+        }
+    }
+}
