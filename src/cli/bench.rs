@@ -67,8 +67,8 @@ pub(crate) struct BenchArgs {
     /// Also print the paper's Tables VI–IX layout (5 runs × 2 task points) for these robots.
     #[arg(long, value_delimiter = ',', default_value = "arm4,puma560")]
     pub(crate) paper_tables: Vec<String>,
-    /// FK-evaluation budgets at which fast and multistart mode are compared head to head
-    /// (both stopped at the budget), to show what the GA's starts buy.
+    /// FK-evaluation budgets at which numeric fast mode (analytic path off) and multistart
+    /// are compared head to head (both stopped at the budget).
     #[arg(long, value_delimiter = ',', default_value = "300,600,1200")]
     pub(crate) budgets: Vec<u64>,
     /// Extra URDF chains to time in fast and paper mode on poses made by FK of random joint
@@ -458,7 +458,6 @@ fn skipped(path: &std::path::Path) -> bool {
     path.as_os_str().is_empty() || path == std::path::Path::new("none")
 }
 
-/// Whether a solve error says the chain has no closed form (analytic mode only).
 /// Rounds of [`back_to_back`]: enough solves for a stable median, a few ms per chain.
 const BACK_TO_BACK_ROUNDS: usize = 20;
 
