@@ -130,6 +130,21 @@ fn matrix_files_round_trip_and_obstacles_apply() {
         .concat(),
     );
     let srdf_text = std::fs::read_to_string(&srdf).unwrap();
+    // each file written is said on stderr, as solve, plan and assemble do
+    let again = dir.path().join("again.ron");
+    let out = modik(
+        &[
+            &["collide", ur5][..],
+            &q,
+            &["--save-acm", again.to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && err.contains(&format!("wrote {}", again.display())),
+        "{err}"
+    );
     // the SRDF has every skipped pair, and the Never pairs the check still looks at
     for (a, b) in allowed(&first) {
         assert!(

@@ -214,9 +214,11 @@ pub(crate) fn run(args: &CollideArgs) -> Result<ExitCode> {
     let sc = &setup.checker;
     if let Some(file) = &save_acm {
         file.write(sc.allowed().to_ron_string()?.as_bytes())?;
+        stderr_line!("wrote {}", file.path().display());
     }
     if let Some(file) = &srdf {
         file.write(sc.allowed().to_srdf().as_bytes())?;
+        stderr_line!("wrote {}", file.path().display());
     }
     let report = sc.check(&q)?;
     let out = match args.format.unwrap_or(Format::Text) {
