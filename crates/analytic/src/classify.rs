@@ -43,6 +43,8 @@ pub enum Position {
     Intersecting12,
     /// Joints 2 and 3 meet: SP3, SP2.
     Intersecting23,
+    /// Joints 1 and 2 meet, joint 3 prismatic (the Stanford arm): a quadratic in q3, SP2.
+    IntersectingPrismatic,
     /// No special relation: SP5.
     General,
 }
@@ -51,8 +53,9 @@ pub enum Position {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Family {
-    /// 6R, three consecutive axes meeting in a point (at the tip, or at the base when the
-    /// chain is solved reversed); the position part by [`Position`]; the wrist by SP2, SP1.
+    /// Three consecutive revolute axes meeting in a point (at the tip, or at the base when
+    /// the chain is solved reversed); the position part by [`Position`]; the wrist by SP2,
+    /// SP1. A 6R, or with [`Position::IntersectingPrismatic`] a prismatic joint 3.
     SphericalWrist(Position),
     /// 6R, axes 2–4 parallel (or 3–5, reversed). With axes 5 and 6 meeting (UR5) the
     /// equations decouple (SP4, SP4, SP1); otherwise SP6. Then SP1, SP3, SP1.
@@ -77,6 +80,9 @@ impl Family {
                 "spherical-wrist+2-intersecting"
             }
             Family::SphericalWrist(Position::General) => "spherical-wrist",
+            Family::SphericalWrist(Position::IntersectingPrismatic) => {
+                "spherical-wrist+2-intersecting+prismatic"
+            }
             Family::ThreeParallel { intersecting: true } => "3-parallel+2-intersecting",
             Family::ThreeParallel {
                 intersecting: false,
@@ -96,6 +102,9 @@ impl Family {
                 "SP3, SP2 (wrist centre); SP2, SP1 (wrist)"
             }
             Family::SphericalWrist(Position::General) => "SP5 (wrist centre); SP2, SP1 (wrist)",
+            Family::SphericalWrist(Position::IntersectingPrismatic) => {
+                "quadratic (joint 3), SP2 (wrist centre); SP2, SP1 (wrist)"
+            }
             Family::ThreeParallel { intersecting: true } => {
                 "SP4, SP4, SP1 (joints 1, 5, 6); SP1 (sum of 2–4); SP3, SP1 (planar)"
             }
@@ -134,7 +143,12 @@ pub(crate) struct Plan {
     /// Solve the reversed chain (the family's structure is at the base).
     pub(crate) reversed: bool,
     pub(crate) anchor: Anchor,
+    /// The travel (lower, upper) of the prismatic joint in solve order (negated and swapped
+    /// when reversed); unbounded until the solver fills it in from the chain.
+    pub(crate) travel: (Real, Real),
 }
+
+const UNBOUNDED: (Real, Real) = (Real::NEG_INFINITY, Real::INFINITY);
 
 fn parallel(a: &Screw, b: &Screw, tol: &Tolerance) -> bool {
     a.axis.cross(&b.axis).norm() <= tol.angle
@@ -169,20 +183,41 @@ fn distance_to_line(l: &Screw, x: &Vector3<Real>) -> Real {
     (d - l.axis * l.axis.dot(&d)).norm()
 }
 
-/// Axes `i` and `i + 1` on one line: the chain has lost a degree of freedom.
+/// Revolute axes `i` and `i + 1` on one line: the chain has lost a degree of freedom. (A
+/// prismatic joint along a revolute axis is a cylindrical pair and loses none.)
 pub(crate) fn collinear_pair(s: &[Screw], tol: &Tolerance) -> Option<usize> {
     (0..s.len().saturating_sub(1)).find(|&i| {
-        parallel(&s[i], &s[i + 1], tol) && distance_to_line(&s[i], &s[i + 1].point) <= tol.distance
+        !s[i].prismatic
+            && !s[i + 1].prismatic
+            && parallel(&s[i], &s[i + 1], tol)
+            && distance_to_line(&s[i], &s[i + 1].point) <= tol.distance
     })
 }
 
-/// Spherical wrist at joints 4–6 of `s` (6 screws), with the position variant.
-fn spherical_wrist(s: &[Screw], tol: &Tolerance) -> Option<(Position, Anchor)> {
+/// The centre of a spherical wrist at revolute joints 4–6 of `s` (6 screws).
+fn wrist_centre(s: &[Screw], tol: &Tolerance) -> Option<Vector3<Real>> {
     let wrist = [&s[3], &s[4], &s[5]];
     if parallel(wrist[0], wrist[1], tol) || parallel(wrist[1], wrist[2], tol) {
         return None;
     }
-    let centre = concurrent(&wrist, tol)?;
+    concurrent(&wrist, tol)
+}
+
+/// The Stanford arm: revolute joints 1 and 2 meeting, joint 3 prismatic, a spherical
+/// wrist at 4–6.
+fn stanford(s: &[Screw], tol: &Tolerance) -> Option<Anchor> {
+    let kinds_fit = s.iter().enumerate().all(|(i, x)| x.prismatic == (i == 2));
+    if !kinds_fit {
+        return None;
+    }
+    let centre = wrist_centre(s, tol)?;
+    let shoulder = meet(&s[0], &s[1], tol)?;
+    Some(Anchor::Wrist { centre, shoulder })
+}
+
+/// Spherical wrist at joints 4–6 of `s` (6 screws), with the position variant.
+fn spherical_wrist(s: &[Screw], tol: &Tolerance) -> Option<(Position, Anchor)> {
+    let centre = wrist_centre(s, tol)?;
     let anchor = |shoulder| Anchor::Wrist { centre, shoulder };
     if parallel(&s[1], &s[2], tol) {
         return Some((Position::Parallel23, anchor(centre)));
@@ -220,6 +255,22 @@ fn three_parallel(s: &[Screw], tol: &Tolerance) -> Option<(bool, Anchor)> {
 /// it is and reversed; `None` when none does.
 pub(crate) fn classify(s: &[Screw], tol: &Tolerance) -> Option<Plan> {
     let rev: Vec<Screw> = s.iter().rev().copied().collect();
+    if s.iter().any(|x| x.prismatic) {
+        // the one family with a prismatic joint; the revolute families' tests look at lines
+        // and would take a prismatic direction for an axis
+        if s.len() != 6 {
+            return None;
+        }
+        let plan = |anchor, reversed| Plan {
+            family: Family::SphericalWrist(Position::IntersectingPrismatic),
+            reversed,
+            anchor,
+            travel: UNBOUNDED,
+        };
+        return stanford(s, tol)
+            .map(|a| plan(a, false))
+            .or_else(|| stanford(&rev, tol).map(|a| plan(a, true)));
+    }
     match s.len() {
         6 => {
             let forward = spherical_wrist(s, tol);
@@ -229,6 +280,7 @@ pub(crate) fn classify(s: &[Screw], tol: &Tolerance) -> Option<Plan> {
                 family: Family::SphericalWrist(p),
                 reversed,
                 anchor: a,
+                travel: UNBOUNDED,
             };
             let special =
                 |x: &Option<(Position, Anchor)>| x.is_some_and(|(p, _)| p != Position::General);
@@ -242,6 +294,7 @@ pub(crate) fn classify(s: &[Screw], tol: &Tolerance) -> Option<Plan> {
                 family: Family::ThreeParallel { intersecting: i },
                 reversed,
                 anchor: a,
+                travel: UNBOUNDED,
             };
             let fwd3 = three_parallel(s, tol);
             let bwd3 = three_parallel(&rev, tol);
@@ -273,6 +326,7 @@ pub(crate) fn classify(s: &[Screw], tol: &Tolerance) -> Option<Plan> {
                     n: s[1].axis,
                     x: s[3].point,
                 },
+                travel: UNBOUNDED,
             };
             if fits(s) {
                 Some(plan(false, s))
@@ -286,8 +340,47 @@ pub(crate) fn classify(s: &[Screw], tol: &Tolerance) -> Option<Plan> {
     }
 }
 
+/// What a 6-joint chain with one prismatic joint at 3 (or 4) lacks to be a Stanford arm.
+fn stanford_miss(s: &[Screw], tol: &Tolerance) -> String {
+    let rev: Vec<Screw> = s.iter().rev().copied().collect();
+    let (s, first) = match s.iter().filter(|x| x.prismatic).count() {
+        1 if s.len() == 6 && s[2].prismatic => (s, 1),
+        1 if s.len() == 6 && s[3].prismatic => (&rev[..], 6),
+        _ => return String::new(),
+    };
+    // joint numbers in chain order
+    let n = |k: usize| if first == 1 { k + 1 } else { 6 - k };
+    let mut lacks = Vec::new();
+    if meet(&s[0], &s[1], tol).is_none() {
+        lacks.push(format!("axes {} and {} do not meet", n(0), n(1)));
+    }
+    if wrist_centre(s, tol).is_none() {
+        lacks.push(format!(
+            "axes {}–{} do not meet in a point",
+            n(3).min(n(5)),
+            n(3).max(n(5))
+        ));
+    }
+    if lacks.is_empty() {
+        String::new()
+    } else {
+        format!(", and {}", lacks.join(", "))
+    }
+}
+
 /// Why a chain of `dof` free joints fits no family (for the error message).
 pub(crate) fn explain(s: &[Screw], tol: &Tolerance) -> String {
+    if let Some(i) = s.iter().position(|x| x.prismatic) {
+        return format!(
+            "no closed-form family fits: a prismatic joint is covered only as joint 3 of 6 \
+             (or joint 4, the structure at the base) after two revolute joints whose axes \
+             meet and before a spherical wrist (the Stanford arm); here free joint {} of {} \
+             is prismatic{}",
+            i + 1,
+            s.len(),
+            stanford_miss(s, tol)
+        );
+    }
     match s.len() {
         6 => {
             let mut found = Vec::new();

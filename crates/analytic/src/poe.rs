@@ -9,7 +9,6 @@ use modik_kinematics::{Chain, JointKind};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 
 use crate::Real;
-use crate::error::{Error, Result};
 use crate::subproblem::rot;
 
 /// A rigid transform as a rotation matrix and a translation (cheaper to apply and compose
@@ -51,25 +50,39 @@ impl Rigid {
     }
 }
 
-/// One revolute joint as a line in space at the home configuration.
+/// One joint as a line in space at the home configuration: a rotation about it, or for a
+/// prismatic joint a translation along its direction.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Screw {
     /// Unit direction (base frame).
     pub axis: Vector3<Real>,
-    /// A point on the axis (base frame): the joint frame's origin at home.
+    /// A point on the axis (base frame): the joint frame's origin at home. Only the
+    /// direction of a prismatic joint matters.
     pub point: Vector3<Real>,
+    /// A translation along `axis` instead of a rotation about it.
+    pub prismatic: bool,
 }
 
 impl Screw {
-    /// The rotation part of the motion by `q`.
+    /// The rotation part of the motion by `q` (the identity for a prismatic joint).
     #[inline]
     pub(crate) fn rotation(&self, q: Real) -> Matrix3<Real> {
-        rot(&self.axis, q)
+        if self.prismatic {
+            Matrix3::identity()
+        } else {
+            rot(&self.axis, q)
+        }
     }
 
-    /// The motion `x ↦ point + R(axis, q)·(x − point)`.
+    /// The motion `x ↦ point + R(axis, q)·(x − point)`, or `x ↦ x + q·axis` when prismatic.
     #[inline]
     pub(crate) fn motion(&self, q: Real) -> Rigid {
+        if self.prismatic {
+            return Rigid {
+                r: Matrix3::identity(),
+                t: self.axis * q,
+            };
+        }
         let r = self.rotation(q);
         Rigid {
             r,
@@ -77,8 +90,11 @@ impl Screw {
         }
     }
 
-    /// The same line traversed the other way: `e(−q)` about `axis` is `e(q)` about `−axis`.
+    /// `x` moved by the joint at `q`.
     pub(crate) fn point_moved(&self, q: Real, x: &Vector3<Real>) -> Vector3<Real> {
+        if self.prismatic {
+            return x + self.axis * q;
+        }
         self.point + self.rotation(q) * (x - self.point)
     }
 }
@@ -91,23 +107,16 @@ pub(crate) struct Poe {
 }
 
 /// Screws of the joints in `free` with every other joint at its value in `template`.
-pub(crate) fn poe(chain: &Chain, template: &[Real], free: &[usize]) -> Result<Poe> {
+pub(crate) fn poe(chain: &Chain, template: &[Real], free: &[usize]) -> Poe {
     let mut frame = Isometry3::identity();
     let mut screws = Vec::with_capacity(free.len());
     for (i, j) in chain.joints().iter().enumerate() {
         frame *= j.origin;
         if free.contains(&i) {
-            if j.kind == JointKind::Prismatic {
-                return Err(Error::NotDecomposable {
-                    reason: format!(
-                        "joint `{}` is prismatic (the analytic families cover revolute joints)",
-                        j.name
-                    ),
-                });
-            }
             screws.push(Screw {
                 axis: (frame.rotation * j.axis.into_inner()).normalize(),
                 point: frame.translation.vector,
+                prismatic: j.kind == JointKind::Prismatic,
             });
         }
         // a free joint at home: the identity, and skipping it is exact
@@ -116,10 +125,10 @@ pub(crate) fn poe(chain: &Chain, template: &[Real], free: &[usize]) -> Result<Po
         }
     }
     frame *= chain.tip_offset();
-    Ok(Poe {
+    Poe {
         screws,
         home: Rigid::from_isometry(&frame),
-    })
+    }
 }
 
 #[cfg(test)]
@@ -130,7 +139,7 @@ mod tests {
     fn product_of_exponentials_is_the_chain_fk() {
         let chain = crate::test_chains::puma();
         let free: Vec<usize> = (0..6).collect();
-        let p = poe(&chain, &[0.0; 6], &free).unwrap();
+        let p = poe(&chain, &[0.0; 6], &free);
         let q = [0.3, -1.1, 0.7, 2.0, -0.4, 1.3];
         let mut g = Rigid {
             r: Matrix3::identity(),

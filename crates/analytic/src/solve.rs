@@ -124,7 +124,7 @@ impl<'a> Analytic<'a> {
         let free: Vec<usize> = (0..dof)
             .filter(|i| !locks.iter().any(|(j, _)| j == i))
             .collect();
-        let poe = poe::poe(chain, &template, &free)?;
+        let poe = poe::poe(chain, &template, &free);
         let name = |k: usize| chain.joints()[free[k]].name.as_str();
         if let Some(i) = classify::collinear_pair(&poe.screws, tol) {
             return Err(Error::NotDecomposable {
@@ -136,7 +136,7 @@ impl<'a> Analytic<'a> {
                 ),
             });
         }
-        let Some(plan) = classify::classify(&poe.screws, tol) else {
+        let Some(mut plan) = classify::classify(&poe.screws, tol) else {
             return Err(Error::NotDecomposable {
                 reason: if explain {
                     classify::explain(&poe.screws, tol)
@@ -145,6 +145,15 @@ impl<'a> Analytic<'a> {
                 },
             });
         };
+        if let Some(k) = poe.screws.iter().position(|x| x.prismatic) {
+            let j = &chain.joints()[free[k]];
+            // the reversed chain runs each joint backwards
+            plan.travel = if plan.reversed {
+                (-j.upper, -j.lower)
+            } else {
+                (j.lower, j.upper)
+            };
+        }
         let mut screws = poe.screws;
         if plan.reversed {
             screws.reverse();

@@ -1,14 +1,17 @@
 //! Every decomposable robot in the repository: FK of random joint vectors, solved back.
 
 use modik_analytic::{Analytic, Options};
-use modik_kinematics::Chain;
+use modik_kinematics::{Chain, JointKind};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-fn load(rel: &str) -> Chain {
+fn read(rel: &str) -> String {
     let path = format!("{}/../../{rel}", env!("CARGO_MANIFEST_DIR"));
-    let urdf = std::fs::read_to_string(&path).unwrap();
-    Chain::from_urdf_str(&urdf, None, None).unwrap()
+    std::fs::read_to_string(&path).unwrap()
+}
+
+fn load(rel: &str) -> Chain {
+    Chain::from_urdf_str(&read(rel), None, None).unwrap()
 }
 
 fn wrap(x: f64) -> f64 {
@@ -17,16 +20,29 @@ fn wrap(x: f64) -> f64 {
     if w > std::f64::consts::PI { w - t } else { w }
 }
 
-/// Solves FK(q) for `n` random q; returns (found generating q, total solutions).
-fn round_trip(chain: &Chain, locks: &[(usize, f64)], family: &str, n: usize, seed: u64) {
+/// Solves FK(q) for `n` random q (angles in [−π, π), prismatic joints within their
+/// limits): the generating q is among the solutions, every solution passes FK. Returns how
+/// many poses had each number of solutions.
+fn round_trip(
+    chain: &Chain,
+    locks: &[(usize, f64)],
+    family: &str,
+    n: usize,
+    seed: u64,
+) -> std::collections::BTreeMap<usize, usize> {
     let a = Analytic::new(chain, locks).unwrap();
     assert_eq!(a.family().name(), family, "{}", a.describe());
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut missed = Vec::new();
     let mut counts = std::collections::BTreeMap::new();
     for _ in 0..n {
-        let mut q: Vec<f64> = (0..chain.dof())
-            .map(|_| rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
+        let mut q: Vec<f64> = chain
+            .joints()
+            .iter()
+            .map(|j| match j.kind {
+                JointKind::Prismatic => rng.random_range(j.lower..=j.upper),
+                _ => rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+            })
             .collect();
         for &(i, v) in locks {
             q[i] = v;
@@ -35,6 +51,11 @@ fn round_trip(chain: &Chain, locks: &[(usize, f64)], family: &str, n: usize, see
         let set = a.solve(&target, &Options::default()).unwrap();
         *counts.entry(set.solutions.len()).or_insert(0) += 1;
         for s in &set.solutions {
+            for (v, j) in s.q.iter().zip(chain.joints()) {
+                if j.kind == JointKind::Prismatic {
+                    assert!(*v >= j.lower - 1e-9 && *v <= j.upper + 1e-9, "{v} outside");
+                }
+            }
             let fk = chain.fk(&s.q).unwrap();
             let e = modik_kinematics::pose_error(&target, &fk);
             assert!(e.position <= 1e-6 && e.orientation <= 1e-6, "{e:?}");
@@ -55,6 +76,7 @@ fn round_trip(chain: &Chain, locks: &[(usize, f64)], family: &str, n: usize, see
         missed.first()
     );
     eprintln!("{}: solution counts {counts:?}", chain.name());
+    counts
 }
 
 #[test]
@@ -162,4 +184,188 @@ fn iiwa14_with_one_joint_locked() {
     // joint 2 at 0 puts axes 1 and 3 on one line: not a 6-DOF chain
     let e = Analytic::new(&chain, &[(1, 0.0)]).unwrap_err();
     assert!(e.to_string().contains("one line"), "{e}");
+}
+
+const STANFORD: &str = "spherical-wrist+2-intersecting+prismatic";
+
+#[test]
+fn stanford_arm() {
+    let urdf = read("tests/data/robots/stanford_arm.urdf");
+    let chain = Chain::from_urdf_str(&urdf, None, None).unwrap();
+    let a = Analytic::new(&chain, &[]).unwrap();
+    assert!(!a.reversed());
+    let counts = round_trip(&chain, &[], STANFORD, 500, 21);
+    // the wrist centre in front of the shoulder: of the two boom lengths only the positive
+    // one is within the travel, then two shoulder and two wrist branches
+    assert_eq!(counts.keys().copied().max(), Some(4), "{counts:?}");
+
+    // the sleeve set back 0.4 m behind the shoulder: the wrist centre runs from 0.2 m
+    // behind the shoulder to 0.6 m in front, and both roots 0.4 ± x of the quadratic are
+    // within the travel when |x| ≤ 0.2 (8 solutions), one root otherwise (4)
+    let back = urdf.replace(
+        r#"<origin xyz="0 0.154 0" rpy="0 0 0"/><axis xyz="1 0 0"/>"#,
+        r#"<origin xyz="-0.4 0.154 0" rpy="0 0 0"/><axis xyz="1 0 0"/>"#,
+    );
+    assert_ne!(back, urdf);
+    let chain = Chain::from_urdf_str(&back, None, None).unwrap();
+    let counts = round_trip(&chain, &[], STANFORD, 300, 22);
+    assert!(counts.get(&8).is_some_and(|&n| n > 0), "{counts:?}");
+    assert!(counts.get(&4).is_some_and(|&n| n > 0), "{counts:?}");
+    // x = 0: the two roots meet (the wrist centre as close to the shoulder as the offset
+    // allows), one boom length; the wrist centre then lies on the shoulder axis, whose
+    // angle is free: a continuum, sampled
+    let q = [0.4, -0.3, 0.4, 1.0, 0.7, -0.2];
+    let set = solve_back(&chain, &q, false);
+    let note = set.continuum.as_deref().expect("a continuum");
+    assert!(note.contains("`shoulder`"), "{note}");
+    assert!(set.solutions.len() >= 8, "{set:?}");
+    assert!(set.solutions.iter().all(|s| (s.q[2] - 0.4).abs() < 1e-6));
+}
+
+/// Solves FK(q) back: every solution FK-checked, and when `generating` the generating
+/// vector among them (a continuum has samples instead).
+fn solve_back(chain: &Chain, q: &[f64], generating: bool) -> modik_analytic::AnalyticSet {
+    let a = Analytic::new(chain, &[]).unwrap();
+    let target = chain.fk(q).unwrap();
+    let set = a.solve(&target, &Options::default()).unwrap();
+    for s in &set.solutions {
+        let e = modik_kinematics::pose_error(&target, &chain.fk(&s.q).unwrap());
+        assert!(e.position <= 1e-6 && e.orientation <= 1e-6, "{e:?}");
+    }
+    assert!(
+        !generating
+            || set.solutions.iter().any(|s| s
+                .q
+                .iter()
+                .zip(q)
+                .all(|(a, b)| wrap(a - b).abs() < 1e-6)),
+        "{q:?} not in {set:?}"
+    );
+    set
+}
+
+#[test]
+fn stanford_arm_singular_wrist_is_a_continuum() {
+    let chain = load("tests/data/robots/stanford_arm.urdf");
+    // wrist pitch 0: the roll axes 4 and 6 aligned, only q4 + q6 fixed
+    let set = solve_back(&chain, &[0.5, -0.4, 0.6, 0.3, 0.0, -0.9], false);
+    let note = set.continuum.as_deref().expect("a continuum");
+    assert!(
+        note.contains("wrist_roll") && note.contains("wrist_yaw"),
+        "{note}"
+    );
+    assert!(set.solutions.len() > 4, "{}", set.solutions.len());
+    // the family: joint 4 + joint 6 constant along it
+    let sums: Vec<f64> = set
+        .solutions
+        .iter()
+        .filter(|s| s.q[4].abs() < 1e-9)
+        .map(|s| wrap(s.q[3] + s.q[5] - (0.3 - 0.9)))
+        .collect();
+    assert!(
+        sums.len() >= 8 && sums.iter().all(|d| d.abs() < 1e-9),
+        "{sums:?}"
+    );
+    // a boom length outside the travel is no solution: the same wrist centre at 1.2 m
+    let set = solve_back(&chain, &[0.5, -0.4, 0.6, 0.3, 0.8, -0.9], true);
+    assert_eq!(set.solutions.len(), 4);
+    let far = chain.fk(&[0.5, -0.4, 1.2, 0.3, 0.8, -0.9]).unwrap();
+    let a = Analytic::new(&chain, &[]).unwrap();
+    let out = a.solve(&far, &Options::default()).unwrap();
+    assert!(out.solutions.is_empty(), "{out:?}");
+    assert_eq!(out.candidates, 0);
+}
+
+/// A revolute joint with its frame at `xyz` about `axis`, or prismatic along it.
+fn joint(i: usize, kind: &str, xyz: &str, axis: &str, limits: &str) -> String {
+    format!(
+        r#"<link name="l{i}"/><joint name="j{i}" type="{kind}"><parent link="l{}"/>
+           <child link="l{i}"/><origin xyz="{xyz}"/><axis xyz="{axis}"/>
+           <limit lower="{}" upper="{}" effort="1" velocity="1"/></joint>"#,
+        i - 1,
+        limits.split(' ').next().unwrap(),
+        limits.split(' ').nth(1).unwrap()
+    )
+}
+
+fn urdf(joints: &[(&str, &str, &str, &str)], tool: &str) -> String {
+    let mut s = String::from(r#"<robot name="synthetic"><link name="l0"/>"#);
+    for (i, (kind, xyz, axis, limits)) in joints.iter().enumerate() {
+        s += &joint(i + 1, kind, xyz, axis, limits);
+    }
+    s += &format!(
+        r#"<link name="tool"/><joint name="t" type="fixed"><parent link="l{}"/>
+           <child link="tool"/><origin xyz="{tool}"/></joint></robot>"#,
+        joints.len()
+    );
+    s
+}
+
+const R: &str = "-3.1 3.1";
+
+#[test]
+fn stanford_arm_mirrored() {
+    // the spherical "wrist" at the base (joints 1–3), the boom at joint 4, joints 5 and 6
+    // meeting: solved from the tip, the prismatic joint run backwards
+    let chain = Chain::from_urdf_str(
+        &urdf(
+            &[
+                ("revolute", "0 0 0.3", "0 0 1", R),
+                ("revolute", "0 0 0", "0 1 0", R),
+                ("revolute", "0 0 0", "1 0 0", R),
+                ("prismatic", "0.1 0 0", "1 0 0", "0.2 0.9"),
+                ("revolute", "0 0.12 0", "0 1 0", R),
+                ("revolute", "0 0 0", "0 0 1", R),
+            ],
+            "0.15 0 0.05",
+        ),
+        None,
+        None,
+    )
+    .unwrap();
+    let a = Analytic::new(&chain, &[]).unwrap();
+    assert!(a.reversed(), "{}", a.describe());
+    round_trip(&chain, &[], STANFORD, 300, 23);
+}
+
+#[test]
+fn prismatic_outside_the_family_does_not_decompose() {
+    // the boom at joint 2: no family
+    let chain = Chain::from_urdf_str(
+        &urdf(
+            &[
+                ("revolute", "0 0 0.3", "0 0 1", R),
+                ("prismatic", "0 0 0", "1 0 0", "0.2 0.9"),
+                ("revolute", "0 0 0", "0 1 0", R),
+                ("revolute", "0.3 0 0", "1 0 0", R),
+                ("revolute", "0 0 0", "0 1 0", R),
+                ("revolute", "0 0 0", "1 0 0", R),
+            ],
+            "0.1 0 0",
+        ),
+        None,
+        None,
+    )
+    .unwrap();
+    let e = Analytic::new(&chain, &[]).unwrap_err().to_string();
+    assert!(e.contains("free joint 2 of 6 is prismatic"), "{e}");
+    // the Stanford arm with the wrist centre off joint 6's axis
+    let chain = Chain::from_urdf_str(
+        &urdf(
+            &[
+                ("revolute", "0 0 0.3", "0 0 1", R),
+                ("revolute", "0 0 0", "0 1 0", R),
+                ("prismatic", "0 0.1 0", "1 0 0", "0.2 0.9"),
+                ("revolute", "0 0 0", "1 0 0", R),
+                ("revolute", "0 0 0", "0 1 0", R),
+                ("revolute", "0 0 0.05", "1 0 0", R),
+            ],
+            "0.1 0 0",
+        ),
+        None,
+        None,
+    )
+    .unwrap();
+    let e = Analytic::new(&chain, &[]).unwrap_err().to_string();
+    assert!(e.contains("axes 4–6 do not meet in a point"), "{e}");
 }

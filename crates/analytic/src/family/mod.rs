@@ -96,7 +96,7 @@ pub(crate) fn sample(k: usize) -> Real {
 pub(crate) fn solve(plan: &Plan, screws: &[Screw], g: &Rigid, out: &mut Candidates) {
     match (plan.family, plan.anchor) {
         (Family::SphericalWrist(position), Anchor::Wrist { centre, shoulder }) => {
-            spherical_wrist::solve(position, screws, g, &centre, &shoulder, out);
+            spherical_wrist::solve(position, screws, g, &centre, &shoulder, plan.travel, out);
         }
         (Family::ThreeParallel { .. }, Anchor::Parallel { n, x }) => {
             three_parallel::solve(screws, g, &n, &x, out);

@@ -1,5 +1,6 @@
 //! Spherical wrist (axes 4–6 meet at the wrist centre `w`): joints 4–6 do not move `w`, so
-//! `e1·e2·e3·w = g·w` fixes joints 1–3; then `R4·R5·R6 = (R1·R2·R3)ᵀ·R_g` is SP2 + SP1.
+//! `e1·e2·e3·w = g·w` fixes joints 1–3; then `R4·R5·R6 = (R1·R2·R3)ᵀ·R_g` is SP2 + SP1
+//! (with `R3 = I` when joint 3 is prismatic).
 
 use arrayvec::ArrayVec;
 use nalgebra::Vector3;
@@ -8,7 +9,7 @@ use super::{Candidates, Degeneracy, perpendicular, sample};
 use crate::Real;
 use crate::classify::Position;
 use crate::poe::{Rigid, Screw};
-use crate::subproblem::{Kind, sp1, sp2, sp3, sp4, sp5};
+use crate::subproblem::{DEGENERATE, Kind, LS_KEEP, sp1, sp2, sp3, sp4, sp5};
 
 /// (q1, q2, q3, least-squares) placing the wrist centre.
 type Arm = ArrayVec<([Real; 3], bool), 32>;
@@ -19,6 +20,7 @@ pub(super) fn solve(
     g: &Rigid,
     w: &Vector3<Real>,
     shoulder: &Vector3<Real>,
+    travel: (Real, Real),
     out: &mut Candidates,
 ) {
     let wt = g.apply(w);
@@ -29,6 +31,9 @@ pub(super) fn solve(
         Position::Intersecting12 => intersecting12(s, w, &wt, shoulder, &mut arm, out),
         Position::Intersecting23 => intersecting23(s, w, &wt, shoulder, &mut arm, out),
         Position::General => general(s, w, &wt, &mut arm, out),
+        Position::IntersectingPrismatic => {
+            prismatic3(s, w, &wt, shoulder, travel, &mut arm, out);
+        }
     }
     for &(q123, ls) in &arm {
         wrist(s, g, q123, ls, out);
@@ -105,6 +110,51 @@ fn intersecting12(
     let p3 = s[2].point;
     let (q3s, ls3) = out.angles(2, &sp3(&s[2].axis, &(w - p3), &(o - p3), (wt - o).norm()));
     for q3 in q3s {
+        let z = s[2].point_moved(q3, w);
+        let pair = sp2(&s[1].axis, &(z - o), &s[0].axis, &(wt - o));
+        pairs(&pair.values, pair.kind, 1, 0, out, |a, b| {
+            push(arm, [-b, a, q3], ls3 || pair.kind == Kind::LeastSquares)
+        });
+    }
+}
+
+/// Slack on the prismatic joint's travel: a closed-form root at a limit may sit a rounding
+/// error outside it, and the solver's limits mapping takes the final decision.
+const TRAVEL_SLACK: Real = 1e-9;
+
+/// Axes 1 and 2 meet at `o`, joint 3 prismatic along `d`: joints 1 and 2 keep distances to
+/// `o`, so `‖w + q3·d − o‖ = ‖w_t − o‖`, a quadratic in q3 (roots outside `travel`
+/// dropped), then `R2·(w + q3·d − o) = R1ᵀ·(w_t − o)` (SP2 in q2, −q1) as for
+/// [`intersecting12`].
+fn prismatic3(
+    s: &[Screw],
+    w: &Vector3<Real>,
+    wt: &Vector3<Real>,
+    o: &Vector3<Real>,
+    travel: (Real, Real),
+    arm: &mut Arm,
+    out: &mut Candidates,
+) {
+    let d = s[2].axis;
+    let c = w - o;
+    let r = (wt - o).norm();
+    // q3 = −cᵀd ± √(r² − ‖c⊥‖²), c⊥ the part of c across d
+    let along = c.dot(&d);
+    let across2 = (c - d * along).norm_squared();
+    let scale = c.norm().max(r).max(Real::MIN_POSITIVE);
+    let disc = r * r - across2;
+    let (roots, ls3): (ArrayVec<Real, 2>, bool) = if disc > (DEGENERATE * scale).powi(2) {
+        let h = disc.sqrt();
+        ([-along - h, -along + h].into_iter().collect(), false)
+    } else if disc >= -LS_KEEP * scale * scale {
+        // a tangency (the wrist centre as close to the shoulder as the offset across d
+        // allows) or a near miss: one least-squares root, kept only if the polish says so
+        ([-along].into_iter().collect(), disc < 0.0)
+    } else {
+        (ArrayVec::new(), false)
+    };
+    let (lo, hi) = (travel.0 - TRAVEL_SLACK, travel.1 + TRAVEL_SLACK);
+    for q3 in roots.into_iter().filter(|q| (lo..=hi).contains(q)) {
         let z = s[2].point_moved(q3, w);
         let pair = sp2(&s[1].axis, &(z - o), &s[0].axis, &(wt - o));
         pairs(&pair.values, pair.kind, 1, 0, out, |a, b| {
