@@ -4,7 +4,7 @@
 //! [`Analytic::new`] reduces a chain by its locked joints, writes the free joints as screws
 //! at the home configuration and [classifies](Family) them from their axes: three
 //! consecutive axes meeting in a point (a spherical wrist, at the tip or the base), runs of
-//! parallel axes, intersecting pairs. [`Analytic::solve`] then answers a pose with every
+//! parallel axes, intersecting pairs; one family has a prismatic joint (the Stanford arm). [`Analytic::solve`] then answers a pose with every
 //! branch of the family's chain of [`subproblem`]s, Newton-polishes and FK-checks each
 //! candidate, and reports continua (a subproblem with infinitely many solutions, e.g. a
 //! wrist with joints 4 and 6 aligned) as samples with a note.

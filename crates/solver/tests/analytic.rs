@@ -204,6 +204,34 @@ fn analytic_and_numeric_sets_agree_on_random_poses() {
     }
 }
 
+/// The one family with a prismatic joint: the Stanford arm (boom travel 0.2–1.0 m, revolute
+/// limits narrower than a turn, so the collector drops branches outside them).
+#[test]
+fn stanford_arm_analytic_and_numeric_sets_agree() {
+    let chain = load("tests/data/robots/stanford_arm.urdf");
+    let p = problem(&chain, &[0.3, -0.5, 0.6, 1.0, 0.6, -0.2], &[]);
+    let set = solve(&p, &SolveOptions::default()).unwrap();
+    assert_eq!(
+        set.method,
+        "analytic:spherical-wrist+2-intersecting+prismatic"
+    );
+    assert!(!set.solutions.is_empty());
+    for s in &set.solutions {
+        assert!(chain.within_limits(&s.q, 1e-12), "{:?}", s.q);
+    }
+    let n = 300;
+    let (total, missed, spurious) = cross_check(&chain, &[], n, 13);
+    eprintln!(
+        "stanford_arm: {n} poses, {total} analytic solutions; numeric fast missed {missed}, \
+         returned {spurious} points that are no root"
+    );
+    assert!(total >= n, "{total}");
+    assert!(
+        missed as f64 <= 0.01 * total as f64,
+        "stanford_arm: numeric missed {missed} of {total}"
+    );
+}
+
 #[test]
 fn fast_mode_takes_the_analytic_path_when_it_can() {
     let (_, puma) = common::load("puma560");
