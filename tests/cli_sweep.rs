@@ -340,6 +340,16 @@ fn bad_input_is_a_clear_error() {
             .unwrap(),
         &["missing.ron"],
     );
+    // the one --threads rule of every command: a usage error (exit 2, as clap's others)
+    let o = base(TASK, "modules/wmrr.ron")
+        .args(["--threads", "0", "--out", &out("t")])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.code() == Some(2) && err.contains("--threads") && err.contains("at least 1"),
+        "{err}"
+    );
     // no assembly of the inventory has 7 joints
     fails(
         base(TASK, "modules/wmrr.ron")

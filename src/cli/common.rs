@@ -261,6 +261,24 @@ pub(crate) fn parse_fixed<const N: usize>(text: &str, what: &str) -> Result<[f64
     })
 }
 
+/// More worker threads than this is a typo: starting 100 000 threads took minutes before
+/// the first solve.
+pub(crate) const MAX_THREADS: usize = 1024;
+
+/// The `--threads` value parser of every command: 1 to [`MAX_THREADS`].
+pub(crate) fn parse_threads(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number"))?;
+    if n == 0 {
+        return Err("must be at least 1".into());
+    }
+    if n > MAX_THREADS {
+        return Err(format!("{n} is more than {MAX_THREADS}"));
+    }
+    Ok(n)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -15,7 +15,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::{Args, ValueEnum};
 
-use super::common::ChainArgs;
+use super::common::{ChainArgs, parse_threads};
 use super::torque::ModelArgs;
 
 /// Arguments of `modik plan`.
@@ -120,19 +120,6 @@ pub(crate) enum PlanFormat {
     Table,
     /// The plan JSON.
     Json,
-}
-
-/// More worker threads than this is a typo.
-const MAX_THREADS: usize = 1024;
-
-fn parse_threads(s: &str) -> Result<usize, String> {
-    let n: usize = s
-        .parse()
-        .map_err(|_| format!("`{s}` is not a whole number"))?;
-    if n == 0 || n > MAX_THREADS {
-        return Err(format!("must be from 1 to {MAX_THREADS}"));
-    }
-    Ok(n)
 }
 
 pub(crate) fn run(args: &PlanArgs) -> Result<ExitCode> {

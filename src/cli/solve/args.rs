@@ -8,7 +8,7 @@ use clap::{ArgGroup, Args, ValueEnum};
 use modik_solver::Mode;
 
 use crate::cli::collision_args::CollisionArgs;
-use crate::cli::common::ChainArgs;
+use crate::cli::common::{ChainArgs, parse_threads};
 
 /// Arguments of `modik solve`.
 #[derive(Debug, Args)]
@@ -133,23 +133,6 @@ pub(crate) enum SolveFormat {
     Table,
     /// The results JSON: per pose its solutions, local optima and statistics (radians).
     Json,
-}
-
-/// More worker threads than this is a typo: starting 100 000 threads took minutes before
-/// the first solve.
-const MAX_THREADS: usize = 1024;
-
-fn parse_threads(s: &str) -> Result<usize, String> {
-    let n: usize = s
-        .parse()
-        .map_err(|_| format!("`{s}` is not a whole number"))?;
-    if n == 0 {
-        return Err("must be at least 1".into());
-    }
-    if n > MAX_THREADS {
-        return Err(format!("{n} is more than {MAX_THREADS}"));
-    }
-    Ok(n)
 }
 
 fn parse_tolerance(s: &str) -> Result<f64, String> {

@@ -77,7 +77,7 @@ pub(crate) struct SweepArgs {
     #[arg(long, value_enum, default_value_t = Mode::Fast)]
     pub(crate) mode: Mode,
     /// Worker threads (default: one per core). Tables do not depend on it.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = crate::cli::common::parse_threads)]
     pub(crate) threads: Option<usize>,
     /// Ranking order, lexicographic: keys from reached, min-free, total-free, dof, modules,
     /// mass, min-torque-ok [default: reached,min-free,dof,modules,mass; with

@@ -26,9 +26,6 @@ pub(crate) struct SweepConfig {
     pub(crate) report: Option<PathBuf>,
 }
 
-/// The most worker threads: more is a typo.
-const MAX_THREADS: usize = 4096;
-
 /// An environment variable as a number, if set; a value that is no number is an error
 /// naming the variable.
 fn env_number(name: &str) -> Result<Option<u64>> {
@@ -173,9 +170,6 @@ fn inside_folder(file: &Path, folder: &Path) -> bool {
 }
 
 pub(crate) fn config(args: &SweepArgs) -> Result<SweepConfig> {
-    if args.threads == Some(0) || args.threads.is_some_and(|t| t > MAX_THREADS) {
-        bail!("--threads must be from 1 to {MAX_THREADS}");
-    }
     if let Some(acm) = &args.collision.acm {
         bail!(
             "--acm {}: a saved allowed-collision matrix names the links of one robot; the sweep \
