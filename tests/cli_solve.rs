@@ -262,6 +262,68 @@ fn unreachable_pose_exits_zero_with_no_solutions_local_optima_and_a_note() {
     );
 }
 
+/// A planar 2R (links 0.5 m and 0.4 m) in `dir`.
+fn planar_2r(dir: &Path) -> PathBuf {
+    let joint = |name: &str, parent: &str, child: &str, x: f64| {
+        format!(
+            r#"<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>
+            <origin xyz="{x} 0 0"/><axis xyz="0 0 1"/>
+            <limit lower="-3.14159" upper="3.14159" effort="1" velocity="1"/></joint>"#
+        )
+    };
+    let urdf = format!(
+        r#"<robot name="r2"><link name="b"/><link name="l1"/><link name="l2"/><link name="t"/>{}{}
+        <joint name="t" type="fixed"><parent link="l2"/><child link="t"/><origin xyz="0.4 0 0"/>
+        </joint></robot>"#,
+        joint("j1", "b", "l1", 0.0),
+        joint("j2", "l1", "l2", 0.5)
+    );
+    let path = dir.join("r2.urdf");
+    std::fs::write(&path, urdf).unwrap();
+    path
+}
+
+#[test]
+fn a_pose_just_beyond_the_edge_is_not_called_out_of_reach() {
+    // 3e-7 m beyond the stretched arm: refinement meets the 1e-6 tolerance, the polish shows
+    // it is no root; the note must not claim the pose is clearly out of reach
+    let dir = tempfile::tempdir().unwrap();
+    let robot = planar_2r(dir.path());
+    let out = modik(&[
+        "solve",
+        robot.to_str().unwrap(),
+        "--xyz",
+        "0.9000003,0,0",
+        "--format",
+        "json",
+    ]);
+    let p = &json_of(&out)["poses"][0];
+    assert_eq!(p["solutions"].as_array().unwrap().len(), 0);
+    let note = p["note"].as_str().unwrap();
+    assert!(
+        note.contains("near-misses") && note.contains("not clearly out of reach"),
+        "{note}"
+    );
+    assert!(!note.contains("looks out of reach"), "{note}");
+    // well beyond: out of reach, with the evidence
+    let out = modik(&[
+        "solve",
+        robot.to_str().unwrap(),
+        "--xyz",
+        "0.95,0,0",
+        "--format",
+        "json",
+    ]);
+    let note = json_of(&out)["poses"][0]["note"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        note.contains("looks out of reach") && note.contains("links add up to 0.900 m"),
+        "{note}"
+    );
+}
+
 #[test]
 fn thread_count_does_not_change_the_results() {
     let dir = tempfile::tempdir().unwrap();

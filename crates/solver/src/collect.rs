@@ -544,6 +544,7 @@ impl<'a, 'o> Collector<'a, 'o> {
         self.local.sort_by(|a, b| score(a).total_cmp(&score(b)));
         self.local.truncate(MAX_LOCAL_OPTIMA);
         self.stats.niches_nm = self.solutions.len();
+        self.stats.near_misses = self.near_misses;
         if self.correction.1 > 0 {
             self.stats.joint_correction = Some(self.correction.0 / self.correction.1 as Real);
         }

@@ -64,6 +64,9 @@ pub struct RunStats {
     pub refinements: usize,
     /// Converged refinements dropped because no representative lies within the limits.
     pub out_of_limits: usize,
+    /// Refined points that met the tolerances but stalled above rounding level when
+    /// polished, and were no root (near-misses in the valley of a near-singular pose).
+    pub near_misses: usize,
     /// Wall time of the solve (s).
     pub seconds: Real,
 }

@@ -150,6 +150,15 @@ fn reach_note(chain: &Chain, spec: &TargetSpec, set: &SolutionSet) -> Option<Str
     if !set.solutions.is_empty() {
         return None;
     }
+    if set.stats.near_misses > 0 {
+        // near-misses pass the tolerances before the polish: the pose is at a singular
+        // one or at the workspace's edge, not clearly beyond it
+        return Some(
+            "no solution found: the pose is at or next to a singular pose or the edge of the \
+             workspace (see the near-misses), not clearly out of reach"
+                .into(),
+        );
+    }
     let mut note = "no solution found: the pose looks out of reach".to_string();
     let distance = spec.target.position().norm();
     let reach = chain.lambda_kc();
