@@ -289,15 +289,18 @@ fn a_pose_just_beyond_the_edge_is_not_called_out_of_reach() {
     // it is no root; the note must not claim the pose is clearly out of reach
     let dir = tempfile::tempdir().unwrap();
     let robot = planar_2r(dir.path());
-    let out = modik(&[
-        "solve",
-        robot.to_str().unwrap(),
-        "--xyz",
-        "0.9000003,0,0",
-        "--format",
-        "json",
-    ]);
-    let p = &json_of(&out)["poses"][0];
+    let pose = |xyz: &str| {
+        let out = modik(&[
+            "solve",
+            robot.to_str().unwrap(),
+            "--xyz",
+            xyz,
+            "--format",
+            "json",
+        ]);
+        json_of(&out)["poses"][0].clone()
+    };
+    let p = pose("0.9000003,0,0");
     assert_eq!(p["solutions"].as_array().unwrap().len(), 0);
     let note = p["note"].as_str().unwrap();
     assert!(
@@ -306,18 +309,7 @@ fn a_pose_just_beyond_the_edge_is_not_called_out_of_reach() {
     );
     assert!(!note.contains("looks out of reach"), "{note}");
     // well beyond: out of reach, with the evidence
-    let out = modik(&[
-        "solve",
-        robot.to_str().unwrap(),
-        "--xyz",
-        "0.95,0,0",
-        "--format",
-        "json",
-    ]);
-    let note = json_of(&out)["poses"][0]["note"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let note = pose("0.95,0,0")["note"].as_str().unwrap().to_string();
     assert!(
         note.contains("looks out of reach") && note.contains("links add up to 0.900 m"),
         "{note}"

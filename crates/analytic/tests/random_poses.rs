@@ -330,42 +330,29 @@ fn stanford_arm_mirrored() {
 
 #[test]
 fn prismatic_outside_the_family_does_not_decompose() {
+    // why a chain does not decompose
+    let refusal = |joints: &[(&str, &str, &str, &str)]| {
+        let chain = Chain::from_urdf_str(&urdf(joints, "0.1 0 0"), None, None).unwrap();
+        Analytic::new(&chain, &[]).unwrap_err().to_string()
+    };
     // the boom at joint 2: no family
-    let chain = Chain::from_urdf_str(
-        &urdf(
-            &[
-                ("revolute", "0 0 0.3", "0 0 1", R),
-                ("prismatic", "0 0 0", "1 0 0", "0.2 0.9"),
-                ("revolute", "0 0 0", "0 1 0", R),
-                ("revolute", "0.3 0 0", "1 0 0", R),
-                ("revolute", "0 0 0", "0 1 0", R),
-                ("revolute", "0 0 0", "1 0 0", R),
-            ],
-            "0.1 0 0",
-        ),
-        None,
-        None,
-    )
-    .unwrap();
-    let e = Analytic::new(&chain, &[]).unwrap_err().to_string();
+    let e = refusal(&[
+        ("revolute", "0 0 0.3", "0 0 1", R),
+        ("prismatic", "0 0 0", "1 0 0", "0.2 0.9"),
+        ("revolute", "0 0 0", "0 1 0", R),
+        ("revolute", "0.3 0 0", "1 0 0", R),
+        ("revolute", "0 0 0", "0 1 0", R),
+        ("revolute", "0 0 0", "1 0 0", R),
+    ]);
     assert!(e.contains("free joint 2 of 6 is prismatic"), "{e}");
     // the Stanford arm with the wrist centre off joint 6's axis
-    let chain = Chain::from_urdf_str(
-        &urdf(
-            &[
-                ("revolute", "0 0 0.3", "0 0 1", R),
-                ("revolute", "0 0 0", "0 1 0", R),
-                ("prismatic", "0 0.1 0", "1 0 0", "0.2 0.9"),
-                ("revolute", "0 0 0", "1 0 0", R),
-                ("revolute", "0 0 0", "0 1 0", R),
-                ("revolute", "0 0 0.05", "1 0 0", R),
-            ],
-            "0.1 0 0",
-        ),
-        None,
-        None,
-    )
-    .unwrap();
-    let e = Analytic::new(&chain, &[]).unwrap_err().to_string();
+    let e = refusal(&[
+        ("revolute", "0 0 0.3", "0 0 1", R),
+        ("revolute", "0 0 0", "0 1 0", R),
+        ("prismatic", "0 0.1 0", "1 0 0", "0.2 0.9"),
+        ("revolute", "0 0 0", "1 0 0", R),
+        ("revolute", "0 0 0", "0 1 0", R),
+        ("revolute", "0 0 0.05", "1 0 0", R),
+    ]);
     assert!(e.contains("axes 4–6 do not meet in a point"), "{e}");
 }

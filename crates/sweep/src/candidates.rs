@@ -307,26 +307,28 @@ pub(crate) fn urdf_text_of(source: &CandidateSource, kcs: &[u64]) -> Result<Vec<
     Ok(out)
 }
 
+/// The shipped catalog and inventory (`modules/`) at `--max-dof max_dof --limit limit`, for
+/// the crate's unit tests.
+#[cfg(test)]
+pub(crate) fn shipped(max_dof: usize, limit: u64) -> CandidateSource {
+    use modik_catalog::{Catalog, Inventory, Rules};
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../modules");
+    CandidateSource::Catalog {
+        catalog: Catalog::from_file(format!("{dir}/wmrr.ron")).unwrap(),
+        catalog_dir: dir.into(),
+        inventory: Inventory::from_file(format!("{dir}/wmrr_inventory.ron")).unwrap(),
+        rules: Rules {
+            max_dof: Some(max_dof),
+            ..Rules::default()
+        },
+        limit: Some(limit),
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use modik_catalog::{Catalog, Inventory, Rules};
-
     use super::*;
     use crate::key::ChainKey;
-
-    fn shipped(max_dof: usize, limit: u64) -> CandidateSource {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../modules");
-        CandidateSource::Catalog {
-            catalog: Catalog::from_file(format!("{dir}/wmrr.ron")).unwrap(),
-            catalog_dir: dir.into(),
-            inventory: Inventory::from_file(format!("{dir}/wmrr_inventory.ron")).unwrap(),
-            rules: Rules {
-                max_dof: Some(max_dof),
-                ..Rules::default()
-            },
-            limit: Some(limit),
-        }
-    }
 
     /// What a catalog KC was built from before the direct model: its URDF text, parsed.
     #[test]

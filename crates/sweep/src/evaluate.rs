@@ -440,28 +440,16 @@ fn sigma_min_of(s: &modik_solver::Solution) -> Option<Real> {
 
 #[cfg(test)]
 mod tests {
-    use modik_catalog::{Catalog, Inventory, Rules};
     use modik_kinematics::nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
     use super::*;
-    use crate::CandidateSource;
-    use crate::candidates::{Stream, build};
+    use crate::candidates::{Stream, build, shipped};
 
     /// Catalog KCs of the shipped inventory: the first `n` (6 DOF) and the first `n` of 3.
     fn kcs(n: usize) -> Vec<Chain> {
-        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../modules");
         let mut out = Vec::new();
         for max_dof in [6, 3] {
-            let source = CandidateSource::Catalog {
-                catalog: Catalog::from_file(format!("{dir}/wmrr.ron")).unwrap(),
-                catalog_dir: dir.into(),
-                inventory: Inventory::from_file(format!("{dir}/wmrr_inventory.ron")).unwrap(),
-                rules: Rules {
-                    max_dof: Some(max_dof),
-                    ..Rules::default()
-                },
-                limit: Some(n as u64),
-            };
+            let source = shipped(max_dof, n as u64);
             for (kc, item) in Stream::new(&source).unwrap() {
                 out.push(build(&source, kc, &item).unwrap().chain);
             }
