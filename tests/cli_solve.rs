@@ -323,6 +323,10 @@ fn thread_count_does_not_change_the_results() {
     let poses: Vec<Value> = all["poses"].as_array().unwrap()[..6].to_vec();
     let file = targets_file(dir.path(), &poses);
     let robot = root().join("tests/data/cases/gen6r/robot.urdf");
+    // the numeric search, which takes the seed (fast mode would solve the general 6R in
+    // closed form)
+    let params = dir.path().join("numeric.ron");
+    std::fs::write(&params, "(fast: (analytic: false))").unwrap();
     let run = |threads: &str| {
         json_of(&modik(&[
             "solve",
@@ -333,6 +337,8 @@ fn thread_count_does_not_change_the_results() {
             all["tip_link"].as_str().unwrap(),
             "--targets",
             file.to_str().unwrap(),
+            "--params",
+            params.to_str().unwrap(),
             "--seed",
             "11",
             "--threads",

@@ -66,6 +66,9 @@ pub enum Family {
     /// 4R, axes 2–4 parallel (or 1–3, reversed), axis 1 not: full-pose targets on the
     /// 4-D reachable set (the waist angle, the pivot sum, then a planar 2-link).
     FourDofParallel,
+    /// Any other 6R: the Raghavan–Roth elimination to a 24×24 eigenvalue problem in
+    /// `tan(q3/2)` (or `tan(q4/2)`, reversed), up to 16 solutions.
+    General6R,
 }
 
 impl Family {
@@ -88,6 +91,7 @@ impl Family {
                 intersecting: false,
             } => "3-parallel",
             Family::FourDofParallel => "4r-1+3-parallel",
+            Family::General6R => "general-6r",
         }
     }
 
@@ -112,6 +116,11 @@ impl Family {
                 intersecting: false,
             } => "SP6 (joints 1, 5); SP1 (joint 6); SP1 (sum of 2–4); SP3, SP1 (planar)",
             Family::FourDofParallel => "SP1 (joint 1); SP1 (sum of 2–4); SP3, SP1 (planar)",
+            Family::General6R => {
+                "Raghavan–Roth elimination: 12×12 quadratic matrix polynomial in tan(q3/2), \
+                 24×24 eigenvalues (joint 3); null vector (joints 4, 5); least squares \
+                 (joints 1, 2); SP1 (joint 6)"
+            }
         }
     }
 }
@@ -134,6 +143,8 @@ pub(crate) enum Anchor {
     /// The parallel direction and a point on axes 5 and 6 (their meeting point, or a point
     /// on axis 6).
     Parallel { n: Vector3<Real>, x: Vector3<Real> },
+    /// Nothing: the general 6R needs only the screws.
+    None,
 }
 
 /// The result of classification: family, solving direction and anchors.
@@ -310,8 +321,16 @@ pub(crate) fn classify(s: &[Screw], tol: &Tolerance) -> Option<Plan> {
             if let Some(x) = backward {
                 return Some(plan(x, true));
             }
+            let general = |reversed| Plan {
+                family: Family::General6R,
+                reversed,
+                anchor: Anchor::None,
+                travel: UNBOUNDED,
+            };
             fwd3.map(|x| parallel_plan(x, false))
                 .or_else(|| bwd3.map(|x| parallel_plan(x, true)))
+                .or_else(|| crate::family::general_6r_fits(s).then(|| general(false)))
+                .or_else(|| crate::family::general_6r_fits(&rev).then(|| general(true)))
         }
         4 => {
             let fits = |s: &[Screw]| {
@@ -412,8 +431,9 @@ pub(crate) fn explain(s: &[Screw], tol: &Tolerance) -> String {
             };
             format!(
                 "no closed-form family fits: it needs three consecutive axes meeting in a \
-                 point at the tip or the base (a spherical wrist) or axes 2–4 or 3–5 parallel; \
-                 here {have}"
+                 point at the tip or the base (a spherical wrist) or axes 2–4 or 3–5 parallel, \
+                 or else an axis geometry on which the general-6R elimination is regular (the \
+                 products of joints 1 and 2, or of 5 and 6, independent); here {have}"
             )
         }
         4 => "no closed-form family fits: a 4R needs axes 2–4 (or 1–3) parallel and the \

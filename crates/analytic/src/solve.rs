@@ -67,6 +67,11 @@ pub struct AnalyticSet {
     /// Candidates the polish could not bring within the tolerances (least-squares answers
     /// of unreachable sub-steps).
     pub rejected: usize,
+    /// The family's elimination cannot vouch that `solutions` is every solution at this
+    /// pose (the general 6R near an exceptional pose: a certain root the polish rejected, an
+    /// odd count where regular roots come in pairs, an ill-conditioned eigenproblem).
+    /// Fast mode then solves the pose numerically.
+    pub incomplete: bool,
 }
 
 /// A chain (with locks) classified into a closed-form [`Family`], ready to answer poses.
@@ -229,6 +234,7 @@ impl<'a> Analytic<'a> {
             // 8 for the 6R families, more only on a continuum
             raw: Vec::with_capacity(8),
             degeneracy: None,
+            incomplete: false,
         };
         family::solve(&self.plan, &self.screws, &g, &mut cands);
         let m = self.free.len();
@@ -237,6 +243,7 @@ impl<'a> Analytic<'a> {
             candidates: cands.raw.len(),
             continuum: cands.degeneracy.map(|d| self.note(d)),
             rejected: 0,
+            incomplete: cands.incomplete,
         };
         let mut polish = Polish::new();
         for raw in &cands.raw {
@@ -251,11 +258,13 @@ impl<'a> Analytic<'a> {
             }
             if q.iter().any(|v| !v.is_finite()) {
                 out.rejected += 1;
+                out.incomplete |= raw.sure;
                 continue;
             }
             let (error, steps) = polish.run(self.chain, &self.free, target, &mut q);
             if error.position > opts.position_tol || error.orientation > opts.orientation_tol {
                 out.rejected += 1;
+                out.incomplete |= raw.sure;
                 continue;
             }
             let sol = AnalyticSolution {
@@ -265,6 +274,11 @@ impl<'a> Analytic<'a> {
                 polish_steps: steps,
             };
             self.insert_distinct(&mut out.solutions, sol, opts.same_angle);
+        }
+        // a full-turn 6R's map onto poses has even mod-2 degree: regular roots come in
+        // pairs, so an odd count means a missed or a double root
+        if self.plan.family == Family::General6R && out.solutions.len() % 2 == 1 {
+            out.incomplete = true;
         }
         Ok(out)
     }

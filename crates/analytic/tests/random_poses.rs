@@ -130,11 +130,28 @@ fn shipped_assemblies() {
     );
 }
 
+/// No axis relations: the general-6R elimination. Of 2 000 random poses every generating
+/// vector is found; the elimination may call a rare pose incomplete (fast mode then solves
+/// it numerically), and the test bounds how rare.
 #[test]
-fn general_6r_does_not_decompose() {
+fn general_6r() {
     let chain = load("tests/data/cases/gen6r/robot.urdf");
-    let e = Analytic::new(&chain, &[]).unwrap_err();
-    assert!(e.to_string().contains("does not decompose"), "{e}");
+    let counts = round_trip(&chain, &[], "general-6r", 2000, 6);
+    // up to 16 solutions, in pairs
+    assert!(counts.keys().all(|&k| k <= 16), "{counts:?}");
+    let a = Analytic::new(&chain, &[]).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let incomplete = (0..2000)
+        .filter(|_| {
+            let q: Vec<f64> = (0..6)
+                .map(|_| rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
+                .collect();
+            let target = chain.fk(&q).unwrap();
+            a.solve(&target, &Options::default()).unwrap().incomplete
+        })
+        .count();
+    eprintln!("general 6R: {incomplete} of 2000 random poses incomplete");
+    assert!(incomplete <= 4, "{incomplete} of 2000 poses incomplete");
 }
 
 #[test]

@@ -8,7 +8,7 @@
 //! valgrind --tool=callgrind --toggle-collect='modik_solver::solve::solve_with*' \
 //!     target/release/examples/analytic_cases puma560 1
 //! ```
-//! (subjects comma-separated: `puma560`, `ur5`, `arm4`, `iiwa14`, `puma_like`, `spatial4`;
+//! (subjects comma-separated: `puma560`, `ur5`, `arm4`, `gen6r`, `iiwa14`, `puma_like`, `spatial4`;
 //! then the rounds over the poses). Every solution is FK-checked here again and its σ_min
 //! compared with the SVD's.
 
@@ -32,7 +32,7 @@ struct Subject {
 fn load(name: &str) -> Result<Subject, Box<dyn std::error::Error>> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let (file, lock) = match name {
-        "puma560" | "ur5" | "arm4" => {
+        "puma560" | "ur5" | "arm4" | "gen6r" => {
             let (cases, chain) = CaseSet::load(&root.join("tests/data/cases").join(name))?;
             let poses: Vec<_> = cases.poses.iter().filter(|p| p.reachable).collect();
             return Ok(Subject {

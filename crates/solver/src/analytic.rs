@@ -81,10 +81,11 @@ pub(crate) fn run(
 }
 
 impl Answer {
-    /// Whether the answer is one fast mode keeps: solutions, and no continuum (singular
-    /// families are traced and sampled by the numeric path, issue 9).
+    /// Whether the answer is one fast mode keeps: solutions, no continuum (singular
+    /// families are traced and sampled by the numeric path, issue 9), and an elimination
+    /// that vouches for having found them all.
     pub(crate) fn is_regular(&self) -> bool {
-        !self.set.solutions.is_empty() && self.continuum.is_none()
+        !self.set.solutions.is_empty() && self.continuum.is_none() && !self.set.incomplete
     }
 
     /// Puts the solutions into the collector like refinement results.
@@ -110,6 +111,13 @@ impl Answer {
         out.stats.fk_evaluations += self.set.rejected as u64;
         let continuum = self.continuum.is_some();
         out.notes.extend(self.continuum);
+        if self.set.incomplete {
+            out.notes.push(format!(
+                "{}: the elimination lost accuracy at this pose (a near-singular or exceptional \
+                 pose), so the set may be incomplete; fast mode solves such poses numerically",
+                self.method
+            ));
+        }
         Outcome {
             method: self.method,
             continuum,

@@ -45,6 +45,7 @@ fn ground_truth_recall_is_one() {
         ("puma560", "analytic:spherical-wrist+2-parallel"),
         ("ur5", "analytic:3-parallel+2-intersecting"),
         ("arm4", "analytic:4r-1+3-parallel"),
+        ("gen6r", "analytic:general-6r"),
     ] {
         let (cases, chain) = common::load(robot);
         let (mut hit, mut total, mut extra) = (0, 0, 0);
@@ -170,6 +171,7 @@ fn analytic_and_numeric_sets_agree_on_random_poses() {
         ("puma560".into(), common::load("puma560").1, vec![], 600),
         ("ur5".into(), common::load("ur5").1, vec![], 600),
         ("arm4".into(), common::load("arm4").1, vec![], 300),
+        ("gen6r".into(), common::load("gen6r").1, vec![], 600),
         ("iiwa14 (joint 3 locked)".into(), iiwa, vec![(2, 0.4)], 400),
         (
             "puma_like".into(),
@@ -243,11 +245,17 @@ fn fast_mode_takes_the_analytic_path_when_it_can() {
     let p = problem(&gen6r, &[0.3, -0.5, 0.4, 1.0, 0.6, -0.2], &[]);
     assert_eq!(
         solve(&p, &SolveOptions::default()).unwrap().method,
+        "analytic:general-6r"
+    );
+    // with a joint locked the general 6R has 5 free joints: no family, the numeric path
+    let p = problem(&gen6r, &[0.3, -0.5, 0.4, 1.0, 0.6, -0.2], &[(2, 0.4)]);
+    assert_eq!(
+        solve(&p, &SolveOptions::default()).unwrap().method,
         "numeric"
     );
     match solve(&p, &analytic()) {
         Err(Error::NotDecomposable { reason }) => {
-            assert!(reason.contains("general 6R"), "{reason}")
+            assert!(reason.contains("this problem has 5"), "{reason}")
         }
         other => panic!("expected NotDecomposable, got {other:?}"),
     }

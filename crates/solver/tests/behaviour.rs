@@ -166,12 +166,14 @@ fn same_seed_same_result_and_thread_count_does_not_matter() {
     let (cases, chain) = common::load("gen6r");
     let pose = cases.poses.iter().find(|p| p.reachable).unwrap();
     let problem = Problem::new(&chain, pose.target()).unwrap();
-    for mode in [Mode::Fast, Mode::Paper] {
-        let opts = SolveOptions {
+    // fast mode with the analytic path off: the numeric search that takes the seed
+    for (mode, analytic) in [(Mode::Fast, false), (Mode::Fast, true), (Mode::Paper, true)] {
+        let mut opts = SolveOptions {
             mode,
             seed: 42,
             ..SolveOptions::default()
         };
+        opts.fast.analytic = analytic;
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)

@@ -7,17 +7,13 @@ use modik_solver::{Mode, Problem, SolveOptions, solve};
 
 /// Solves every reachable pose of `robot`; checks FK of each solution and returns
 /// (matched, total, extra) where extra counts solutions not in the ground truth.
-fn run(robot: &str, mode: Mode, max_poses: usize) -> (usize, usize, usize) {
+fn run(robot: &str, opts: &SolveOptions, max_poses: usize) -> (usize, usize, usize) {
     let (cases, chain) = common::load(robot);
-    let opts = SolveOptions {
-        mode,
-        ..SolveOptions::default()
-    };
     let (mut hit, mut total, mut extra) = (0, 0, 0);
     for pose in cases.poses.iter().filter(|p| p.reachable).take(max_poses) {
         let target = pose.target();
         let problem = Problem::new(&chain, target).unwrap();
-        let set = solve(&problem, &opts).unwrap();
+        let set = solve(&problem, opts).unwrap();
         for s in &set.solutions {
             let e = modik_kinematics::pose_error(&target, &chain.fk(&s.q).unwrap());
             assert!(
@@ -49,7 +45,16 @@ fn run(robot: &str, mode: Mode, max_poses: usize) -> (usize, usize, usize) {
 }
 
 fn check_recall(robot: &str, mode: Mode, max_poses: usize, min_recall: f64) {
-    let (hit, total, extra) = run(robot, mode, max_poses);
+    let opts = SolveOptions {
+        mode,
+        ..SolveOptions::default()
+    };
+    check_recall_with(robot, &opts, max_poses, min_recall);
+}
+
+fn check_recall_with(robot: &str, opts: &SolveOptions, max_poses: usize, min_recall: f64) {
+    let mode = opts.mode;
+    let (hit, total, extra) = run(robot, opts, max_poses);
     let recall = hit as f64 / total as f64;
     eprintln!("{robot} {mode:?}: recall {hit}/{total} = {recall:.4}, extra {extra}");
     assert!(
@@ -72,6 +77,15 @@ fn fast_mode_ur5_recall() {
 #[test]
 fn fast_mode_gen6r_recall() {
     check_recall("gen6r", Mode::Fast, 30, 0.99);
+}
+
+/// The numeric path fast mode falls back on (chains without a closed form, poses the
+/// general-6R elimination calls incomplete), on the general 6R.
+#[test]
+fn numeric_fast_mode_gen6r_recall() {
+    let mut opts = SolveOptions::default();
+    opts.fast.analytic = false;
+    check_recall_with("gen6r", &opts, 30, 0.99);
 }
 
 #[test]
@@ -111,6 +125,7 @@ fn an_odd_solution_count_on_a_full_turn_6r_keeps_the_search_going() {
     // even (patience 32 applies until the first root is found)
     let (cases, chain) = common::load("gen6r");
     let mut opts = SolveOptions::default();
+    opts.fast.analytic = false;
     opts.fast.patience = 32;
     opts.fast.even_patience = 1;
     opts.fast.min_starts = 1;

@@ -5,6 +5,7 @@
 //! family works on `g` and the screws alone.
 
 mod four_dof;
+mod general_6r;
 mod spherical_wrist;
 mod three_parallel;
 
@@ -25,6 +26,9 @@ pub(crate) struct Raw {
     pub(crate) q: [Real; 6],
     /// Some subproblem on the way answered in the least-squares sense.
     pub(crate) least_squares: bool,
+    /// A certain root of an elimination (not a near-real guess): if the polish rejects it,
+    /// the answer is incomplete.
+    pub(crate) sure: bool,
 }
 
 /// Why the solution set is a continuum, in solve-order joint indices.
@@ -41,11 +45,26 @@ pub(crate) enum Degeneracy {
 pub(crate) struct Candidates {
     pub(crate) raw: Vec<Raw>,
     pub(crate) degeneracy: Option<Degeneracy>,
+    /// The elimination could not vouch for finding every solution at this pose (see
+    /// [`general_6r`]).
+    pub(crate) incomplete: bool,
 }
 
 impl Candidates {
     pub(crate) fn push(&mut self, q: [Real; 6], least_squares: bool) {
-        self.raw.push(Raw { q, least_squares });
+        self.raw.push(Raw {
+            q,
+            least_squares,
+            sure: false,
+        });
+    }
+
+    pub(crate) fn push_sure(&mut self, q: [Real; 6]) {
+        self.raw.push(Raw {
+            q,
+            least_squares: false,
+            sure: true,
+        });
     }
 
     pub(crate) fn mark(&mut self, d: Degeneracy) {
@@ -104,9 +123,15 @@ pub(crate) fn solve(plan: &Plan, screws: &[Screw], g: &Rigid, out: &mut Candidat
         (Family::FourDofParallel, Anchor::Parallel { n, .. }) => {
             four_dof::solve(screws, g, &n, out);
         }
+        (Family::General6R, Anchor::None) => general_6r::solve(screws, g, out),
         // classify pairs each family with its anchor
         _ => debug_assert!(false, "family {:?} without its anchor", plan.family),
     }
+}
+
+/// Whether the general-6R elimination is regular for the axes `s` (solve order).
+pub(crate) fn general_6r_fits(s: &[Screw]) -> bool {
+    general_6r::fits(s)
 }
 
 /// A unit vector perpendicular to `k`.
