@@ -25,6 +25,9 @@
 //! [incomplete](super::Candidates::incomplete), and fast mode solves such a pose
 //! numerically.
 
+// the coefficient loops index several small tables by the same (j, k) the formulas use
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use super::{Candidates, perpendicular};
