@@ -16,7 +16,7 @@ use modik_kinematics::Chain;
 const GENERIC_LOCK: f64 = 0.5;
 
 /// For a 7-DOF chain, the family with each joint locked at a generic value.
-fn one_lock_families(chain: &Chain) -> Vec<(String, Option<&'static str>)> {
+fn one_lock_families(chain: &Chain) -> Vec<(String, Option<String>)> {
     if chain.dof() != 7 {
         return Vec::new();
     }
@@ -26,7 +26,7 @@ fn one_lock_families(chain: &Chain) -> Vec<(String, Option<&'static str>)> {
         .enumerate()
         .map(|(i, j)| {
             let v = GENERIC_LOCK.clamp(j.lower, j.upper);
-            let family = Analytic::try_new(chain, &[(i, v)]).map(|a| a.family().name());
+            let family = Analytic::try_new(chain, &[(i, v)]).map(|a| a.name());
             (j.name.clone(), family)
         })
         .collect()
@@ -52,7 +52,7 @@ fn info_json(chain: &Chain) -> serde_json::Value {
         })
         .collect();
     let analytic = match Analytic::new(chain, &[]) {
-        Ok(a) => json!({"family": a.family().name(), "reversed": a.reversed(),
+        Ok(a) => json!({"family": a.name(), "reversed": a.reversed(),
                         "description": a.describe()}),
         Err(e) => json!({"family": null, "reason": e.to_string()}),
     };
@@ -155,7 +155,7 @@ fn info_text(chain: &Chain, path: &std::path::Path) -> String {
     if !locked.is_empty() {
         let list: Vec<String> = locked
             .iter()
-            .map(|(joint, family)| format!("{joint}: {}", family.unwrap_or("none")))
+            .map(|(joint, family)| format!("{joint}: {}", family.as_deref().unwrap_or("none")))
             .collect();
         let _ = writeln!(
             s,

@@ -329,8 +329,8 @@ pub(crate) fn classify(s: &[Screw], tol: &Tolerance) -> Option<Plan> {
             };
             fwd3.map(|x| parallel_plan(x, false))
                 .or_else(|| bwd3.map(|x| parallel_plan(x, true)))
-                .or_else(|| crate::family::general_6r_fits(s).then(|| general(false)))
-                .or_else(|| crate::family::general_6r_fits(&rev).then(|| general(true)))
+                .or_else(|| crate::family::general_6r::fits(s).then(|| general(false)))
+                .or_else(|| crate::family::general_6r::fits(&rev).then(|| general(true)))
         }
         4 => {
             let fits = |s: &[Screw]| {
@@ -357,6 +357,131 @@ pub(crate) fn classify(s: &[Screw], tol: &Tolerance) -> Option<Plan> {
         }
         _ => None,
     }
+}
+
+/// A 4R or 5R completed to a 6R by virtual revolute joints: the 6 screws in chain order
+/// and, per position, the index of the chain's free joint there (`None`: virtual).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Completion {
+    pub(crate) screws: Vec<Screw>,
+    pub(crate) layout: Vec<Option<usize>>,
+}
+
+/// The ways to complete a 5R (one virtual joint) or a 4R (two) to a 6R, most structured
+/// first; empty for other chains.
+///
+/// A 6R solution with the virtual angles at 0 is a solution of the chain, and every
+/// solution of the chain is one, so the 6R's complete solution set gives the chain's —
+/// provided the 6R keeps all six degrees of freedom there. That fails when a virtual
+/// twist lies in the span of the chain's own (e.g. a virtual axis through a PUMA's wrist
+/// centre, already spanned by its three wrist axes), so a completion whose Jacobian is
+/// rank-deficient at generic configurations is left out.
+///
+/// Tip placements go first: on the common normal of the last two axes (through their
+/// meeting point when they meet, which makes a spherical wrist), then at the base on the
+/// common normal of the first two; a 4R gets two perpendicular axes through a point of its
+/// last (or first) axis, a spherical wrist (or shoulder).
+pub(crate) fn completions(s: &[Screw], tol: &Tolerance) -> Vec<Completion> {
+    if s.iter().any(|x| x.prismatic) || !(s.len() == 4 || s.len() == 5) {
+        return Vec::new();
+    }
+    let n = s.len();
+    let mut out = Vec::new();
+    // virtual screws inserted before chain position `at` (n: at the tip)
+    let mut add = |inserts: &[(usize, Screw)]| {
+        let mut screws = Vec::with_capacity(6);
+        let mut layout = Vec::with_capacity(6);
+        for k in 0..=n {
+            for (_, v) in inserts.iter().filter(|(at, _)| *at == k) {
+                screws.push(*v);
+                layout.push(None);
+            }
+            if k < n {
+                screws.push(s[k]);
+                layout.push(Some(k));
+            }
+        }
+        if keeps_every_degree_of_freedom(&screws) {
+            out.push(Completion { screws, layout });
+        }
+    };
+    if n == 5 {
+        add(&[(5, common_normal(&s[3], &s[4], tol))]);
+        add(&[(0, common_normal(&s[1], &s[0], tol))]);
+        // between joints k − 1 and k, on their common normal
+        for k in [4, 1, 3, 2] {
+            add(&[(k, common_normal(&s[k - 1], &s[k], tol))]);
+        }
+    } else {
+        let [a, b] = crossed_pair(&s[3]);
+        add(&[(4, a), (4, b)]);
+        let [a, b] = crossed_pair(&s[0]);
+        add(&[(0, b), (0, a)]);
+        add(&[
+            (0, common_normal(&s[1], &s[0], tol)),
+            (4, common_normal(&s[2], &s[3], tol)),
+        ]);
+    }
+    out
+}
+
+fn revolute(axis: Vector3<Real>, point: Vector3<Real>) -> Screw {
+    Screw {
+        axis,
+        point,
+        prismatic: false,
+    }
+}
+
+/// The common normal of two axes as a revolute axis, through its foot on `b` (any
+/// perpendicular of `b` through a point of it when they are parallel).
+fn common_normal(a: &Screw, b: &Screw, tol: &Tolerance) -> Screw {
+    if parallel(a, b, tol) {
+        return revolute(crate::family::perpendicular(&b.axis), b.point);
+    }
+    let n = a.axis.cross(&b.axis).normalize();
+    // closest points a.point + s·a.axis and b.point + t·b.axis
+    let d = b.point - a.point;
+    let ab = a.axis.dot(&b.axis);
+    let t = (ab * a.axis.dot(&d) - b.axis.dot(&d)) / (1.0 - ab * ab);
+    revolute(n, b.point + b.axis * t)
+}
+
+/// Two axes through a point of `a`, perpendicular to it and to each other.
+fn crossed_pair(a: &Screw) -> [Screw; 2] {
+    let u = crate::family::perpendicular(&a.axis);
+    [revolute(u, a.point), revolute(a.axis.cross(&u), a.point)]
+}
+
+/// Whether the 6 screws' Jacobian has full rank at a few generic configurations: its
+/// determinant against the product of its column norms (1 for orthogonal columns; the
+/// scale of positions taken from the chain).
+fn keeps_every_degree_of_freedom(s: &[Screw]) -> bool {
+    const GENERIC: [[Real; 6]; 3] = [
+        [0.31, -0.72, 1.13, 0.41, -1.29, 0.93],
+        [-2.05, 1.47, -0.36, 2.71, 0.58, -1.62],
+        [1.21, 2.33, -1.94, -0.67, 1.88, 0.27],
+    ];
+    let scale = s
+        .iter()
+        .map(|x| (x.point - s[0].point).norm())
+        .fold(1e-3, Real::max);
+    GENERIC.iter().all(|q| {
+        let mut g = crate::poe::Rigid {
+            r: Matrix3::identity(),
+            t: Vector3::zeros(),
+        };
+        let mut j = nalgebra::Matrix6::<Real>::zeros();
+        for (c, (x, &v)) in s.iter().zip(q).enumerate() {
+            let w = g.r * x.axis;
+            let p = (g.apply(&x.point) - s[0].point) / scale;
+            j.fixed_view_mut::<3, 1>(0, c).copy_from(&p.cross(&w));
+            j.fixed_view_mut::<3, 1>(3, c).copy_from(&w);
+            g = g.mul(&x.motion(v));
+        }
+        let norms: Real = j.column_iter().map(|c| c.norm()).product();
+        norms > 0.0 && j.determinant().abs() > 1e-6 * norms
+    })
 }
 
 /// What a 6-joint chain with one prismatic joint at 3 (or 4) lacks to be a Stanford arm.
@@ -437,10 +562,15 @@ pub(crate) fn explain(s: &[Screw], tol: &Tolerance) -> String {
             )
         }
         4 => "no closed-form family fits: a 4R needs axes 2–4 (or 1–3) parallel and the \
-              remaining axis not"
+              remaining axis not, or else the 6R it makes with two virtual joints at the tip \
+              must fit a family"
             .to_string(),
-        n => format!(
-            "the analytic families cover 6 and 4 free revolute joints; this problem has {n}"
-        ),
+        5 => "no closed-form family fits: a 5R is solved as the 6R it makes with a virtual \
+              joint at the tip, and that 6R fits no family and the general-6R elimination is \
+              degenerate on its axes"
+            .to_string(),
+        n => {
+            format!("the analytic families cover 4 to 6 free revolute joints; this problem has {n}")
+        }
     }
 }

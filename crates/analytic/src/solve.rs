@@ -15,6 +15,10 @@ use crate::poe::{self, Rigid, Screw};
 const POLISHED: Real = 1e-12;
 /// Newton steps per candidate at most (quadratic convergence needs 2–3 from 1e-6).
 const MAX_POLISH: usize = 12;
+/// A virtual joint's angle (rad) up to which a 6R candidate is polished as one of the
+/// chain's: exactly 0 at a pose the chain reaches, small for a target within the
+/// tolerances of its reachable set; the polish on the real joints decides.
+const VIRTUAL_ZERO: Real = 1e-3;
 
 /// Acceptance and identity tolerances of [`Analytic::solve`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -84,8 +88,12 @@ pub struct Analytic<'a> {
     free: Vec<usize>,
     template: Vec<Real>,
     plan: Plan,
-    /// Free screws in solving order (reversed when the plan is).
+    /// The screws in solving order (reversed when the plan is), virtual ones included.
     screws: Vec<Screw>,
+    /// Per screw in chain order, the index into `free` of its joint; `None` for the virtual
+    /// joints that complete a 4- or 5-joint chain to a 6R (a 6R solution with them at 0 is
+    /// one of the chain).
+    layout: Vec<Option<usize>>,
     home_inv: Rigid,
 }
 
@@ -141,7 +149,14 @@ impl<'a> Analytic<'a> {
                 ),
             });
         }
-        let Some(mut plan) = classify::classify(&poe.screws, tol) else {
+        let direct = classify::classify(&poe.screws, tol)
+            .map(|p| (p, poe.screws.clone(), (0..free.len()).map(Some).collect()));
+        let completed = || {
+            classify::completions(&poe.screws, tol)
+                .into_iter()
+                .find_map(|c| classify::classify(&c.screws, tol).map(|p| (p, c.screws, c.layout)))
+        };
+        let Some((mut plan, mut screws, layout)) = direct.or_else(completed) else {
             return Err(Error::NotDecomposable {
                 reason: if explain {
                     classify::explain(&poe.screws, tol)
@@ -159,7 +174,6 @@ impl<'a> Analytic<'a> {
                 (j.lower, j.upper)
             };
         }
-        let mut screws = poe.screws;
         if plan.reversed {
             screws.reverse();
         }
@@ -169,6 +183,7 @@ impl<'a> Analytic<'a> {
             template,
             plan,
             screws,
+            layout,
             home_inv: poe.home.inverse(),
         })
     }
@@ -177,6 +192,24 @@ impl<'a> Analytic<'a> {
     #[must_use]
     pub fn family(&self) -> Family {
         self.plan.family
+    }
+
+    /// Virtual joints that complete the chain to a 6R (1 for a 5R, 2 for a 4R that no
+    /// 4-joint family fits, else 0): the chain is solved as that 6R, keeping the solutions
+    /// with them at 0.
+    #[must_use]
+    pub fn virtual_joints(&self) -> usize {
+        self.layout.iter().filter(|x| x.is_none()).count()
+    }
+
+    /// The family's name, with `+N-virtual` when virtual joints complete the chain:
+    /// `"method": "analytic:<name>"`.
+    #[must_use]
+    pub fn name(&self) -> String {
+        match self.virtual_joints() {
+            0 => self.plan.family.name().to_string(),
+            n => format!("{}+{n}-virtual", self.plan.family.name()),
+        }
     }
 
     /// Whether the family's structure sits at the base, so the chain is solved reversed
@@ -195,10 +228,19 @@ impl<'a> Analytic<'a> {
     /// One line for humans: family, joints, subproblems.
     #[must_use]
     pub fn describe(&self) -> String {
-        let m = self.free.len();
-        let names: Vec<&str> = (0..m).map(|k| self.joint_name(k)).collect();
+        let names: Vec<&str> = (0..self.screws.len()).map(|k| self.joint_name(k)).collect();
+        let completed = match self.virtual_joints() {
+            0 => String::new(),
+            n => format!(
+                ", the {} free joints completed to a 6R by {n} virtual joint{} (solutions \
+                 with {} at 0)",
+                self.free.len(),
+                if n == 1 { "" } else { "s" },
+                if n == 1 { "it" } else { "them" }
+            ),
+        };
         format!(
-            "{}{} (joints in solving order: {}; {})",
+            "{}{}{completed} (joints in solving order: {}; {})",
             self.plan.family.name(),
             if self.plan.reversed {
                 ", structure at the base: solved from the tip"
@@ -210,15 +252,19 @@ impl<'a> Analytic<'a> {
         )
     }
 
-    /// Name of the joint at solve-order position `k`.
+    /// Name of the joint at solve-order position `k` (`virtual` for a virtual joint).
     fn joint_name(&self, k: usize) -> &str {
-        &self.chain.joints()[self.chain_index(k)].name
+        match self.chain_index(k) {
+            Some(i) => &self.chain.joints()[i].name,
+            None => "virtual",
+        }
     }
 
-    /// Chain index of solve-order position `k`.
-    fn chain_index(&self, k: usize) -> usize {
-        let m = self.free.len();
-        self.free[if self.plan.reversed { m - 1 - k } else { k }]
+    /// Chain index of solve-order position `k`; `None` for a virtual joint.
+    fn chain_index(&self, k: usize) -> Option<usize> {
+        let m = self.screws.len();
+        let i = if self.plan.reversed { m - 1 - k } else { k };
+        self.layout[i].map(|f| self.free[f])
     }
 
     /// Every solution of the tip pose `target`.
@@ -237,7 +283,6 @@ impl<'a> Analytic<'a> {
             incomplete: false,
         };
         family::solve(&self.plan, &self.screws, &g, &mut cands);
-        let m = self.free.len();
         let mut out = AnalyticSet {
             solutions: Vec::with_capacity(cands.raw.len()),
             candidates: cands.raw.len(),
@@ -246,15 +291,23 @@ impl<'a> Analytic<'a> {
             incomplete: cands.incomplete,
         };
         let mut polish = Polish::new();
-        for raw in &cands.raw {
+        'candidates: for raw in &cands.raw {
             let mut q = self.template.clone();
-            for k in 0..m {
+            for k in 0..self.screws.len() {
                 // reversed: joint k of the solve order is chain joint m−1−k, angle negated
-                q[self.chain_index(k)] = if self.plan.reversed {
+                let v = if self.plan.reversed {
                     -raw.q[k]
                 } else {
                     raw.q[k]
                 };
+                match self.chain_index(k) {
+                    Some(i) => q[i] = v,
+                    // a 6R solution with a virtual joint off 0 is none of the chain's
+                    None if crate::subproblem::roots::wrap(v).abs() > VIRTUAL_ZERO => {
+                        continue 'candidates;
+                    }
+                    None => {}
+                }
             }
             if q.iter().any(|v| !v.is_finite()) {
                 out.rejected += 1;
@@ -277,7 +330,10 @@ impl<'a> Analytic<'a> {
         }
         // a full-turn 6R's map onto poses has even mod-2 degree: regular roots come in
         // pairs, so an odd count means a missed or a double root
-        if self.plan.family == Family::General6R && out.solutions.len() % 2 == 1 {
+        if self.plan.family == Family::General6R
+            && self.virtual_joints() == 0
+            && out.solutions.len() % 2 == 1
+        {
             out.incomplete = true;
         }
         Ok(out)

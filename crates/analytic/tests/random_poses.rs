@@ -373,3 +373,37 @@ fn prismatic_outside_the_family_does_not_decompose() {
     ]);
     assert!(e.contains("axes 4–6 do not meet in a point"), "{e}");
 }
+
+/// 5R and 4R chains (a 6R with one or two joints locked) have no family of their own: the
+/// virtual joints make them 6R. Every generating vector is found at FK poses.
+#[test]
+fn five_and_four_joint_chains_through_virtual_joints() {
+    let gen6r = load("tests/data/cases/gen6r/robot.urdf");
+    let puma = load("tests/data/cases/puma560/robot.urdf");
+    let ur5 = load("tests/data/cases/ur5/robot.urdf");
+    for (name, chain) in [("gen6r", &gen6r), ("puma560", &puma), ("ur5", &ur5)] {
+        for lock in 0..6 {
+            let locks = [(lock, 0.7)];
+            let a = Analytic::new(chain, &locks).unwrap();
+            assert_eq!(
+                a.virtual_joints(),
+                1,
+                "{name} lock {lock}: {}",
+                a.describe()
+            );
+            let family = a.family().name();
+            let counts = round_trip(chain, &locks, family, 200, 30 + lock as u64);
+            eprintln!("{name} lock {lock}: {} {counts:?}", a.name());
+        }
+    }
+    for locks in [
+        [(0, 0.4), (5, -0.9)],
+        [(2, 0.4), (3, 1.2)],
+        [(4, 0.4), (5, 1.2)],
+    ] {
+        let a = Analytic::new(&gen6r, &locks).unwrap();
+        assert_eq!(a.virtual_joints(), 2, "{}", a.describe());
+        let counts = round_trip(&gen6r, &locks, a.family().name(), 200, 40);
+        eprintln!("gen6r locks {locks:?}: {} {counts:?}", a.name());
+    }
+}

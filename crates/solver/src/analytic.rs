@@ -74,7 +74,7 @@ pub(crate) fn run(
                 reason: e.to_string(),
             })?;
     Ok(Some(Answer {
-        method: ["analytic:", analytic.family().name()].concat(),
+        method: ["analytic:", &analytic.name()].concat(),
         continuum: set.continuum.take(),
         set,
     }))

@@ -172,6 +172,31 @@ fn analytic_and_numeric_sets_agree_on_random_poses() {
         ("ur5".into(), common::load("ur5").1, vec![], 600),
         ("arm4".into(), common::load("arm4").1, vec![], 300),
         ("gen6r".into(), common::load("gen6r").1, vec![], 600),
+        // 5R and 4R: completed to a 6R by virtual joints
+        (
+            "gen6r (joint 3 locked)".into(),
+            common::load("gen6r").1,
+            vec![(2, 0.4)],
+            300,
+        ),
+        (
+            "puma560 (joint 3 locked)".into(),
+            common::load("puma560").1,
+            vec![(2, 0.4)],
+            300,
+        ),
+        (
+            "ur5 (joint 1 locked)".into(),
+            common::load("ur5").1,
+            vec![(0, 0.4)],
+            300,
+        ),
+        (
+            "gen6r (joints 1, 6 locked)".into(),
+            common::load("gen6r").1,
+            vec![(0, 0.4), (5, -0.9)],
+            200,
+        ),
         ("iiwa14 (joint 3 locked)".into(), iiwa, vec![(2, 0.4)], 400),
         (
             "puma_like".into(),
@@ -247,15 +272,16 @@ fn fast_mode_takes_the_analytic_path_when_it_can() {
         solve(&p, &SolveOptions::default()).unwrap().method,
         "analytic:general-6r"
     );
-    // with a joint locked the general 6R has 5 free joints: no family, the numeric path
-    let p = problem(&gen6r, &[0.3, -0.5, 0.4, 1.0, 0.6, -0.2], &[(2, 0.4)]);
+    // 7 free joints: no family, the numeric path
+    let iiwa = load("tests/data/robots/iiwa14.urdf");
+    let p = problem(&iiwa, &[0.3, -0.5, 0.4, 1.0, 0.6, -0.2, 0.7], &[]);
     assert_eq!(
         solve(&p, &SolveOptions::default()).unwrap().method,
         "numeric"
     );
     match solve(&p, &analytic()) {
         Err(Error::NotDecomposable { reason }) => {
-            assert!(reason.contains("this problem has 5"), "{reason}")
+            assert!(reason.contains("this problem has 7"), "{reason}")
         }
         other => panic!("expected NotDecomposable, got {other:?}"),
     }

@@ -327,7 +327,7 @@ fn half_angle(pairs: impl Iterator<Item = (Real, Real)>) -> Real {
 /// Whether the elimination is regular for these axes: the 8 products of joints 1 and 2
 /// independent at a generic pose. Dependent they are for special geometries (e.g. axes 1
 /// and 2 parallel), which the reversed chain may still solve.
-pub(super) fn fits(s: &[Screw]) -> bool {
+pub(crate) fn fits(s: &[Screw]) -> bool {
     if s.len() != 6 || s.iter().any(|x| x.prismatic) {
         return false;
     }

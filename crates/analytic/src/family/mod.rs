@@ -5,7 +5,7 @@
 //! family works on `g` and the screws alone.
 
 mod four_dof;
-mod general_6r;
+pub(crate) mod general_6r;
 mod spherical_wrist;
 mod three_parallel;
 
@@ -127,11 +127,6 @@ pub(crate) fn solve(plan: &Plan, screws: &[Screw], g: &Rigid, out: &mut Candidat
         // classify pairs each family with its anchor
         _ => debug_assert!(false, "family {:?} without its anchor", plan.family),
     }
-}
-
-/// Whether the general-6R elimination is regular for the axes `s` (solve order).
-pub(crate) fn general_6r_fits(s: &[Screw]) -> bool {
-    general_6r::fits(s)
 }
 
 /// A unit vector perpendicular to `k`.
