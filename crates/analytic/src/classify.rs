@@ -391,15 +391,18 @@ pub(crate) fn completions(s: &[Screw], tol: &Tolerance) -> Vec<Completion> {
     let mut add = |inserts: &[(usize, Screw)]| {
         let mut screws = Vec::with_capacity(6);
         let mut layout = Vec::with_capacity(6);
-        for k in 0..=n {
-            for (_, v) in inserts.iter().filter(|(at, _)| *at == k) {
+        let virtual_at = |k: usize| inserts.iter().filter(move |(at, _)| *at == k);
+        for (k, x) in s.iter().enumerate() {
+            for (_, v) in virtual_at(k) {
                 screws.push(*v);
                 layout.push(None);
             }
-            if k < n {
-                screws.push(s[k]);
-                layout.push(Some(k));
-            }
+            screws.push(*x);
+            layout.push(Some(k));
+        }
+        for (_, v) in virtual_at(n) {
+            screws.push(*v);
+            layout.push(None);
         }
         if keeps_every_degree_of_freedom(&screws) {
             out.push(Completion { screws, layout });
