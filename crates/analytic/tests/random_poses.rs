@@ -407,3 +407,50 @@ fn five_and_four_joint_chains_through_virtual_joints() {
         eprintln!("gen6r locks {locks:?}: {} {counts:?}", a.name());
     }
 }
+
+/// The `n`-th `<axis xyz=…/>` of a URDF turned the other way round.
+fn flip_axis(urdf: &str, n: usize, from: &str, to: &str) -> String {
+    let mut count = 0;
+    urdf.lines()
+        .map(|line| {
+            if line.contains(from) {
+                count += 1;
+                if count == n {
+                    return line.replace(from, to);
+                }
+            }
+            line.to_string()
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// A joint of a parallel run mounted the other way round turns by −q about the run's
+/// direction: the sum of the run's angles has a sign per joint (a module kit mounts
+/// modules both ways; the last angle of the run came out with the wrong sign before).
+#[test]
+fn anti_parallel_axes_in_a_parallel_run() {
+    let ur5 = read("tests/data/cases/ur5/robot.urdf");
+    for n in [2, 3, 4] {
+        let urdf = flip_axis(&ur5, n, r#"xyz="0 1 0""#, r#"xyz="0 -1 0""#);
+        let chain = Chain::from_urdf_str(&urdf, None, None).unwrap();
+        round_trip(&chain, &[], "3-parallel+2-intersecting", 300, 50 + n as u64);
+    }
+    let arm4 = read("tests/data/cases/arm4/robot.urdf");
+    for n in [2, 3, 4] {
+        let urdf = flip_axis(&arm4, n, r#"xyz="0.0 0.0 1.0""#, r#"xyz="0.0 0.0 -1.0""#);
+        let chain = Chain::from_urdf_str(&urdf, None, None).unwrap();
+        round_trip(&chain, &[], "4r-1+3-parallel", 300, 60 + n as u64);
+    }
+}
+
+/// A KC of the shipped inventory (`modik enumerate modules/wmrr.ron --inventory
+/// modules/wmrr_inventory.ron --max-dof 6`, number 16 005): two coaxial base rotations,
+/// three parallel pivots, some mounted the other way round. With j2 locked it is a 5R,
+/// solved as a 3-parallel 6R with a virtual joint.
+#[test]
+fn wmrr_kc_with_a_locked_coaxial_joint() {
+    let chain = load("tests/data/robots/wmrr_a016005.urdf");
+    let counts = round_trip(&chain, &[(1, 0.0)], "3-parallel+2-intersecting", 300, 70);
+    assert!(counts.keys().all(|&k| k >= 2), "{counts:?}");
+}

@@ -27,7 +27,8 @@ pub(super) fn solve(s: &[Screw], g: &Rigid, n: &Vector3<Real>, out: &mut Candida
             let z = s[2].point_moved(q3, &p4);
             let (q2s, ls2) = out.angles(1, &sp1(&s[1].axis, &(z - p2), &(m4 - p2)));
             for q2 in q2s {
-                out.push([q1, q2, q3, sum - q2 - q3, 0.0, 0.0], ls1 || ls3 || ls2);
+                let q4 = super::last_of_parallel_run(s, n, sum, q2, q3);
+                out.push([q1, q2, q3, q4, 0.0, 0.0], ls1 || ls3 || ls2);
             }
         }
     }

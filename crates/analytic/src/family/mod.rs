@@ -129,6 +129,20 @@ pub(crate) fn solve(plan: &Plan, screws: &[Screw], g: &Rigid, out: &mut Candidat
     }
 }
 
+/// q4 of a parallel run 2–4 whose motions compose to `R(n, sum)`. An axis may point along
+/// `−n` (modules mounted the other way round): it turns by `−q` about `n`, so
+/// `sum = σ2·q2 + σ3·q3 + σ4·q4` with `σi = sign(axis_i · n)`.
+pub(crate) fn last_of_parallel_run(
+    s: &[Screw],
+    n: &nalgebra::Vector3<Real>,
+    sum: Real,
+    q2: Real,
+    q3: Real,
+) -> Real {
+    let sign = |i: usize| s[i].axis.dot(n).signum();
+    sign(3) * (sum - sign(1) * q2 - sign(2) * q3)
+}
+
 /// A unit vector perpendicular to `k`.
 pub(crate) fn perpendicular(k: &nalgebra::Vector3<Real>) -> nalgebra::Vector3<Real> {
     let other = if k.x.abs() < 0.6 {

@@ -70,7 +70,7 @@ pub(super) fn solve(
                 let z = s[2].point_moved(q3, &p4);
                 let (q2s, ls2) = out.angles(1, &sp1(&s[1].axis, &(z - p2), &(m4 - p2)));
                 for q2 in q2s {
-                    let q4 = sum - q2 - q3;
+                    let q4 = super::last_of_parallel_run(s, n, sum, q2, q3);
                     out.push([q1, q2, q3, q4, q5, q6], ls15 || ls6 || ls3 || ls2);
                 }
             }
