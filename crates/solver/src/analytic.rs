@@ -88,6 +88,12 @@ impl Answer {
         !self.set.solutions.is_empty() && self.continuum.is_none() && !self.set.incomplete
     }
 
+    /// Whether the closed form vouches that the pose has no solution at all (no candidate
+    /// survived, no continuum, nothing incomplete).
+    pub(crate) fn is_surely_empty(&self) -> bool {
+        self.set.solutions.is_empty() && self.continuum.is_none() && !self.set.incomplete
+    }
+
     /// Puts the solutions into the collector like refinement results.
     pub(crate) fn collect(self, problem: &Problem<'_>, out: &mut Collector<'_, '_>) -> Outcome {
         out.closed_form(self.set.solutions.len());

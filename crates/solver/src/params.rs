@@ -332,6 +332,11 @@ pub struct FastParams {
     /// Take the closed-form path when the chain decomposes (modik-analytic); `false` runs
     /// the numeric completion on every chain, e.g. to compare the two (default: true).
     pub analytic: bool,
+    /// When the closed form finds no solution (a target out of reach), run the numeric
+    /// search anyway to report the closest local optima and near-misses (default: true).
+    /// The sweep, which counts solutions only, turns it off: an empty closed-form answer
+    /// that is complete (no continuum, not `incomplete`) is then the answer.
+    pub local_optima: bool,
 }
 
 impl FastParams {
@@ -387,6 +392,7 @@ impl Default for FastParams {
             max_starts: 600,
             max_fk_evaluations: None,
             analytic: true,
+            local_optima: true,
         }
     }
 }

@@ -88,7 +88,10 @@ fn solve_regular<O: Observe>(
             };
             // no closed-form solution (out of reach) or a continuum: the numeric search
             // reports the closest local optima or traces the singular family
-            match answer.filter(|a| a.is_regular()) {
+            let keep = |a: &crate::analytic::Answer| {
+                a.is_regular() || (!opts.fast.local_optima && a.is_surely_empty())
+            };
+            match answer.filter(keep) {
                 Some(a) => analytic = Some(a.collect(problem, &mut out)),
                 None => run_fast(problem, ga_params, opts, &mut out),
             }

@@ -335,3 +335,35 @@ fn same_result_for_any_thread_count() {
     };
     assert_eq!(run(1), run(2));
 }
+
+/// Out of reach, fast mode runs the numeric search for the closest local optima unless
+/// `fast.local_optima` is off (the sweep): then the closed form's empty answer stands.
+#[test]
+fn out_of_reach_without_local_optima_is_the_closed_form_answer() {
+    for robot in ["puma560", "gen6r"] {
+        let (_, chain) = common::load(robot);
+        let mut far = chain.fk(&[0.3, -0.5, 0.4, 1.0, 0.6, -0.2]).unwrap();
+        far.translation.vector *= 4.0;
+        let p = Problem::new(&chain, far).unwrap();
+        let full = solve(&p, &SolveOptions::default()).unwrap();
+        assert!(full.solutions.is_empty(), "{robot}");
+        assert_eq!(full.method, "numeric", "{robot}");
+        assert!(!full.local_optima.is_empty(), "{robot}");
+        let mut opts = SolveOptions::default();
+        opts.fast.local_optima = false;
+        let quick = solve(&p, &opts).unwrap();
+        assert!(
+            quick.solutions.is_empty() && quick.local_optima.is_empty(),
+            "{robot}"
+        );
+        assert!(
+            quick.method.starts_with("analytic:"),
+            "{robot}: {}",
+            quick.method
+        );
+        assert!(
+            quick.stats.fk_evaluations < full.stats.fk_evaluations / 10,
+            "{robot}"
+        );
+    }
+}

@@ -136,7 +136,8 @@ impl Default for Shard {
 pub struct SweepOptions {
     /// Run seed; point seeds are derived from it (default: 1).
     pub seed: u64,
-    /// IK options (default: fast mode); their `seed` is replaced by the point seeds.
+    /// IK options (default: fast mode without `fast.local_optima`, as the sweep counts
+    /// solutions only); their `seed` is replaced by the point seeds.
     pub solve: SolveOptions,
     /// Collision checking.
     pub collision: CollisionSettings,
@@ -162,7 +163,13 @@ impl Default for SweepOptions {
     fn default() -> Self {
         SweepOptions {
             seed: 1,
-            solve: SolveOptions::default(),
+            solve: {
+                let mut o = SolveOptions::default();
+                // counts only: an out-of-reach pose needs no local optima from the numeric
+                // search once the closed form has said it has no solution
+                o.fast.local_optima = false;
+                o
+            },
             collision: CollisionSettings::default(),
             chunk_size: 256,
             shard: Shard::default(),

@@ -212,7 +212,7 @@ pub(crate) fn config(args: &SweepArgs) -> Result<SweepConfig> {
                 Mode::Paper => SolveMode::Paper,
                 Mode::Multistart => SolveMode::Multistart,
             },
-            ..SolveOptions::default()
+            ..SweepOptions::default().solve
         },
         collision: CollisionSettings {
             safety_margin: args.collision.safety_margin.unwrap_or(0.0),
