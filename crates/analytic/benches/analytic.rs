@@ -2,7 +2,8 @@
 //! poses (FK of seeded random joint vectors), all solutions, polished and FK-checked.
 //!
 //! Aim (issue 12): ≤ 10 µs median per pose on the PUMA 560, UR5, iiwa14 with joint 3
-//! locked and the decomposable shipped assemblies. Run with
+//! locked and the decomposable shipped assemblies. The general 6R (elimination and a 24×24
+//! eigenproblem per pose, no such aim) runs beside them. Run with
 //! `cargo bench -p modik-analytic`.
 
 use std::hint::black_box;
@@ -42,7 +43,7 @@ fn targets(chain: &Chain, locks: &[(usize, f64)], n: usize) -> Vec<Isometry3<f64
 type Robot = (&'static str, &'static str, &'static [(usize, f64)]);
 
 fn bench(c: &mut Criterion) {
-    let robots: [Robot; 6] = [
+    let robots: [Robot; 7] = [
         ("puma560", "tests/data/cases/puma560/robot.urdf", &[]),
         ("ur5", "tests/data/cases/ur5/robot.urdf", &[]),
         (
@@ -53,6 +54,7 @@ fn bench(c: &mut Criterion) {
         ("arm4", "tests/data/cases/arm4/robot.urdf", &[]),
         ("puma_like", "assemblies/puma_like.urdf", &[]),
         ("spatial4", "assemblies/spatial4.urdf", &[]),
+        ("gen6r", "tests/data/cases/gen6r/robot.urdf", &[]),
     ];
     let mut group = c.benchmark_group("analytic");
     group

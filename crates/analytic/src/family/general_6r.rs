@@ -197,38 +197,92 @@ fn left_coefficients(setup: &Setup) -> [SMatrix<Real, 14, 9>; 3] {
     })
 }
 
-/// The right side's 8 non-constant products, factored: an orthonormal basis of their span
-/// (first 8 columns of `q`), of its complement (last 6), and the triangular factor.
+/// The right side's 8 non-constant products, factored: Householder QR `Q·R` of their 14×8
+/// coefficients. `Qᵀ` applied to a 14-vector gives in its first 8 entries the components in
+/// their span and in the last 6 those in its complement (the left null space), so neither
+/// the 14×14 `Q` nor a basis of the complement is ever formed.
 struct RightFactor {
-    q: SMatrix<Real, 14, 14>,
-    r: SMatrix<Real, 8, 8>,
+    /// Column `k`: `R`'s column `k` on and above the diagonal, reflector `k`'s vector
+    /// (first entry 1, implicit) below.
+    qr: [[Real; 14]; 8],
+    tau: [Real; 8],
 }
 
 impl RightFactor {
     /// `None` when the 8 products are (numerically) dependent for this geometry and pose.
     fn new(right: &SMatrix<Real, 14, 9>) -> Option<RightFactor> {
-        // QR of [Q | I]: its orthogonal factor is a full basis whose first 8 columns span Q
-        let mut aug = SMatrix::<Real, 14, 22>::zeros();
-        aug.fixed_view_mut::<14, 8>(0, 0)
-            .copy_from(&right.fixed_view::<14, 8>(0, 1));
-        aug.fixed_view_mut::<14, 14>(0, 8)
-            .copy_from(&SMatrix::<Real, 14, 14>::identity());
-        let qr = aug.qr();
-        let r_full = qr.r();
-        let r: SMatrix<Real, 8, 8> = r_full.fixed_view::<8, 8>(0, 0).into_owned();
-        let diag: Vec<Real> = (0..8).map(|i| r[(i, i)].abs()).collect();
-        let max = diag.iter().copied().fold(0.0, Real::max);
-        let min = diag.iter().copied().fold(Real::INFINITY, Real::min);
+        let mut qr: [[Real; 14]; 8] = std::array::from_fn(|j| {
+            let c = right.column(j + 1);
+            std::array::from_fn(|i| c[i])
+        });
+        let mut tau = [0.0; 8];
+        for k in 0..8 {
+            let (head, tail) = qr.split_at_mut(k + 1);
+            let col = &mut head[k];
+            let (beta, t) = reflector(col[k], &mut col[k + 1..]);
+            col[k] = beta;
+            tau[k] = t;
+            for other in tail {
+                reflect(&col[k + 1..], t, &mut other[k..]);
+            }
+        }
+        let diag = (0..8).map(|i| qr[i][i].abs());
+        let max = diag.clone().fold(0.0, Real::max);
+        let min = diag.fold(Real::INFINITY, Real::min);
         if !(max > 0.0 && min > RANK_TOL * max) {
             return None;
         }
-        Some(RightFactor { q: qr.q(), r })
+        Some(RightFactor { qr, tau })
+    }
+
+    /// `Qᵀ·x`.
+    fn apply_transpose(&self, x: &mut [Real; 14]) {
+        for k in 0..8 {
+            reflect(&self.qr[k][k + 1..], self.tau[k], &mut x[k..]);
+        }
+    }
+
+    /// The 6 equations left once the 8 products are eliminated: `x`'s components in the
+    /// complement of their span.
+    fn eliminate(&self, x: &[Real; 14]) -> [Real; 6] {
+        let mut y = *x;
+        self.apply_transpose(&mut y);
+        std::array::from_fn(|i| y[8 + i])
     }
 
     /// The least-squares values of the 8 products with `Q·m = rhs`.
-    fn solve(&self, rhs: &Eq14) -> Option<SVector<Real, 8>> {
-        let b: SVector<Real, 8> = self.q.fixed_view::<14, 8>(0, 0).transpose() * rhs;
-        self.r.solve_upper_triangular(&b)
+    fn solve(&self, rhs: &Eq14) -> Option<[Real; 8]> {
+        let mut y: [Real; 14] = std::array::from_fn(|i| rhs[i]);
+        self.apply_transpose(&mut y);
+        let mut m = [0.0; 8];
+        for i in (0..8).rev() {
+            let mut acc = y[i];
+            for j in i + 1..8 {
+                acc -= self.qr[j][i] * m[j];
+            }
+            let d = self.qr[i][i];
+            if d == 0.0 {
+                return None;
+            }
+            m[i] = acc / d;
+        }
+        Some(m)
+    }
+}
+
+/// Applies `I − τ·u·uᵀ`, `u = (1, v)`, to `x` (as long as `u`).
+#[inline]
+fn reflect(v: &[Real], tau: Real, x: &mut [Real]) {
+    if tau == 0.0 {
+        return;
+    }
+    let (x0, rest) = x
+        .split_first_mut()
+        .expect("a reflector acts on at least one entry");
+    let s = tau * (*x0 + v.iter().zip(rest.iter()).map(|(a, b)| a * b).sum::<Real>());
+    *x0 -= s;
+    for (r, a) in rest.iter_mut().zip(v) {
+        *r -= s * a;
     }
 }
 
@@ -275,47 +329,120 @@ fn stacked(b: &B69) -> M12 {
     m
 }
 
-/// Ratio of the smallest to the largest pivot of a full-pivoting LU: a cheap condition
-/// estimate.
-fn pivot_ratio(m: &M12) -> Real {
-    let lu = m.full_piv_lu();
-    let u = lu.u();
-    let d: Vec<Real> = (0..12).map(|i| u[(i, i)].abs()).collect();
-    let max = d.iter().copied().fold(0.0, Real::max);
-    let min = d.iter().copied().fold(Real::INFINITY, Real::min);
-    if max > 0.0 { min / max } else { 0.0 }
+/// Full-pivoting LU `P·m·Q = L·U` of a 12×12 (L unit lower, stored below U's diagonal).
+struct FullLu {
+    lu: [[Real; 12]; 12],
+    /// Row `k` of `P·m` is row `rows[k]` of `m`; column `k` of `m·Q` is column `cols[k]`.
+    rows: [usize; 12],
+    cols: [usize; 12],
 }
 
-/// The null vector of `m` (singular up to rounding) from its full-pivoting LU `P·m·Q = L·U`:
-/// the smallest pivot is last, so `U·z = 0` with `z₁₂ = 1` by back substitution, and
-/// `Q·z` is the null vector.
-fn null_vector(m: &M12) -> Option<SVector<Real, 12>> {
-    let lu = m.full_piv_lu();
-    let u = lu.u();
-    let mut z = SVector::<Real, 12>::zeros();
-    z[11] = 1.0;
-    for i in (0..11).rev() {
-        let mut acc = 0.0;
-        for j in i + 1..12 {
-            acc += u[(i, j)] * z[j];
+impl FullLu {
+    fn new(m: &M12) -> FullLu {
+        let mut lu: [[Real; 12]; 12] = std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
+        let mut rows: [usize; 12] = std::array::from_fn(|i| i);
+        let mut cols = rows;
+        for k in 0..12 {
+            let (mut pi, mut pj, mut best) = (k, k, 0.0);
+            for i in k..12 {
+                for j in k..12 {
+                    let v = lu[i][j].abs();
+                    if v > best {
+                        (pi, pj, best) = (i, j, v);
+                    }
+                }
+            }
+            if best == 0.0 {
+                // the rest is zero: U's remaining diagonal stays 0
+                break;
+            }
+            lu.swap(k, pi);
+            rows.swap(k, pi);
+            if pj != k {
+                for row in &mut lu {
+                    row.swap(k, pj);
+                }
+                cols.swap(k, pj);
+            }
+            let (top, below) = lu.split_at_mut(k + 1);
+            let pivot_row = &top[k];
+            let inv = 1.0 / pivot_row[k];
+            for row in below {
+                let l = row[k] * inv;
+                row[k] = l;
+                for (x, &p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+                    *x -= l * p;
+                }
+            }
         }
-        let d = u[(i, i)];
-        if d == 0.0 {
-            return None;
-        }
-        z[i] = -acc / d;
+        FullLu { lu, rows, cols }
     }
-    lu.q().inv_permute_rows(&mut z);
-    let n = z.norm();
-    (n.is_finite() && n > 0.0).then(|| z / n)
+
+    /// Ratio of the smallest to the largest pivot: a cheap condition estimate.
+    fn pivot_ratio(&self) -> Real {
+        let d = (0..12).map(|i| self.lu[i][i].abs());
+        let max = d.clone().fold(0.0, Real::max);
+        let min = d.fold(Real::INFINITY, Real::min);
+        if max > 0.0 { min / max } else { 0.0 }
+    }
+
+    /// `m⁻¹·b` (`m` regular).
+    fn solve(&self, b: &SVector<Real, 12>) -> SVector<Real, 12> {
+        let mut y: [Real; 12] = std::array::from_fn(|k| b[self.rows[k]]);
+        for i in 1..12 {
+            let mut acc = y[i];
+            for j in 0..i {
+                acc -= self.lu[i][j] * y[j];
+            }
+            y[i] = acc;
+        }
+        for i in (0..12).rev() {
+            let mut acc = y[i];
+            for j in i + 1..12 {
+                acc -= self.lu[i][j] * y[j];
+            }
+            y[i] = acc / self.lu[i][i];
+        }
+        let mut x = SVector::<Real, 12>::zeros();
+        for k in 0..12 {
+            x[self.cols[k]] = y[k];
+        }
+        x
+    }
+
+    /// The null vector of `m` (singular up to rounding): the smallest pivot is last, so
+    /// `U·z = 0` with `z₁₂ = 1` by back substitution, and `Q·z` is the null vector.
+    fn null_vector(&self) -> Option<SVector<Real, 12>> {
+        let u = &self.lu;
+        let mut z = [0.0; 12];
+        z[11] = 1.0;
+        for i in (0..11).rev() {
+            let mut acc = 0.0;
+            for j in i + 1..12 {
+                acc += u[i][j] * z[j];
+            }
+            let d = u[i][i];
+            if d == 0.0 {
+                return None;
+            }
+            z[i] = -acc / d;
+        }
+        let mut x = SVector::<Real, 12>::zeros();
+        for k in 0..12 {
+            x[self.cols[k]] = z[k];
+        }
+        let n = x.norm();
+        (n.is_finite() && n > 0.0).then(|| x / n)
+    }
 }
 
 /// Angle `2·atan2(num, den)` from the monomial pair with the largest magnitude.
 fn half_angle(pairs: impl Iterator<Item = (Real, Real)>) -> Real {
     let (num, den) = pairs
         .max_by(|a, b| {
-            let na = a.0.hypot(a.1);
-            let nb = b.0.hypot(b.1);
+            // squared magnitudes order the pairs as the magnitudes do
+            let na = a.0 * a.0 + a.1 * a.1;
+            let nb = b.0 * b.0 + b.1 * b.1;
             na.total_cmp(&nb)
         })
         .unwrap_or((0.0, 1.0));
@@ -356,53 +483,60 @@ pub(super) fn solve(s: &[Screw], g: &Rigid, out: &mut Candidates) {
     let mut c0 = left[0].column_mut(0);
     c0 -= &constant;
     right.column_mut(0).fill(0.0);
-    let null = factor.q.fixed_view::<14, 6>(0, 8).transpose();
-    let sigma: [B69; 3] = std::array::from_fn(|m| null * left[m]);
+    let sigma: [B69; 3] = std::array::from_fn(|m| {
+        let mut out = B69::zeros();
+        for j in 0..9 {
+            let c = left[m].column(j);
+            let e = factor.eliminate(&std::array::from_fn(|i| c[i]));
+            out.set_column(j, &SVector::<Real, 6>::from(e));
+        }
+        out
+    });
 
     let mut chosen = None;
     for &delta in &OFFSETS {
         let [a0, a1, a2] = quadratic(&sigma, delta).map(|b| stacked(&b));
-        if pivot_ratio(&a2) >= LEADING_RCOND {
-            chosen = Some((delta, a0, a1, a2));
+        let lu2 = FullLu::new(&a2);
+        if lu2.pivot_ratio() >= LEADING_RCOND {
+            chosen = Some((delta, a0, a1, a2, lu2));
             break;
         }
     }
-    let Some((delta, a0, a1, a2)) = chosen else {
+    let Some((delta, a0, a1, a2, lu2)) = chosen else {
         out.incomplete = true;
         return;
     };
-    let Some(inv2) = a2.try_inverse() else {
-        out.incomplete = true;
-        return;
-    };
-    let mut companion = SMatrix::<Real, 24, 24>::zeros();
-    companion
-        .fixed_view_mut::<12, 12>(0, 12)
-        .copy_from(&M12::identity());
-    companion
-        .fixed_view_mut::<12, 12>(12, 0)
-        .copy_from(&(-(inv2 * a0)));
-    companion
-        .fixed_view_mut::<12, 12>(12, 12)
-        .copy_from(&(-(inv2 * a1)));
-    if !companion.iter().all(|v| v.is_finite()) {
+    // the companion matrix [0 I; −A2⁻¹·A0 −A2⁻¹·A1] of the quadratic eigenproblem
+    let mut companion = [[0.0; 24]; 24];
+    for (i, row) in companion.iter_mut().take(12).enumerate() {
+        row[12 + i] = 1.0;
+    }
+    for (k, a) in [a0, a1].iter().enumerate() {
+        for j in 0..12 {
+            let x = lu2.solve(&a.column(j).into_owned());
+            for i in 0..12 {
+                companion[12 + i][12 * k + j] = -x[i];
+            }
+        }
+    }
+    if !companion.iter().flatten().all(|v| v.is_finite()) {
         out.incomplete = true;
         return;
     }
-    let Some(schur) = nalgebra::Schur::try_new(companion, Real::EPSILON, 2_000) else {
+    hessenberg(&mut companion);
+    let Some(eig) = hessenberg_eigenvalues(&mut companion) else {
         out.incomplete = true;
         return;
     };
-    let eig = schur.complex_eigenvalues();
     let y = perpendicular(&s[5].axis);
-    for z in eig.iter() {
-        let scale = 1.0 + z.re.abs();
-        if z.im.abs() > NEAR_REAL * scale {
+    for &(re, im) in &eig {
+        let scale = 1.0 + re.abs();
+        if im.abs() > NEAR_REAL * scale {
             continue;
         }
-        let x3 = z.re;
+        let x3 = re;
         let m = a2 * (x3 * x3) + a1 * x3 + a0;
-        let Some(v) = null_vector(&m) else {
+        let Some(v) = FullLu::new(&m).null_vector() else {
             out.incomplete = true;
             continue;
         };
@@ -437,12 +571,313 @@ pub(super) fn solve(s: &[Screw], g: &Rigid, out: &mut Candidates) {
         let h6 = s[5].axis;
         let ry = r6 * y;
         let q6 = h6.dot(&y.cross(&ry)).atan2(y.dot(&ry));
-        if z.im.abs() <= SURELY_REAL * scale {
+        if im.abs() <= SURELY_REAL * scale {
             out.push_sure([q1, q2, q3, q4, q5, q6]);
         } else {
             out.push([q1, q2, q3, q4, q5, q6], false);
         }
     }
+}
+
+/// Householder reflector `I − τ·u·uᵀ`, `u = (1, v)`, mapping `(alpha, x)` onto
+/// `(β, 0)` (LAPACK's `dlarfg`): returns `(β, τ)` and overwrites `x` with `v`.
+#[inline]
+fn reflector(alpha: Real, x: &mut [Real]) -> (Real, Real) {
+    let xnorm = x.iter().map(|v| v * v).sum::<Real>().sqrt();
+    if xnorm == 0.0 {
+        return (alpha, 0.0);
+    }
+    // squares of these entries (scaled chain; companion entries ≲ 1/LEADING_RCOND) are far
+    // from overflow, so no hypot
+    let beta = -(alpha * alpha + xnorm * xnorm).sqrt().copysign(alpha);
+    let scale = 1.0 / (alpha - beta);
+    for v in x.iter_mut() {
+        *v *= scale;
+    }
+    (beta, (beta - alpha) / beta)
+}
+
+/// Reduces `a` to upper Hessenberg form by orthogonal similarities, without keeping them
+/// (only the eigenvalues are wanted).
+fn hessenberg<const N: usize>(a: &mut [[Real; N]; N]) {
+    let mut u = [0.0; N];
+    for k in 0..N.saturating_sub(2) {
+        let len = N - k - 1;
+        for (i, v) in u[1..len].iter_mut().enumerate() {
+            *v = a[k + 2 + i][k];
+        }
+        let (beta, tau) = reflector(a[k + 1][k], &mut u[1..len]);
+        if tau == 0.0 {
+            continue;
+        }
+        u[0] = 1.0;
+        let u = &u[..len];
+        a[k + 1][k] = beta;
+        for row in &mut a[k + 2..] {
+            row[k] = 0.0;
+        }
+        // from the left on rows k+1.., columns k+1.., a row at a time (contiguous)
+        let mut w = [0.0; N];
+        for (row, &ui) in a[k + 1..].iter().zip(u) {
+            for (x, &y) in w[k + 1..].iter_mut().zip(&row[k + 1..]) {
+                *x += ui * y;
+            }
+        }
+        for (row, &ui) in a[k + 1..].iter_mut().zip(u) {
+            let f = tau * ui;
+            for (y, &x) in row[k + 1..].iter_mut().zip(&w[k + 1..]) {
+                *y -= f * x;
+            }
+        }
+        // from the right on all rows, columns k+1..
+        for row in a.iter_mut() {
+            let tail = &mut row[k + 1..];
+            let s = tau * tail.iter().zip(u).map(|(x, y)| x * y).sum::<Real>();
+            for (x, &ui) in tail.iter_mut().zip(u) {
+                *x -= s * ui;
+            }
+        }
+    }
+}
+
+/// Eigenvalues `(re, im)` of the real 2×2 block `[a b; c d]`, as LAPACK's `dlanv2`
+/// standardises it: a complex pair only when the block is not triangularisable in real
+/// arithmetic.
+fn eigenvalues_2x2(a: Real, b: Real, c: Real, d: Real) -> [(Real, Real); 2] {
+    if c == 0.0 {
+        return [(a, 0.0), (d, 0.0)];
+    }
+    if b == 0.0 {
+        return [(d, 0.0), (a, 0.0)];
+    }
+    if a - d == 0.0 && b.signum() != c.signum() {
+        let im = b.abs().sqrt() * c.abs().sqrt();
+        return [(a, im), (a, -im)];
+    }
+    let temp = a - d;
+    let p = 0.5 * temp;
+    let bcmax = b.abs().max(c.abs());
+    let bcmis = b.abs().min(c.abs()) * b.signum() * c.signum();
+    let scale = p.abs().max(bcmax);
+    let z = p / scale * p + bcmax / scale * bcmis;
+    if z >= 4.0 * Real::EPSILON {
+        // real eigenvalues, computed without cancellation
+        let z = p + (scale.sqrt() * z.sqrt()).copysign(p);
+        return [(d + z, 0.0), (d - bcmax / z * bcmis, 0.0)];
+    }
+    // complex or nearly equal real eigenvalues: a rotation makes the diagonal equal
+    let sigma = b + c;
+    let tau = sigma.hypot(temp);
+    let cs = (0.5 * (1.0 + sigma.abs() / tau)).sqrt();
+    let sn = -(p / (tau * cs)) * sigma.signum();
+    let (aa, bb) = (a * cs + b * sn, -a * sn + b * cs);
+    let (cc, dd) = (c * cs + d * sn, -c * sn + d * cs);
+    let b = bb * cs + dd * sn;
+    let c = -aa * sn + cc * cs;
+    let mid = 0.5 * ((aa * cs + cc * sn) + (-bb * sn + dd * cs));
+    if c == 0.0 || b == 0.0 || b.signum() == c.signum() {
+        let p = (b.abs().sqrt() * c.abs().sqrt()).copysign(c);
+        let p = if b == 0.0 || c == 0.0 { 0.0 } else { p };
+        return [(mid + p, 0.0), (mid - p, 0.0)];
+    }
+    let im = b.abs().sqrt() * c.abs().sqrt();
+    [(mid, im), (mid, -im)]
+}
+
+/// Eigenvalues `(re, im)` of the upper Hessenberg `h` by the implicit double-shift QR
+/// iteration restricted to the active block (LAPACK's `dlahqr` without the Schur form
+/// or vectors, exceptional shifts included). `None` when it does not converge.
+fn hessenberg_eigenvalues<const N: usize>(h: &mut [[Real; N]; N]) -> Option<[(Real, Real); N]> {
+    const EXCEPTIONAL: usize = 10;
+    let ulp = Real::EPSILON;
+    let small = Real::MIN_POSITIVE * (N as Real / ulp);
+    let max_iter = 30 * N.max(10);
+    let mut out = [(0.0, 0.0); N];
+    for j in 0..N.saturating_sub(3) {
+        h[j + 2][j] = 0.0;
+        h[j + 3][j] = 0.0;
+    }
+    if N >= 3 {
+        h[N - 1][N - 3] = 0.0;
+    }
+    let mut deflations = 0;
+    let mut i = N as isize - 1;
+    while i >= 0 {
+        let iu = i as usize;
+        let mut l = 0;
+        let mut converged = false;
+        for _ in 0..=max_iter {
+            // a negligible subdiagonal entry splits the active block
+            let mut k = iu;
+            while k > l {
+                let sub = h[k][k - 1].abs();
+                if sub <= small {
+                    break;
+                }
+                let mut tst = h[k - 1][k - 1].abs() + h[k][k].abs();
+                if tst == 0.0 {
+                    if k >= 2 {
+                        tst += h[k - 1][k - 2].abs();
+                    }
+                    if k + 1 < N {
+                        tst += h[k + 1][k].abs();
+                    }
+                }
+                if sub <= ulp * tst {
+                    // the Ahues–Tisseur test
+                    let ab = sub.max(h[k - 1][k].abs());
+                    let ba = sub.min(h[k - 1][k].abs());
+                    let diff = (h[k - 1][k - 1] - h[k][k]).abs();
+                    let aa = h[k][k].abs().max(diff);
+                    let bb = h[k][k].abs().min(diff);
+                    let s = aa + ab;
+                    if ba * (ab / s) <= small.max(ulp * (bb * (aa / s))) {
+                        break;
+                    }
+                }
+                k -= 1;
+            }
+            l = k;
+            if l > 0 {
+                h[l][l - 1] = 0.0;
+            }
+            if l + 1 >= iu {
+                converged = true;
+                break;
+            }
+            deflations += 1;
+            let (h11, h12, h21, h22) = if deflations % (2 * EXCEPTIONAL) == 0 {
+                let s = h[iu][iu - 1].abs() + h[iu - 1][iu - 2].abs();
+                let d = 0.75 * s + h[iu][iu];
+                (d, -0.4375 * s, s, d)
+            } else if deflations % EXCEPTIONAL == 0 {
+                let s = h[l + 1][l].abs() + h[l + 2][l + 1].abs();
+                let d = 0.75 * s + h[l][l];
+                (d, -0.4375 * s, s, d)
+            } else {
+                (h[iu - 1][iu - 1], h[iu - 1][iu], h[iu][iu - 1], h[iu][iu])
+            };
+            // the shifts: both eigenvalues of the trailing 2×2, or twice the real one
+            // closer to h22
+            let s = h11.abs() + h12.abs() + h21.abs() + h22.abs();
+            let (rt1r, rt1i, rt2r, rt2i) = if s == 0.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let (h11, h12, h21, h22) = (h11 / s, h12 / s, h21 / s, h22 / s);
+                let tr = 0.5 * (h11 + h22);
+                let det = (h11 - tr) * (h22 - tr) - h12 * h21;
+                let rtdisc = det.abs().sqrt();
+                if det >= 0.0 {
+                    (tr * s, rtdisc * s, tr * s, -rtdisc * s)
+                } else {
+                    let (a, b) = (tr + rtdisc, tr - rtdisc);
+                    let r = if (a - h22).abs() <= (b - h22).abs() {
+                        a
+                    } else {
+                        b
+                    } * s;
+                    (r, 0.0, r, 0.0)
+                }
+            };
+            // two consecutive small subdiagonal entries start the bulge lower
+            let mut m = iu - 2;
+            let mut v = [0.0; 3];
+            loop {
+                let h21s = h[m + 1][m];
+                let s = (h[m][m] - rt2r).abs() + rt2i.abs() + h21s.abs();
+                let h21s = h[m + 1][m] / s;
+                v[0] = h21s * h[m][m + 1] + (h[m][m] - rt1r) * ((h[m][m] - rt2r) / s)
+                    - rt1i * (rt2i / s);
+                v[1] = h21s * (h[m][m] + h[m + 1][m + 1] - rt1r - rt2r);
+                v[2] = h21s * h[m + 2][m + 1];
+                let s = v[0].abs() + v[1].abs() + v[2].abs();
+                for x in &mut v {
+                    *x /= s;
+                }
+                if m == l {
+                    break;
+                }
+                let h00 = h[m][m - 1].abs() * (v[1].abs() + v[2].abs());
+                let h11 =
+                    v[0].abs() * (h[m - 1][m - 1].abs() + h[m][m].abs() + h[m + 1][m + 1].abs());
+                if h00 <= ulp * h11 {
+                    break;
+                }
+                m -= 1;
+            }
+            // the double-shift QR sweep, chasing the bulge down the active block l..=i
+            for k in m..iu {
+                let nr = 3.min(iu - k + 1);
+                if k > m {
+                    for (r, x) in v[..nr].iter_mut().enumerate() {
+                        *x = h[k + r][k - 1];
+                    }
+                }
+                let (beta, t1) = reflector(v[0], &mut v[1..nr]);
+                if k > m {
+                    h[k][k - 1] = beta;
+                    h[k + 1][k - 1] = 0.0;
+                    if k + 2 < iu + 1 {
+                        h[k + 2][k - 1] = 0.0;
+                    }
+                } else if m > l {
+                    // not −h[k][k−1]: that fails when v[1], v[2] underflow
+                    h[k][k - 1] *= 1.0 - t1;
+                }
+                let v2 = v[1];
+                let t2 = t1 * v2;
+                if nr == 3 {
+                    let v3 = v[2];
+                    let t3 = t1 * v3;
+                    let [r0, r1, r2] = h
+                        .get_disjoint_mut([k, k + 1, k + 2])
+                        .expect("three distinct rows");
+                    for ((a, b), c) in r0[k..=iu]
+                        .iter_mut()
+                        .zip(&mut r1[k..=iu])
+                        .zip(&mut r2[k..=iu])
+                    {
+                        let sum = *a + v2 * *b + v3 * *c;
+                        *a -= sum * t1;
+                        *b -= sum * t2;
+                        *c -= sum * t3;
+                    }
+                    for row in &mut h[l..=(k + 3).min(iu)] {
+                        let sum = row[k] + v2 * row[k + 1] + v3 * row[k + 2];
+                        row[k] -= sum * t1;
+                        row[k + 1] -= sum * t2;
+                        row[k + 2] -= sum * t3;
+                    }
+                } else {
+                    let [r0, r1] = h.get_disjoint_mut([k, k + 1]).expect("two distinct rows");
+                    for (a, b) in r0[k..=iu].iter_mut().zip(&mut r1[k..=iu]) {
+                        let sum = *a + v2 * *b;
+                        *a -= sum * t1;
+                        *b -= sum * t2;
+                    }
+                    for row in &mut h[l..=iu] {
+                        let sum = row[k] + v2 * row[k + 1];
+                        row[k] -= sum * t1;
+                        row[k + 1] -= sum * t2;
+                    }
+                }
+            }
+        }
+        if !converged {
+            return None;
+        }
+        if l == iu {
+            out[iu] = (h[iu][iu], 0.0);
+        } else {
+            let [a, b] =
+                eigenvalues_2x2(h[iu - 1][iu - 1], h[iu - 1][iu], h[iu][iu - 1], h[iu][iu]);
+            out[iu - 1] = a;
+            out[iu] = b;
+        }
+        deflations = 0;
+        i = l as isize - 1;
+    }
+    Some(out)
 }
 
 #[cfg(test)]
