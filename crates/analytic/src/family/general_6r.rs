@@ -16,8 +16,11 @@
 //! and once more multiplied by `x4`, they are 12 equations in the 12 monomials
 //! `x4^a·x5^b` (a ≤ 3, b ≤ 2): a 12×12 matrix polynomial `M(x3)` of degree 2 whose
 //! determinant has degree 24 — the up-to-16 solutions' `x3` and 8 spurious roots at ±i.
-//! They are the eigenvalues of a 24×24 companion matrix. Each real one gives q3; the null
-//! vector of `M(x3)`, q4 and q5; least squares on the 14 equations, q1 and q2; SP1, q6.
+//! They are the eigenvalues of a 24×24 companion matrix; the null space of `M(i)` gives the
+//! spurious ones' invariant subspace, split off by a similarity, so a 16×16 eigenproblem
+//! remains (the whole 24×24 one where the split cannot be vouched for). Each real root
+//! gives q3; the null vector of `M(x3)`, q4 and q5; least squares on the 14 equations, q1
+//! and q2; SP1, q6.
 //! The solver then Newton-polishes every candidate.
 //!
 //! Exceptional geometries (the 8 right-hand products dependent) or poses (`M` nearly
@@ -523,13 +526,32 @@ pub(super) fn solve(s: &[Screw], g: &Rigid, out: &mut Candidates) {
         out.incomplete = true;
         return;
     }
-    hessenberg(&mut companion);
-    let Some(eig) = hessenberg_eigenvalues(&mut companion) else {
-        out.incomplete = true;
-        return;
+    // the 16 eigenvalues other than the spurious ±i, or all 24 when splitting those off
+    // cannot be vouched for
+    let mut eig = [(0.0, 0.0); 24];
+    let deflated = spurious_null_space(&a0, &a1, &a2)
+        .and_then(|null| deflate(&companion, &null))
+        .and_then(|mut t| {
+            hessenberg(&mut t);
+            hessenberg_eigenvalues(&mut t)
+        });
+    let found = match deflated {
+        Some(e) => {
+            eig[..16].copy_from_slice(&e);
+            16
+        }
+        None => {
+            hessenberg(&mut companion);
+            let Some(e) = hessenberg_eigenvalues(&mut companion) else {
+                out.incomplete = true;
+                return;
+            };
+            eig = e;
+            24
+        }
     };
     let y = perpendicular(&s[5].axis);
-    for &(re, im) in &eig {
+    for &(re, im) in &eig[..found] {
         let scale = 1.0 + re.abs();
         if im.abs() > NEAR_REAL * scale {
             continue;
@@ -878,6 +900,191 @@ fn hessenberg_eigenvalues<const N: usize>(h: &mut [[Real; N]; N]) -> Option<[(Re
         i = l as isize - 1;
     }
     Some(out)
+}
+
+/// A complex entry of `M(i)`.
+type C64 = nalgebra::Complex<Real>;
+
+/// Largest ratio of `M(i)`'s trailing 4×4 after 8 full-pivot LU steps to its first pivot
+/// for `M(i)` to count as of rank 8 (2000 random poses of the case robot: ≤ 3e-15).
+const SPURIOUS_RANK: Real = 1e-10;
+/// Smallest ratio of a later pivot to the first in the LUs of `M(i)` and of the invariant
+/// subspace's basis for the spurious roots to count as well determined (observed ≥ 1e-2).
+const SPURIOUS_PIVOT: Real = 1e-6;
+/// Largest ratio of the block that must vanish for the split to be exact to the product of
+/// the companion matrix's and the basis' largest entries (observed ≤ 5e-15).
+const DEFLATED: Real = 1e-12;
+
+/// The null space of `M(i) = A0 − A2 + i·A1` as 4 complex vectors, when it has exactly 4
+/// dimensions to working precision. The vector quantities' dependence on q3 is
+/// `R3 = (I + K²) − cos q3·K² + sin q3·K` (K = [h3]×), and at `x3 = ±i` the half-angle
+/// substitution leaves only `K² ∓ i·K`, of rank 1 per 3-vector: 4 vector quantities put
+/// rank ≤ 4 into the 6 equations, so ≤ 8 into the stacked 12, and ±i are eigenvalues of
+/// geometric multiplicity ≥ 4 each — the 8 spurious roots.
+fn spurious_null_space(a0: &M12, a1: &M12, a2: &M12) -> Option<[[C64; 12]; 4]> {
+    let mut m: [[C64; 12]; 12] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| C64::new(a0[(i, j)] - a2[(i, j)], a1[(i, j)]))
+    });
+    let mut cols: [usize; 12] = std::array::from_fn(|i| i);
+    let mut first = 0.0;
+    for k in 0..8 {
+        let (mut pi, mut pj, mut best) = (k, k, 0.0);
+        for i in k..12 {
+            for j in k..12 {
+                let v = m[i][j].norm_sqr();
+                if v > best {
+                    (pi, pj, best) = (i, j, v);
+                }
+            }
+        }
+        if k == 0 {
+            first = best;
+        }
+        if best <= SPURIOUS_PIVOT * SPURIOUS_PIVOT * first {
+            return None;
+        }
+        m.swap(k, pi);
+        if pj != k {
+            for row in &mut m {
+                row.swap(k, pj);
+            }
+            cols.swap(k, pj);
+        }
+        let (top, below) = m.split_at_mut(k + 1);
+        let pivot_row = &top[k];
+        let inv = pivot_row[k].inv();
+        for row in below {
+            let l = row[k] * inv;
+            row[k] = l;
+            for (x, &p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+                *x -= l * p;
+            }
+        }
+    }
+    let rest = m[8..]
+        .iter()
+        .flat_map(|row| row[8..].iter())
+        .map(|v| v.norm_sqr())
+        .fold(0.0, Real::max);
+    if rest.is_nan() || rest > SPURIOUS_RANK * SPURIOUS_RANK * first {
+        return None;
+    }
+    Some(std::array::from_fn(|f| {
+        // the free unknown 8 + f at 1, the other free ones at 0, then back substitution
+        let mut z = [C64::new(0.0, 0.0); 12];
+        z[8 + f] = C64::new(1.0, 0.0);
+        for i in (0..8).rev() {
+            let mut acc = m[i][8 + f];
+            for j in i + 1..8 {
+                acc += m[i][j] * z[j];
+            }
+            z[i] = -acc / m[i][i];
+        }
+        let mut x = [C64::new(0.0, 0.0); 12];
+        for k in 0..12 {
+            x[cols[k]] = z[k];
+        }
+        x
+    }))
+}
+
+/// The companion matrix `C` with its 8 spurious eigenvalues ±i split off. The first 8
+/// columns `V` of the similarity span their real invariant subspace (the eigenvectors
+/// `[v; ±i·v]`, `v` in the null space of `M(±i)`), the other 16 are the coordinate vectors
+/// of the rows a row-pivoted LU of `V` did not choose: with `V = [V1; V2]` in those rows
+/// (`V1` the chosen 8) and `G = V2·V1⁻¹`, the similarity leaves `C_rr − G·C_pr` (p the
+/// chosen rows, r the others) as the block whose 16 eigenvalues are the remaining ones,
+/// and `(C·V)_r − G·(C·V)_p` where the block below `V`'s must vanish. Returns that 16×16;
+/// `None` when the vanishing block is not negligible or `V1` is ill-conditioned.
+fn deflate(c: &[[Real; 24]; 24], null: &[[C64; 12]; 4]) -> Option<[[Real; 16]; 16]> {
+    // [v; i·v] = [a; −b] + i·[b; a] for v = a + i·b; stored by rows, 24 × 8
+    let mut v = [[0.0; 8]; 24];
+    for (f, x) in null.iter().enumerate() {
+        for (i, z) in x.iter().enumerate() {
+            v[i][2 * f] = z.re;
+            v[12 + i][2 * f] = -z.im;
+            v[i][2 * f + 1] = z.im;
+            v[12 + i][2 * f + 1] = z.re;
+        }
+    }
+    let scale_c = c.iter().flatten().fold(0.0, |m: Real, x| m.max(x.abs()));
+    let scale_v = v.iter().flatten().fold(0.0, |m: Real, x| m.max(x.abs()));
+    // C·V: the top half is V's bottom half (C = [0 I; X0 X1])
+    let mut cv = [[0.0; 8]; 24];
+    cv[..12].copy_from_slice(&v[12..]);
+    for (out, row) in cv[12..].iter_mut().zip(&c[12..]) {
+        for (&w, vr) in row.iter().zip(&v) {
+            for (o, &x) in out.iter_mut().zip(vr) {
+                *o += w * x;
+            }
+        }
+    }
+    // row-pivoted LU of V: `order[..8]` the pivot rows, L's multipliers left in `v`
+    let mut order: [usize; 24] = std::array::from_fn(|i| i);
+    let mut lu = v;
+    let mut first = 0.0;
+    for k in 0..8 {
+        let (mut pi, mut best) = (k, 0.0);
+        for (i, row) in lu.iter().enumerate().skip(k) {
+            if row[k].abs() > best {
+                (pi, best) = (i, row[k].abs());
+            }
+        }
+        if k == 0 {
+            first = best;
+        }
+        if best <= SPURIOUS_PIVOT * first {
+            return None;
+        }
+        lu.swap(k, pi);
+        order.swap(k, pi);
+        let (top, below) = lu.split_at_mut(k + 1);
+        let pivot_row = &top[k];
+        let inv = 1.0 / pivot_row[k];
+        for row in below {
+            let l = row[k] * inv;
+            row[k] = l;
+            for (x, &p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+                *x -= l * p;
+            }
+        }
+    }
+    // G = L2·L1⁻¹ row by row: g·L1 = l2 with L1 unit lower triangular
+    let mut g = [[0.0; 8]; 16];
+    for (gr, lr) in g.iter_mut().zip(&lu[8..]) {
+        for j in (0..8).rev() {
+            let mut acc = lr[j];
+            for i in j + 1..8 {
+                acc -= gr[i] * lu[i][j];
+            }
+            gr[j] = acc;
+        }
+    }
+    let (p, r) = order.split_at(8);
+    let mut off: Real = 0.0;
+    for (gr, &ri) in g.iter().zip(r) {
+        for j in 0..8 {
+            let mut x = cv[ri][j];
+            for (&gk, &pk) in gr.iter().zip(p) {
+                x -= gk * cv[pk][j];
+            }
+            off = off.max(x.abs());
+        }
+    }
+    if off.is_nan() || off > DEFLATED * scale_c * scale_v {
+        return None;
+    }
+    Some(std::array::from_fn(|a| {
+        let (gr, ra) = (&g[a], r[a]);
+        std::array::from_fn(|b| {
+            let rb = r[b];
+            let mut x = c[ra][rb];
+            for (&gk, &pk) in gr.iter().zip(p) {
+                x -= gk * c[pk][rb];
+            }
+            x
+        })
+    }))
 }
 
 #[cfg(test)]
