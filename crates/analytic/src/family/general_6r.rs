@@ -127,6 +127,15 @@ impl Setup {
         quantities(&(r3 * f), &(r3 * r4 * r5 * self.h[5]))
     }
 
+    /// The left side with joint 3 at 0 (its rotation about the origin applies to the
+    /// vector quantities alone).
+    #[inline]
+    fn unrotated(&self, r4: &Matrix3<Real>, r5: &Matrix3<Real>) -> Eq14 {
+        let x = &self.x;
+        let f = r4 * (r5 * (x[5] - x[4]) + x[4] - x[3]) + x[3];
+        quantities(&f, &(r4 * r5 * self.h[5]))
+    }
+
     /// The right side at given rotations of joints 1, 2.
     #[inline]
     fn right(&self, r1: &Matrix3<Real>, r2: &Matrix3<Real>) -> Eq14 {
@@ -170,30 +179,39 @@ fn right_coefficients(setup: &Setup) -> SMatrix<Real, 14, 9> {
 }
 
 /// The left side's coefficients: `[m]` multiplies `b_m(q3)`, column `pair(j, k)` of it
-/// `b_j(q4)·b_k(q5)`.
+/// `b_j(q4)·b_k(q5)`. Joint 3 turns about the origin, so the 12 vector quantities are `R3`
+/// times those of the unrotated point and direction and the 2 scalar ones do not depend on
+/// q3: 9 samples of (q4, q5) and the coefficients `R3 = Σ b_m(q3)·B_m` give all 27.
 fn left_coefficients(setup: &Setup) -> [SMatrix<Real, 14, 9>; 3] {
     let (r3, r4, r5) = (setup.rotations(2), setup.rotations(3), setup.rotations(4));
-    let mut samples = [[[Eq14::zeros(); 3]; 3]; 3];
-    for (a, s3) in samples.iter_mut().enumerate() {
-        for (b, s4) in s3.iter_mut().enumerate() {
-            for (c, v) in s4.iter_mut().enumerate() {
-                *v = setup.left(&r3[a], &r4[b], &r5[c]);
+    let samples: [[Eq14; 3]; 3] = std::array::from_fn(|b| {
+        let r4b = &r4[b];
+        std::array::from_fn(|c| setup.unrotated(r4b, &r5[c]))
+    });
+    let mut unrotated = [Eq14::zeros(); 9];
+    for j in 0..3 {
+        for k in 0..3 {
+            let acc = &mut unrotated[pair(j, k)];
+            for (b, row) in samples.iter().enumerate() {
+                for (c, v) in row.iter().enumerate() {
+                    *acc += v * (WEIGHT[j][b] * WEIGHT[k][c]);
+                }
             }
         }
     }
     std::array::from_fn(|m| {
+        let rm: Matrix3<Real> = (0..3).map(|a| r3[a] * WEIGHT[m][a]).sum();
         let mut out = SMatrix::<Real, 14, 9>::zeros();
-        for j in 0..3 {
-            for k in 0..3 {
-                let mut acc = Eq14::zeros();
-                for (a, s3) in samples.iter().enumerate() {
-                    for (b, s4) in s3.iter().enumerate() {
-                        for (c, v) in s4.iter().enumerate() {
-                            acc += v * (WEIGHT[m][a] * WEIGHT[j][b] * WEIGHT[k][c]);
-                        }
-                    }
-                }
-                out.set_column(pair(j, k), &acc);
+        for (col, u) in unrotated.iter().enumerate() {
+            let mut c = out.column_mut(col);
+            // p, l, p×l, (p·p)·l − 2(p·l)·p rotate with joint 3; p·p, p·l (6, 7) do not
+            for start in [0, 3, 8, 11] {
+                c.fixed_rows_mut::<3>(start)
+                    .copy_from(&(rm * u.fixed_rows::<3>(start)));
+            }
+            if m == 0 {
+                c[6] = u[6];
+                c[7] = u[7];
             }
         }
         out
