@@ -454,3 +454,30 @@ fn wmrr_kc_with_a_locked_coaxial_joint() {
     let counts = round_trip(&chain, &[(1, 0.0)], "3-parallel+2-intersecting", 300, 70);
     assert!(counts.keys().all(|&k| k >= 2), "{counts:?}");
 }
+
+/// 6R KCs of the shipped inventory that no family fits, from the spread over the whole
+/// stream (`modik assemble` of their modules and clockings; KC numbers of
+/// `modik enumerate modules/wmrr.ron --inventory modules/wmrr_inventory.ron --max-dof 6`):
+/// perpendicular and intersecting axes with offsets. The elimination as numbered fails on
+/// every pose of them (dependent products of joints 1–2 or a singular leading
+/// coefficient); a cyclic renumbering of the loop, or the loop read backwards, does not.
+#[test]
+fn module_kit_6r_kcs_through_a_renumbered_loop() {
+    for kc in ["144000013", "320000016", "192000005", "608000001"] {
+        let chain = load(&format!("tests/data/robots/wmrr_kc{kc}.urdf"));
+        round_trip(&chain, &[], "general-6r", 300, kc.parse::<u64>().unwrap());
+        let a = Analytic::new(&chain, &[]).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let incomplete = (0..300)
+            .filter(|_| {
+                let q: Vec<f64> = (0..6)
+                    .map(|_| rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
+                    .collect();
+                let target = chain.fk(&q).unwrap();
+                a.solve(&target, &Options::default()).unwrap().incomplete
+            })
+            .count();
+        eprintln!("kc {kc}: {incomplete} of 300 poses incomplete");
+        assert!(incomplete <= 3, "kc {kc}: {incomplete} of 300 incomplete");
+    }
+}

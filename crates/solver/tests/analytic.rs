@@ -198,6 +198,19 @@ fn analytic_and_numeric_sets_agree_on_random_poses() {
             200,
         ),
         ("iiwa14 (joint 3 locked)".into(), iiwa, vec![(2, 0.4)], 400),
+        // general 6R KCs of the shipped inventory (a renumbered loop)
+        (
+            "wmrr_kc144000013".into(),
+            load("tests/data/robots/wmrr_kc144000013.urdf"),
+            vec![],
+            200,
+        ),
+        (
+            "wmrr_kc608000001".into(),
+            load("tests/data/robots/wmrr_kc608000001.urdf"),
+            vec![],
+            200,
+        ),
         (
             "puma_like".into(),
             load("assemblies/puma_like.urdf"),

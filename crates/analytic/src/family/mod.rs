@@ -123,10 +123,64 @@ pub(crate) fn solve(plan: &Plan, screws: &[Screw], g: &Rigid, out: &mut Candidat
         (Family::FourDofParallel, Anchor::Parallel { n, .. }) => {
             four_dof::solve(screws, g, &n, out);
         }
-        (Family::General6R, Anchor::None) => general_6r::solve(screws, g, out),
+        (Family::General6R, Anchor::None) => general_6r_any_shift(screws, g, out),
         // classify pairs each family with its anchor
         _ => debug_assert!(false, "family {:?} without its anchor", plan.family),
     }
+}
+
+/// The general-6R elimination on the first cyclic renumbering of the loop that it can
+/// carry out. It needs the products of the first two joints independent and a regular
+/// leading coefficient in the third; a module kit's perpendicular and intersecting axes
+/// defeat that for some numberings but not others. `e1⋯e6 = g` is
+/// `e(k+1)⋯e6·e1'⋯ek' = g` with `ej' = g⁻¹·ej·g`: the rotation about axis j moved by g⁻¹,
+/// by the same angle.
+fn general_6r_any_shift(s: &[Screw], g: &Rigid, out: &mut Candidates) {
+    // the loop read backwards too: e6⁻¹⋯e1⁻¹ = g⁻¹, each joint turning about its reversed
+    // axis by the same angle
+    let backwards: Vec<Screw> = s
+        .iter()
+        .rev()
+        .map(|x| Screw {
+            axis: -x.axis,
+            ..*x
+        })
+        .collect();
+    let g_back = g.inverse();
+    for (chain, g, reversed) in [(s, g, false), (&backwards[..], &g_back, true)] {
+        let g_inv = g.inverse();
+        for k in 0..6 {
+            let shifted: Vec<Screw> = (0..6)
+                .map(|i| {
+                    let j = (i + k) % 6;
+                    if j >= k {
+                        chain[j]
+                    } else {
+                        Screw {
+                            axis: g_inv.r * chain[j].axis,
+                            point: g_inv.apply(&chain[j].point),
+                            prismatic: false,
+                        }
+                    }
+                })
+                .collect();
+            let mut c = Candidates::default();
+            general_6r::solve(&shifted, g, &mut c);
+            if c.incomplete {
+                continue;
+            }
+            for raw in c.raw {
+                let mut q = [0.0; 6];
+                for (i, v) in raw.q.iter().enumerate() {
+                    let j = (i + k) % 6;
+                    q[if reversed { 5 - j } else { j }] = *v;
+                }
+                out.raw.push(Raw { q, ..raw });
+            }
+            return;
+        }
+    }
+    out.incomplete = true;
 }
 
 /// q4 of a parallel run 2–4 whose motions compose to `R(n, sum)`. An axis may point along
