@@ -219,9 +219,8 @@ fn left_coefficients(setup: &Setup) -> [SMatrix<Real, 14, 9>; 3] {
 }
 
 /// The right side's 8 non-constant products, factored: Householder QR `Q·R` of their 14×8
-/// coefficients. `Qᵀ` applied to a 14-vector gives in its first 8 entries the components in
-/// their span and in the last 6 those in its complement (the left null space), so neither
-/// the 14×14 `Q` nor a basis of the complement is ever formed.
+/// coefficients, kept as the 8 reflectors (the 14×14 `Q` is never formed). The last 6
+/// columns of `Q` span the complement of their span (the left null space).
 struct RightFactor {
     /// Column `k`: `R`'s column `k` on and above the diagonal, reflector `k`'s vector
     /// (first entry 1, implicit) below.
@@ -263,12 +262,22 @@ impl RightFactor {
         }
     }
 
-    /// The 6 equations left once the 8 products are eliminated: `x`'s components in the
-    /// complement of their span.
-    fn eliminate(&self, x: &[Real; 14]) -> [Real; 6] {
-        let mut y = *x;
-        self.apply_transpose(&mut y);
-        std::array::from_fn(|i| y[8 + i])
+    /// An orthonormal basis of the complement of the 8 products' span (the last 6 columns
+    /// of `Q`, as rows): the combinations of the 14 equations free of them.
+    fn complement(&self) -> SMatrix<Real, 6, 14> {
+        let mut out = SMatrix::<Real, 6, 14>::zeros();
+        for i in 0..6 {
+            let mut x = [0.0; 14];
+            x[8 + i] = 1.0;
+            // Q = H1⋯H8
+            for k in (0..8).rev() {
+                reflect(&self.qr[k][k + 1..], self.tau[k], &mut x[k..]);
+            }
+            for (j, v) in x.iter().enumerate() {
+                out[(i, j)] = *v;
+            }
+        }
+        out
     }
 
     /// The least-squares values of the 8 products with `Q·m = rhs`.
@@ -504,15 +513,8 @@ pub(super) fn solve(s: &[Screw], g: &Rigid, out: &mut Candidates) {
     let mut c0 = left[0].column_mut(0);
     c0 -= &constant;
     right.column_mut(0).fill(0.0);
-    let sigma: [B69; 3] = std::array::from_fn(|m| {
-        let mut out = B69::zeros();
-        for j in 0..9 {
-            let c = left[m].column(j);
-            let e = factor.eliminate(&std::array::from_fn(|i| c[i]));
-            out.set_column(j, &SVector::<Real, 6>::from(e));
-        }
-        out
-    });
+    let null = factor.complement();
+    let sigma: [B69; 3] = std::array::from_fn(|m| null * left[m]);
 
     let mut chosen = None;
     for &delta in &OFFSETS {
@@ -933,6 +935,12 @@ const SPURIOUS_PIVOT: Real = 1e-6;
 /// the companion matrix's and the basis' largest entries (observed ≤ 5e-15).
 const DEFLATED: Real = 1e-12;
 
+/// `max(m, |v|)` keeping a NaN, so that a NaN anywhere fails the check made with it.
+fn max_abs(m: Real, v: Real) -> Real {
+    let a = v.abs();
+    if a > m || a.is_nan() { a } else { m }
+}
+
 /// The null space of `M(i) = A0 − A2 + i·A1` as 4 complex vectors, when it has exactly 4
 /// dimensions to working precision. The vector quantities' dependence on q3 is
 /// `R3 = (I + K²) − cos q3·K² + sin q3·K` (K = [h3]×), and at `x3 = ±i` the half-angle
@@ -983,7 +991,7 @@ fn spurious_null_space(a0: &M12, a1: &M12, a2: &M12) -> Option<[[C64; 12]; 4]> {
         .iter()
         .flat_map(|row| row[8..].iter())
         .map(|v| v.norm_sqr())
-        .fold(0.0, Real::max);
+        .fold(0.0, max_abs);
     if rest.is_nan() || rest > SPURIOUS_RANK * SPURIOUS_RANK * first {
         return None;
     }
@@ -1025,8 +1033,8 @@ fn deflate(c: &[[Real; 24]; 24], null: &[[C64; 12]; 4]) -> Option<[[Real; 16]; 1
             v[12 + i][2 * f + 1] = z.re;
         }
     }
-    let scale_c = c.iter().flatten().fold(0.0, |m: Real, x| m.max(x.abs()));
-    let scale_v = v.iter().flatten().fold(0.0, |m: Real, x| m.max(x.abs()));
+    let scale_c = c.iter().flatten().copied().fold(0.0, max_abs);
+    let scale_v = v.iter().flatten().copied().fold(0.0, max_abs);
     // C·V: the top half is V's bottom half (C = [0 I; X0 X1])
     let mut cv = [[0.0; 8]; 24];
     cv[..12].copy_from_slice(&v[12..]);
@@ -1079,30 +1087,36 @@ fn deflate(c: &[[Real; 24]; 24], null: &[[C64; 12]; 4]) -> Option<[[Real; 16]; 1
         }
     }
     let (p, r) = order.split_at(8);
+    let cvp: [[Real; 8]; 8] = std::array::from_fn(|k| cv[p[k]]);
     let mut off: Real = 0.0;
     for (gr, &ri) in g.iter().zip(r) {
-        for j in 0..8 {
-            let mut x = cv[ri][j];
-            for (&gk, &pk) in gr.iter().zip(p) {
-                x -= gk * cv[pk][j];
+        let mut x = cv[ri];
+        for (&gk, row) in gr.iter().zip(&cvp) {
+            for (xj, &y) in x.iter_mut().zip(row) {
+                *xj -= gk * y;
             }
-            off = off.max(x.abs());
         }
+        off = x.iter().copied().fold(off, max_abs);
     }
     if off.is_nan() || off > DEFLATED * scale_c * scale_v {
         return None;
     }
-    Some(std::array::from_fn(|a| {
-        let (gr, ra) = (&g[a], r[a]);
-        std::array::from_fn(|b| {
-            let rb = r[b];
-            let mut x = c[ra][rb];
-            for (&gk, &pk) in gr.iter().zip(p) {
-                x -= gk * c[pk][rb];
+    // C's entries in the columns r, gathered once per row
+    let gather = |i: usize| -> [Real; 16] {
+        let row = &c[i];
+        std::array::from_fn(|b| row[r[b]])
+    };
+    let cpr: [[Real; 16]; 8] = std::array::from_fn(|k| gather(p[k]));
+    let mut t = [[0.0; 16]; 16];
+    for ((tr, gr), &ri) in t.iter_mut().zip(&g).zip(r) {
+        *tr = gather(ri);
+        for (&gk, row) in gr.iter().zip(&cpr) {
+            for (x, &y) in tr.iter_mut().zip(row) {
+                *x -= gk * y;
             }
-            x
-        })
-    }))
+        }
+    }
+    Some(t)
 }
 
 #[cfg(test)]
