@@ -22,7 +22,7 @@ fn wrap(x: f64) -> f64 {
 
 /// Solves FK(q) for `n` random q (angles in [−π, π), prismatic joints within their
 /// limits): the generating q is among the solutions, every solution passes FK. Returns how
-/// many poses had each number of solutions.
+/// many poses had each number of solutions; answers marked incomplete are skipped.
 fn round_trip(
     chain: &Chain,
     locks: &[(usize, f64)],
@@ -49,6 +49,10 @@ fn round_trip(
         }
         let target = chain.fk(&q).unwrap();
         let set = a.solve(&target, &Options::default()).unwrap();
+        if set.incomplete {
+            // no claim: fast mode solves such a pose numerically (the tests bound how often)
+            continue;
+        }
         *counts.entry(set.solutions.len()).or_insert(0) += 1;
         for s in &set.solutions {
             for (v, j) in s.q.iter().zip(chain.joints()) {
@@ -459,11 +463,19 @@ fn wmrr_kc_with_a_locked_coaxial_joint() {
 /// stream (`modik assemble` of their modules and clockings; KC numbers of
 /// `modik enumerate modules/wmrr.ron --inventory modules/wmrr_inventory.ron --max-dof 6`):
 /// perpendicular and intersecting axes with offsets. The elimination as numbered fails on
-/// every pose of them (dependent products of joints 1–2 or a singular leading
-/// coefficient); a cyclic renumbering of the loop, or the loop read backwards, does not.
+/// every pose of them (dependent products of joints 1–2, a singular leading coefficient,
+/// or — 992000001, axes 3 ∥ 4 and 5 ∥ 6 — pairs of solutions sharing q3, whose mixed null
+/// vector gave wrong q4, q5 and lost solutions); a cyclic renumbering of the loop, or the
+/// loop read backwards, does not.
 #[test]
 fn module_kit_6r_kcs_through_a_renumbered_loop() {
-    for kc in ["144000013", "320000016", "192000005", "608000001"] {
+    for kc in [
+        "144000013",
+        "320000016",
+        "192000005",
+        "608000001",
+        "992000001",
+    ] {
         let chain = load(&format!("tests/data/robots/wmrr_kc{kc}.urdf"));
         round_trip(&chain, &[], "general-6r", 300, kc.parse::<u64>().unwrap());
         let a = Analytic::new(&chain, &[]).unwrap();

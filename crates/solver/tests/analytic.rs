@@ -212,6 +212,12 @@ fn analytic_and_numeric_sets_agree_on_random_poses() {
             200,
         ),
         (
+            "wmrr_kc992000001".into(),
+            load("tests/data/robots/wmrr_kc992000001.urdf"),
+            vec![],
+            200,
+        ),
+        (
             "puma_like".into(),
             load("assemblies/puma_like.urdf"),
             vec![],

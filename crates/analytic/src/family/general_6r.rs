@@ -74,6 +74,9 @@ const NEAR_REAL: Real = 1e-3;
 /// Eigenvalues this close to the real axis are certainly real roots: a candidate from one
 /// that the polish rejects means the elimination lost accuracy.
 const SURELY_REAL: Real = 1e-9;
+/// How far (1 − cosine) a null vector may be from the monomial vector of the angles read
+/// from it: a clean null vector is within rounding; a mix of two is far.
+const MONOMIAL_TOL: Real = 1e-6;
 /// Smallest ratio of the smallest to the largest diagonal entry of R in the QR of the
 /// right-hand coefficients for the 8 products to count as independent.
 const RANK_TOL: Real = 1e-9;
@@ -466,6 +469,25 @@ impl FullLu {
     }
 }
 
+/// Whether `v` (unit) is the monomial vector `x4^a·x5^b` (a ≤ 3, b ≤ 2) of the half-angle
+/// tangents of `q4`, `q5`, up to scale: in homogeneous form `s4^a·c4^(3−a)·s5^b·c5^(2−b)`
+/// with `s, c` of the half angles, finite also at q = π.
+fn is_monomial_vector(v: &SVector<Real, 12>, q4: Real, q5: Real) -> bool {
+    let (s4, c4) = (q4 / 2.0).sin_cos();
+    let (s5, c5) = (q5 / 2.0).sin_cos();
+    let mut w = SVector::<Real, 12>::zeros();
+    for a in 0..4 {
+        for b in 0..3 {
+            w[a * 3 + b] = s4.powi(a as i32)
+                * c4.powi(3 - a as i32)
+                * s5.powi(b as i32)
+                * c5.powi(2 - b as i32);
+        }
+    }
+    let n = w.norm();
+    n > 0.0 && (v.dot(&w) / n).abs() >= 1.0 - MONOMIAL_TOL
+}
+
 /// Angle `2·atan2(num, den)` from the monomial pair with the largest magnitude.
 fn half_angle(pairs: impl Iterator<Item = (Real, Real)>) -> Real {
     let (num, den) = pairs
@@ -593,6 +615,13 @@ pub(super) fn solve(s: &[Screw], g: &Rigid, out: &mut Candidates) {
                 .flat_map(|a| (0..2).map(move |e| (a, e)))
                 .map(|(a, e)| (v[a * 3 + e + 1], v[a * 3 + e])),
         );
+        // two solutions sharing x3 (a null space of more than one dimension, frequent on
+        // module-kit geometries) give a mix of their monomial vectors, from which no q4, q5
+        // can be read: the vector must be x4^a·x5^b up to scale
+        if !is_monomial_vector(&v, q4, q5) {
+            out.incomplete = true;
+            continue;
+        }
         let (r3, r4, r5) = (s[2].rotation(q3), s[3].rotation(q4), s[4].rotation(q5));
         let rhs = setup.left(&r3, &r4, &r5) - constant;
         let Some(m12) = factor.solve(&rhs) else {
