@@ -31,6 +31,7 @@
 // the coefficient loops index several small tables by the same (j, k) the formulas use
 #![allow(clippy::needless_range_loop)]
 
+use arrayvec::ArrayVec;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use super::{Candidates, perpendicular};
@@ -568,20 +569,20 @@ pub(super) fn solve(s: &[Screw], g: &Rigid, out: &mut Candidates) {
         out.incomplete = true;
         return;
     }
-    // the 16 eigenvalues other than the spurious ±i, or all 24 when splitting those off
+    // the eigenvalues other than the spurious ±i, or all 24 when splitting those off
     // cannot be vouched for
     let mut eig = [(0.0, 0.0); 24];
-    let deflated = spurious_null_space(&a0, &a1, &a2)
-        .and_then(|null| deflate(&companion, &null))
-        .and_then(|mut t| {
-            hessenberg(&mut t);
-            hessenberg_eigenvalues(&mut t)
-        });
-    let found = match deflated {
-        Some(e) => {
-            eig[..16].copy_from_slice(&e);
-            16
-        }
+    let found = match spurious_null_space(&a0, &a1, &a2) {
+        Some(null) => match null.len() {
+            4 => split::<8, 16>(&companion, &null, &mut eig),
+            5 => split::<10, 14>(&companion, &null, &mut eig),
+            6 => split::<12, 12>(&companion, &null, &mut eig),
+            _ => None,
+        },
+        None => None,
+    };
+    let found = match found {
+        Some(n) => n,
         None => {
             hessenberg(&mut companion);
             let Some(e) = hessenberg_eigenvalues(&mut companion) else {
@@ -954,15 +955,30 @@ fn hessenberg_eigenvalues<const N: usize>(h: &mut [[Real; N]; N]) -> Option<[(Re
 /// A complex entry of `M(i)`.
 type C64 = nalgebra::Complex<Real>;
 
-/// Largest ratio of `M(i)`'s trailing 4×4 after 8 full-pivot LU steps to its first pivot
-/// for `M(i)` to count as of rank 8 (2000 random poses of the case robot: ≤ 3e-15).
+/// Largest ratio of the block left after `r` full-pivot LU steps on `M(i)` to the first
+/// pivot for `M(i)` to count as of rank `r` (2000 random poses of the case robot, r = 8:
+/// ≤ 3e-15).
 const SPURIOUS_RANK: Real = 1e-10;
 /// Smallest ratio of a later pivot to the first in the LUs of `M(i)` and of the invariant
-/// subspace's basis for the spurious roots to count as well determined (observed ≥ 1e-2).
+/// subspace's basis for the spurious roots to count as well determined (observed ≥ 2e-3).
 const SPURIOUS_PIVOT: Real = 1e-6;
 /// Largest ratio of the block that must vanish for the split to be exact to the product of
-/// the companion matrix's and the basis' largest entries (observed ≤ 5e-15).
+/// the companion matrix's and the basis' largest entries (observed: median 1e-15, rarely
+/// up to 1e-12 on the module-kit KCs, whose poses then take the 24×24 path).
 const DEFLATED: Real = 1e-12;
+
+/// The `R` eigenvalues left once the spurious ones are split off, into `out[..R]`.
+fn split<const W: usize, const R: usize>(
+    c: &[[Real; 24]; 24],
+    null: &[[C64; 12]],
+    out: &mut [(Real, Real); 24],
+) -> Option<usize> {
+    let mut t = deflate::<W, R>(c, null)?;
+    hessenberg(&mut t);
+    let e = hessenberg_eigenvalues(&mut t)?;
+    out[..R].copy_from_slice(&e);
+    Some(R)
+}
 
 /// `max(m, |v|)` keeping a NaN, so that a NaN anywhere fails the check made with it.
 fn max_abs(m: Real, v: Real) -> Real {
@@ -970,19 +986,21 @@ fn max_abs(m: Real, v: Real) -> Real {
     if a > m || a.is_nan() { a } else { m }
 }
 
-/// The null space of `M(i) = A0 − A2 + i·A1` as 4 complex vectors, when it has exactly 4
-/// dimensions to working precision. The vector quantities' dependence on q3 is
+/// The null space of `M(i) = A0 − A2 + i·A1` as complex vectors, when its dimension is
+/// clear to working precision and 4 to 6. The vector quantities' dependence on q3 is
 /// `R3 = (I + K²) − cos q3·K² + sin q3·K` (K = [h3]×), and at `x3 = ±i` the half-angle
 /// substitution leaves only `K² ∓ i·K`, of rank 1 per 3-vector: 4 vector quantities put
 /// rank ≤ 4 into the 6 equations, so ≤ 8 into the stacked 12, and ±i are eigenvalues of
-/// geometric multiplicity ≥ 4 each — the 8 spurious roots.
-fn spurious_null_space(a0: &M12, a1: &M12, a2: &M12) -> Option<[[C64; 12]; 4]> {
+/// geometric multiplicity ≥ 4 each — the 8 spurious roots of a generic chain. Special
+/// geometries (module kits: perpendicular and intersecting axes) lower the rank further.
+fn spurious_null_space(a0: &M12, a1: &M12, a2: &M12) -> Option<ArrayVec<[C64; 12], 6>> {
     let mut m: [[C64; 12]; 12] = std::array::from_fn(|i| {
         std::array::from_fn(|j| C64::new(a0[(i, j)] - a2[(i, j)], a1[(i, j)]))
     });
     let mut cols: [usize; 12] = std::array::from_fn(|i| i);
     let mut first = 0.0;
-    for k in 0..8 {
+    let mut rank = 12;
+    for k in 0..12 {
         let (mut pi, mut pj, mut best) = (k, k, 0.0);
         for i in k..12 {
             for j in k..12 {
@@ -995,7 +1013,12 @@ fn spurious_null_space(a0: &M12, a1: &M12, a2: &M12) -> Option<[[C64; 12]; 4]> {
         if k == 0 {
             first = best;
         }
-        if best <= SPURIOUS_PIVOT * SPURIOUS_PIVOT * first {
+        // the rest negligible: the rank; merely small: no clear rank
+        if best <= SPURIOUS_RANK * SPURIOUS_RANK * first {
+            rank = k;
+            break;
+        }
+        if best <= SPURIOUS_PIVOT * SPURIOUS_PIVOT * first || k == 8 {
             return None;
         }
         m.swap(k, pi);
@@ -1016,44 +1039,48 @@ fn spurious_null_space(a0: &M12, a1: &M12, a2: &M12) -> Option<[[C64; 12]; 4]> {
             }
         }
     }
-    let rest = m[8..]
-        .iter()
-        .flat_map(|row| row[8..].iter())
-        .map(|v| v.norm_sqr())
-        .fold(0.0, max_abs);
-    if rest.is_nan() || rest > SPURIOUS_RANK * SPURIOUS_RANK * first {
+    if !(6..=8).contains(&rank) {
         return None;
     }
-    Some(std::array::from_fn(|f| {
-        // the free unknown 8 + f at 1, the other free ones at 0, then back substitution
-        let mut z = [C64::new(0.0, 0.0); 12];
-        z[8 + f] = C64::new(1.0, 0.0);
-        for i in (0..8).rev() {
-            let mut acc = m[i][8 + f];
-            for j in i + 1..8 {
-                acc += m[i][j] * z[j];
-            }
-            z[i] = -acc / m[i][i];
-        }
-        let mut x = [C64::new(0.0, 0.0); 12];
-        for k in 0..12 {
-            x[cols[k]] = z[k];
-        }
-        x
-    }))
+    Some(
+        (rank..12)
+            .map(|f| {
+                // the free unknown f at 1, the other free ones at 0, then back substitution
+                let mut z = [C64::new(0.0, 0.0); 12];
+                z[f] = C64::new(1.0, 0.0);
+                for i in (0..rank).rev() {
+                    let mut acc = m[i][f];
+                    for j in i + 1..rank {
+                        acc += m[i][j] * z[j];
+                    }
+                    z[i] = -acc / m[i][i];
+                }
+                let mut x = [C64::new(0.0, 0.0); 12];
+                for k in 0..12 {
+                    x[cols[k]] = z[k];
+                }
+                x
+            })
+            .collect(),
+    )
 }
 
-/// The companion matrix `C` with its 8 spurious eigenvalues ±i split off. The first 8
-/// columns `V` of the similarity span their real invariant subspace (the eigenvectors
-/// `[v; ±i·v]`, `v` in the null space of `M(±i)`), the other 16 are the coordinate vectors
-/// of the rows a row-pivoted LU of `V` did not choose: with `V = [V1; V2]` in those rows
-/// (`V1` the chosen 8) and `G = V2·V1⁻¹`, the similarity leaves `C_rr − G·C_pr` (p the
-/// chosen rows, r the others) as the block whose 16 eigenvalues are the remaining ones,
-/// and `(C·V)_r − G·(C·V)_p` where the block below `V`'s must vanish. Returns that 16×16;
-/// `None` when the vanishing block is not negligible or `V1` is ill-conditioned.
-fn deflate(c: &[[Real; 24]; 24], null: &[[C64; 12]; 4]) -> Option<[[Real; 16]; 16]> {
-    // [v; i·v] = [a; −b] + i·[b; a] for v = a + i·b; stored by rows, 24 × 8
-    let mut v = [[0.0; 8]; 24];
+/// The companion matrix `C` with its `W` spurious eigenvalues ±i split off (`W` twice the
+/// null space's dimension, `R = 24 − W`). The first `W` columns `V` of the similarity span
+/// their real invariant subspace (the eigenvectors `[v; ±i·v]`, `v` in the null space of
+/// `M(±i)`), the other `R` are the coordinate vectors of the rows a row-pivoted LU of `V`
+/// did not choose: with `V = [V1; V2]` in those rows (`V1` the chosen `W`) and
+/// `G = V2·V1⁻¹`, the similarity leaves `C_rr − G·C_pr` (p the chosen rows, r the others)
+/// as the block whose `R` eigenvalues are the remaining ones, and `(C·V)_r − G·(C·V)_p`
+/// where the block below `V`'s must vanish. Returns that `R×R`; `None` when the vanishing
+/// block is not negligible or `V1` is ill-conditioned.
+fn deflate<const W: usize, const R: usize>(
+    c: &[[Real; 24]; 24],
+    null: &[[C64; 12]],
+) -> Option<[[Real; R]; R]> {
+    debug_assert!(W + R == 24 && null.len() * 2 == W);
+    // [v; i·v] = [a; −b] + i·[b; a] for v = a + i·b; stored by rows, 24 × W
+    let mut v = [[0.0; W]; 24];
     for (f, x) in null.iter().enumerate() {
         for (i, z) in x.iter().enumerate() {
             v[i][2 * f] = z.re;
@@ -1065,7 +1092,7 @@ fn deflate(c: &[[Real; 24]; 24], null: &[[C64; 12]; 4]) -> Option<[[Real; 16]; 1
     let scale_c = c.iter().flatten().copied().fold(0.0, max_abs);
     let scale_v = v.iter().flatten().copied().fold(0.0, max_abs);
     // C·V: the top half is V's bottom half (C = [0 I; X0 X1])
-    let mut cv = [[0.0; 8]; 24];
+    let mut cv = [[0.0; W]; 24];
     cv[..12].copy_from_slice(&v[12..]);
     for (out, row) in cv[12..].iter_mut().zip(&c[12..]) {
         for (&w, vr) in row.iter().zip(&v) {
@@ -1074,11 +1101,11 @@ fn deflate(c: &[[Real; 24]; 24], null: &[[C64; 12]; 4]) -> Option<[[Real; 16]; 1
             }
         }
     }
-    // row-pivoted LU of V: `order[..8]` the pivot rows, L's multipliers left in `v`
+    // row-pivoted LU of V: `order[..W]` the pivot rows, L's multipliers left in `lu`
     let mut order: [usize; 24] = std::array::from_fn(|i| i);
     let mut lu = v;
     let mut first = 0.0;
-    for k in 0..8 {
+    for k in 0..W {
         let (mut pi, mut best) = (k, 0.0);
         for (i, row) in lu.iter().enumerate().skip(k) {
             if row[k].abs() > best {
@@ -1105,18 +1132,18 @@ fn deflate(c: &[[Real; 24]; 24], null: &[[C64; 12]; 4]) -> Option<[[Real; 16]; 1
         }
     }
     // G = L2·L1⁻¹ row by row: g·L1 = l2 with L1 unit lower triangular
-    let mut g = [[0.0; 8]; 16];
-    for (gr, lr) in g.iter_mut().zip(&lu[8..]) {
-        for j in (0..8).rev() {
+    let mut g = [[0.0; W]; R];
+    for (gr, lr) in g.iter_mut().zip(&lu[W..]) {
+        for j in (0..W).rev() {
             let mut acc = lr[j];
-            for i in j + 1..8 {
+            for i in j + 1..W {
                 acc -= gr[i] * lu[i][j];
             }
             gr[j] = acc;
         }
     }
-    let (p, r) = order.split_at(8);
-    let cvp: [[Real; 8]; 8] = std::array::from_fn(|k| cv[p[k]]);
+    let (p, r) = order.split_at(W);
+    let cvp: [[Real; W]; W] = std::array::from_fn(|k| cv[p[k]]);
     let mut off: Real = 0.0;
     for (gr, &ri) in g.iter().zip(r) {
         let mut x = cv[ri];
@@ -1131,12 +1158,12 @@ fn deflate(c: &[[Real; 24]; 24], null: &[[C64; 12]; 4]) -> Option<[[Real; 16]; 1
         return None;
     }
     // C's entries in the columns r, gathered once per row
-    let gather = |i: usize| -> [Real; 16] {
+    let gather = |i: usize| -> [Real; R] {
         let row = &c[i];
         std::array::from_fn(|b| row[r[b]])
     };
-    let cpr: [[Real; 16]; 8] = std::array::from_fn(|k| gather(p[k]));
-    let mut t = [[0.0; 16]; 16];
+    let cpr: [[Real; R]; W] = std::array::from_fn(|k| gather(p[k]));
+    let mut t = [[0.0; R]; R];
     for ((tr, gr), &ri) in t.iter_mut().zip(&g).zip(r) {
         *tr = gather(ri);
         for (&gk, row) in gr.iter().zip(&cpr) {
