@@ -63,8 +63,11 @@ const HALF_ANGLE: [[Real; 3]; 3] = [[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0
 
 /// Offsets of q3 tried until the leading coefficient of `M` is well conditioned: at
 /// offset δ the unknown is `tan((q3 − δ)/2)`, so a solution near q3 = δ + π does not
-/// sit at infinity.
-const OFFSETS: [Real; 5] = [0.0, 0.7, 1.9, -1.3, 2.6];
+/// sit at infinity. Two: singular at both means `det M` vanishes identically (a numbering
+/// the elimination cannot carry, common on module-kit chains, where the next renumbering
+/// is tried), roots at both δ + π being a coincidence. Of five offsets, the test suites
+/// took the first or found all five singular.
+const OFFSETS: [Real; 2] = [0.0, 0.7];
 /// Smallest acceptable ratio of the smallest to the largest pivot of the leading
 /// coefficient (full pivoting).
 const LEADING_RCOND: Real = 1e-9;
