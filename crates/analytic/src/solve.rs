@@ -291,6 +291,8 @@ impl<'a> Analytic<'a> {
             incomplete: cands.incomplete,
         };
         let mut polish = Polish::new();
+        // per solution: whether a certain root of an elimination gave it
+        let mut from_sure_root: Vec<bool> = Vec::with_capacity(cands.raw.len());
         'candidates: for raw in &cands.raw {
             let mut q = self.template.clone();
             for k in 0..self.screws.len() {
@@ -326,7 +328,16 @@ impl<'a> Analytic<'a> {
                 least_squares: raw.least_squares,
                 polish_steps: steps,
             };
-            self.insert_distinct(&mut out.solutions, sol, opts.same_angle);
+            let (at, new) = self.insert_distinct(&mut out.solutions, sol, opts.same_angle);
+            if new {
+                from_sure_root.push(raw.sure);
+            } else if raw.sure && from_sure_root[at] {
+                // two distinct real roots of an elimination polished into one solution:
+                // one of them stood for a solution that is now missing
+                out.incomplete = true;
+            } else {
+                from_sure_root[at] |= raw.sure;
+            }
         }
         // a full-turn 6R's map onto poses has even mod-2 degree: regular roots come in
         // pairs, so an odd count means a missed or a double root
@@ -355,7 +366,14 @@ impl<'a> Analytic<'a> {
         }
     }
 
-    fn insert_distinct(&self, list: &mut Vec<AnalyticSolution>, sol: AnalyticSolution, tol: Real) {
+    /// Adds `sol` unless it is one already in `list` (then keeps the better polished of
+    /// the two); returns the index it went to, and whether it was new.
+    fn insert_distinct(
+        &self,
+        list: &mut Vec<AnalyticSolution>,
+        sol: AnalyticSolution,
+        tol: Real,
+    ) -> (usize, bool) {
         let joints = self.chain.joints();
         let same = |a: &[Real], b: &[Real]| {
             a.iter().zip(b).zip(joints).all(|((x, y), j)| {
@@ -370,13 +388,17 @@ impl<'a> Analytic<'a> {
             })
         };
         let score = |e: &PoseError| e.position + e.orientation;
-        match list.iter_mut().find(|s| same(&s.q, &sol.q)) {
-            Some(s) => {
-                if score(&sol.error) < score(&s.error) {
-                    *s = sol;
+        match list.iter().position(|s| same(&s.q, &sol.q)) {
+            Some(i) => {
+                if score(&sol.error) < score(&list[i].error) {
+                    list[i] = sol;
                 }
+                (i, false)
             }
-            None => list.push(sol),
+            None => {
+                list.push(sol);
+                (list.len() - 1, true)
+            }
         }
     }
 }
