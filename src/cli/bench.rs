@@ -47,12 +47,13 @@ pub(crate) struct BenchArgs {
     pub(crate) modes: Vec<String>,
     /// Chains without ground truth for the main table, `FILE` or `FILE:JOINT=VALUE` (a lock):
     /// poses by FK of seeded random joint vectors, recall against the union of what every
-    /// mode found (each solution FK-checked). Default: iiwa14 with joint 3 locked and the
-    /// decomposable shipped assemblies.
+    /// mode found (each solution FK-checked). Default: iiwa14 with joint 3 locked, the
+    /// decomposable shipped assemblies, a module-kit general 6R, and 5R chains (the general
+    /// 6R and a module-kit KC with a joint locked: the virtual-joint completions).
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "tests/data/robots/iiwa14.urdf:iiwa_joint_3=0.4,assemblies/puma_like.ron,assemblies/spatial4.ron"
+        default_value = "tests/data/robots/iiwa14.urdf:iiwa_joint_3=0.4,assemblies/puma_like.ron,assemblies/spatial4.ron,tests/data/robots/wmrr_kc992000001.urdf,tests/data/cases/gen6r/robot.urdf:joint3=0.4,tests/data/robots/wmrr_a016005.urdf:j2=0"
     )]
     pub(crate) chains: Vec<String>,
     /// Poses per chain of --chains.
