@@ -707,12 +707,27 @@ fn hessenberg<const N: usize>(a: &mut [[Real; N]; N]) {
         // from the right on all rows, columns k+1..
         for row in a.iter_mut() {
             let tail = &mut row[k + 1..];
-            let s = tau * tail.iter().zip(u).map(|(x, y)| x * y).sum::<Real>();
+            let s = tau * dot(tail, u);
             for (x, &ui) in tail.iter_mut().zip(u) {
                 *x -= s * ui;
             }
         }
     }
+}
+
+/// `x·y` over the shorter length, in two interleaved sums (independent chains the compiler
+/// can pack into one vector register).
+#[inline]
+fn dot(x: &[Real], y: &[Real]) -> Real {
+    let n = x.len().min(y.len());
+    let (x, y) = (&x[..n], &y[..n]);
+    let mut s = [0.0; 2];
+    for (a, b) in x.chunks_exact(2).zip(y.chunks_exact(2)) {
+        s[0] += a[0] * b[0];
+        s[1] += a[1] * b[1];
+    }
+    let tail = if n % 2 == 1 { x[n - 1] * y[n - 1] } else { 0.0 };
+    s[0] + s[1] + tail
 }
 
 /// Eigenvalues `(re, im)` of the real 2×2 block `[a b; c d]`, as LAPACK's `dlanv2`
