@@ -134,6 +134,22 @@ fn shipped_assemblies() {
     );
 }
 
+/// Of `n` FK poses of random joint vectors of a 6R, how many the closed form answers as
+/// incomplete (fast mode then solves them numerically).
+fn incomplete_answers(chain: &Chain, n: usize, seed: u64) -> usize {
+    let a = Analytic::new(chain, &[]).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .filter(|_| {
+            let q: Vec<f64> = (0..6)
+                .map(|_| rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
+                .collect();
+            let target = chain.fk(&q).unwrap();
+            a.solve(&target, &Options::default()).unwrap().incomplete
+        })
+        .count()
+}
+
 /// No axis relations: the general-6R elimination. Of 2 000 random poses every generating
 /// vector is found; the elimination may call a rare pose incomplete (fast mode then solves
 /// it numerically), and the test bounds how rare.
@@ -143,17 +159,7 @@ fn general_6r() {
     let counts = round_trip(&chain, &[], "general-6r", 2000, 6);
     // up to 16 solutions, in pairs
     assert!(counts.keys().all(|&k| k <= 16), "{counts:?}");
-    let a = Analytic::new(&chain, &[]).unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let incomplete = (0..2000)
-        .filter(|_| {
-            let q: Vec<f64> = (0..6)
-                .map(|_| rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
-                .collect();
-            let target = chain.fk(&q).unwrap();
-            a.solve(&target, &Options::default()).unwrap().incomplete
-        })
-        .count();
+    let incomplete = incomplete_answers(&chain, 2000, 7);
     eprintln!("general 6R: {incomplete} of 2000 random poses incomplete");
     assert!(incomplete <= 4, "{incomplete} of 2000 poses incomplete");
 }
@@ -478,17 +484,7 @@ fn module_kit_6r_kcs_through_a_renumbered_loop() {
     ] {
         let chain = load(&format!("tests/data/robots/wmrr_kc{kc}.urdf"));
         round_trip(&chain, &[], "general-6r", 300, kc.parse::<u64>().unwrap());
-        let a = Analytic::new(&chain, &[]).unwrap();
-        let mut rng = ChaCha8Rng::seed_from_u64(9);
-        let incomplete = (0..300)
-            .filter(|_| {
-                let q: Vec<f64> = (0..6)
-                    .map(|_| rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
-                    .collect();
-                let target = chain.fk(&q).unwrap();
-                a.solve(&target, &Options::default()).unwrap().incomplete
-            })
-            .count();
+        let incomplete = incomplete_answers(&chain, 300, 9);
         eprintln!("kc {kc}: {incomplete} of 300 poses incomplete");
         assert!(incomplete <= 3, "kc {kc}: {incomplete} of 300 incomplete");
     }
