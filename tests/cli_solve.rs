@@ -863,3 +863,90 @@ fn pictures_draw_mesh_geometry_and_missing_meshes_are_errors() {
     );
     assert!(!svg.exists(), "nothing is drawn or solved before the error");
 }
+
+/// The general 6R through the CLI: fast mode (the default) answers every ground-truth pose
+/// in closed form with the true set; a module-kit KC with a joint locked is a 5R completed
+/// by a virtual joint; `modik info` names both families.
+#[test]
+fn general_6r_and_a_5r_are_answered_in_closed_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let all = cases("gen6r");
+    let poses: Vec<Value> = all["poses"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|p| p["reachable"].as_bool().unwrap_or(true))
+        .take(10)
+        .cloned()
+        .collect();
+    let file = targets_file(dir.path(), &poses);
+    let robot = root().join("tests/data/cases/gen6r/robot.urdf");
+    let v = json_of(&modik(&[
+        "solve",
+        robot.to_str().unwrap(),
+        "--base",
+        all["base_link"].as_str().unwrap(),
+        "--tip",
+        all["tip_link"].as_str().unwrap(),
+        "--targets",
+        file.to_str().unwrap(),
+        "--format",
+        "json",
+    ]));
+    for (gt, res) in poses.iter().zip(v["poses"].as_array().unwrap()) {
+        assert_eq!(res["method"], "analytic:general-6r");
+        let found: Vec<Vec<f64>> = res["solutions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| serde_json::from_value(s["q"].clone()).unwrap())
+            .collect();
+        let truth = gt["solutions"].as_array().unwrap();
+        assert_eq!(found.len(), truth.len());
+        for g in truth {
+            let g: Vec<f64> = serde_json::from_value(g.clone()).unwrap();
+            assert!(found.iter().any(|s| same_solution(s, &g, 1e-6)), "{g:?}");
+        }
+    }
+    let info = stdout(&modik(&["info", robot.to_str().unwrap()]));
+    assert!(info.contains("analytic IK: general-6r"), "{info}");
+
+    let kc = root().join("tests/data/robots/wmrr_a016005.urdf");
+    let chain = Chain::from_urdf_str(&std::fs::read_to_string(&kc).unwrap(), None, None).unwrap();
+    let t = chain
+        .fk(&[0.4, 0.0, 1.1, -0.6, 0.8, 0.3])
+        .unwrap()
+        .to_homogeneous();
+    let m: Vec<Vec<f64>> = (0..4)
+        .map(|i| (0..4).map(|j| t[(i, j)]).collect())
+        .collect();
+    let file = dir.path().join("kc.json");
+    std::fs::write(&file, json!({ "poses": [{ "matrix": m }] }).to_string()).unwrap();
+    let v = json_of(&modik(&[
+        "solve",
+        kc.to_str().unwrap(),
+        "--targets",
+        file.to_str().unwrap(),
+        "--lock",
+        "j2=0",
+        "--format",
+        "json",
+    ]));
+    let pose = &v["poses"][0];
+    assert_eq!(
+        pose["method"],
+        "analytic:3-parallel+2-intersecting+1-virtual"
+    );
+    let found: Vec<Vec<f64>> = pose["solutions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| serde_json::from_value(s["q"].clone()).unwrap())
+        .collect();
+    assert!(
+        found
+            .iter()
+            .any(|s| same_solution(s, &[0.4, 0.0, 1.1, -0.6, 0.8, 0.3], 1e-6)),
+        "{found:?}"
+    );
+}
