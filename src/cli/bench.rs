@@ -42,7 +42,7 @@ pub(crate) struct BenchArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "analytic,numeric,multistart,paper"
+        default_value = "analytic,fast,numeric,multistart,paper"
     )]
     pub(crate) modes: Vec<String>,
     /// Chains without ground truth for the main table, `FILE` or `FILE:JOINT=VALUE` (a lock):
