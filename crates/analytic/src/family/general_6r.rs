@@ -228,6 +228,7 @@ fn left_coefficients(setup: &Setup) -> [SMatrix<Real, 14, 9>; 3] {
 /// The right side's 8 non-constant products, factored: Householder QR `Q·R` of their 14×8
 /// coefficients, kept as the 8 reflectors (the 14×14 `Q` is never formed). The last 6
 /// columns of `Q` span the complement of their span (the left null space).
+#[derive(Clone, Copy)]
 struct RightFactor {
     /// Column `k`: `R`'s column `k` on and above the diagonal, reflector `k`'s vector
     /// (first entry 1, implicit) below.
@@ -526,14 +527,24 @@ pub(crate) fn fits(s: &[Screw]) -> bool {
     RightFactor::new(&right_coefficients(&Setup::new(s, &g))).is_some()
 }
 
-pub(super) fn solve(s: &[Screw], g: &Rigid, out: &mut Candidates) {
-    let setup = Setup::new(s, g);
-    let mut right = right_coefficients(&setup);
-    let Some(factor) = RightFactor::new(&right) else {
-        out.incomplete = true;
-        return;
-    };
-    let mut left = left_coefficients(&setup);
+/// A pose's elimination down to the quadratic eigenproblem
+/// `M(x3) = A2·x3² + A1·x3 + A0` (`a = [A0, A1, A2]`, x3 = tan((q3 − delta)/2)).
+struct Reduced {
+    factor: RightFactor,
+    /// The right side's constant, moved to the left.
+    constant: Eq14,
+    delta: Real,
+    a: [M12; 3],
+    /// Full-pivot LU of `A2`.
+    lu2: FullLu,
+}
+
+/// `None` for a pose the elimination cannot carry (8 products dependent, `A2` singular at
+/// every offset).
+fn reduce(setup: &Setup) -> Option<Reduced> {
+    let mut right = right_coefficients(setup);
+    let factor = RightFactor::new(&right)?;
+    let mut left = left_coefficients(setup);
     // the right side's constant joins the left side's
     let constant = right.column(0).into_owned();
     let mut c0 = left[0].column_mut(0);
@@ -541,61 +552,75 @@ pub(super) fn solve(s: &[Screw], g: &Rigid, out: &mut Candidates) {
     right.column_mut(0).fill(0.0);
     let null = factor.complement();
     let sigma: [B69; 3] = std::array::from_fn(|m| null * left[m]);
+    OFFSETS.iter().find_map(|&delta| {
+        let a = quadratic(&sigma, delta).map(|b| stacked(&b));
+        let lu2 = FullLu::new(&a[2]);
+        (lu2.pivot_ratio() >= LEADING_RCOND).then_some(Reduced {
+            factor,
+            constant,
+            delta,
+            a,
+            lu2,
+        })
+    })
+}
 
-    let mut chosen = None;
-    for &delta in &OFFSETS {
-        let [a0, a1, a2] = quadratic(&sigma, delta).map(|b| stacked(&b));
-        let lu2 = FullLu::new(&a2);
-        if lu2.pivot_ratio() >= LEADING_RCOND {
-            chosen = Some((delta, a0, a1, a2, lu2));
-            break;
-        }
-    }
-    let Some((delta, a0, a1, a2, lu2)) = chosen else {
-        out.incomplete = true;
-        return;
-    };
-    // the companion matrix [0 I; −A2⁻¹·A0 −A2⁻¹·A1] of the quadratic eigenproblem
-    let mut companion = [[0.0; 24]; 24];
-    for (i, row) in companion.iter_mut().take(12).enumerate() {
+/// The companion matrix `[0 I; −A2⁻¹·A0 −A2⁻¹·A1]` of the quadratic eigenproblem; `None`
+/// when not finite.
+fn companion(r: &Reduced) -> Option<[[Real; 24]; 24]> {
+    let mut c = [[0.0; 24]; 24];
+    for (i, row) in c.iter_mut().take(12).enumerate() {
         row[12 + i] = 1.0;
     }
-    for (k, a) in [a0, a1].iter().enumerate() {
+    for (k, a) in r.a[..2].iter().enumerate() {
         for j in 0..12 {
-            let x = lu2.solve(&a.column(j).into_owned());
+            let x = r.lu2.solve(&a.column(j).into_owned());
             for i in 0..12 {
-                companion[12 + i][12 * k + j] = -x[i];
+                c[12 + i][12 * k + j] = -x[i];
             }
         }
     }
-    if !companion.iter().flatten().all(|v| v.is_finite()) {
+    c.iter().flatten().all(|v| v.is_finite()).then_some(c)
+}
+
+/// The companion matrix's eigenvalues other than the spurious ±i, or all 24 when
+/// splitting those off cannot be vouched for, and their count; `None` when the QR
+/// iteration fails.
+fn roots(r: &Reduced, mut c: [[Real; 24]; 24]) -> Option<([(Real, Real); 24], usize)> {
+    let [a0, a1, a2] = &r.a;
+    let mut eig = [(0.0, 0.0); 24];
+    let found = spurious_null_space(a0, a1, a2).and_then(|null| match null.len() {
+        4 => split_off::<8, 16>(&c, &null, &mut eig),
+        5 => split_off::<10, 14>(&c, &null, &mut eig),
+        6 => split_off::<12, 12>(&c, &null, &mut eig),
+        _ => None,
+    });
+    match found {
+        Some(n) => Some((eig, n)),
+        None => {
+            hessenberg(&mut c);
+            hessenberg_eigenvalues(&mut c).map(|e| (e, 24))
+        }
+    }
+}
+
+pub(super) fn solve(s: &[Screw], g: &Rigid, out: &mut Candidates) {
+    let setup = Setup::new(s, g);
+    let Some(reduced) = reduce(&setup) else {
         out.incomplete = true;
         return;
-    }
-    // the eigenvalues other than the spurious ±i, or all 24 when splitting those off
-    // cannot be vouched for
-    let mut eig = [(0.0, 0.0); 24];
-    let found = match spurious_null_space(&a0, &a1, &a2) {
-        Some(null) => match null.len() {
-            4 => split::<8, 16>(&companion, &null, &mut eig),
-            5 => split::<10, 14>(&companion, &null, &mut eig),
-            6 => split::<12, 12>(&companion, &null, &mut eig),
-            _ => None,
-        },
-        None => None,
     };
-    let found = match found {
-        Some(n) => n,
-        None => {
-            hessenberg(&mut companion);
-            let Some(e) = hessenberg_eigenvalues(&mut companion) else {
-                out.incomplete = true;
-                return;
-            };
-            eig = e;
-            24
-        }
+    let Some((eig, found)) = companion(&reduced).and_then(|c| roots(&reduced, c)) else {
+        out.incomplete = true;
+        return;
     };
+    let Reduced {
+        factor,
+        constant,
+        delta,
+        a: [a0, a1, a2],
+        ..
+    } = reduced;
     let y = perpendicular(&s[5].axis);
     for &(re, im) in &eig[..found] {
         let scale = 1.0 + re.abs();
@@ -986,7 +1011,7 @@ const SPURIOUS_PIVOT: Real = 1e-6;
 const DEFLATED: Real = 1e-12;
 
 /// The `R` eigenvalues left once the spurious ones are split off, into `out[..R]`.
-fn split<const W: usize, const R: usize>(
+fn split_off<const W: usize, const R: usize>(
     c: &[[Real; 24]; 24],
     null: &[[C64; 12]],
     out: &mut [(Real, Real); 24],
@@ -1282,6 +1307,100 @@ mod tests {
                 })
                 .fold(Real::INFINITY, Real::min);
             assert!(best < 1e-6, "generating angles {q:?} missed by {best}");
+        }
+    }
+
+    /// Distance from `z` to the nearest of `set`.
+    fn nearest(z: (Real, Real), set: &[(Real, Real)]) -> Real {
+        set.iter()
+            .map(|w| (z.0 - w.0).hypot(z.1 - w.1))
+            .fold(Real::INFINITY, Real::min)
+    }
+
+    #[test]
+    fn the_qr_iteration_finds_known_eigenvalues() {
+        use crate::subproblem::test_util::{angle, rng};
+        let mut r = rng(3);
+        // a block upper triangular T with 8 real eigenvalues and 4 complex pairs, moved by a
+        // random orthogonal similarity
+        let mut t = SMatrix::<Real, 16, 16>::zeros();
+        let mut expected = Vec::new();
+        for (i, &v) in [-3.0, -1.5, -0.2, 0.4, 1.0, 2.5, 4.0, 7.0]
+            .iter()
+            .enumerate()
+        {
+            t[(i, i)] = v;
+            expected.push((v, 0.0));
+        }
+        for (k, &(a, b)) in [(0.3, 1.0), (-2.0, 0.5), (1.5, 3.0), (0.0, 0.01)]
+            .iter()
+            .enumerate()
+        {
+            let i = 8 + 2 * k;
+            t[(i, i)] = a;
+            t[(i + 1, i + 1)] = a;
+            t[(i, i + 1)] = b;
+            t[(i + 1, i)] = -b;
+            expected.extend([(a, b), (a, -b)]);
+        }
+        for i in 0..16 {
+            for j in i + 1..16 {
+                if t[(j, i)] == 0.0 {
+                    t[(i, j)] += angle(&mut r);
+                }
+            }
+        }
+        let q = SMatrix::<Real, 16, 16>::from_fn(|_, _| angle(&mut r))
+            .qr()
+            .q();
+        let a = q * t * q.transpose();
+        let mut h: [[Real; 16]; 16] = std::array::from_fn(|i| std::array::from_fn(|j| a[(i, j)]));
+        hessenberg(&mut h);
+        let found = hessenberg_eigenvalues(&mut h).expect("the iteration converges");
+        for z in &expected {
+            let d = nearest(*z, &found);
+            assert!(d < 1e-9 * (1.0 + z.0.hypot(z.1)), "{z:?} found {d} off");
+        }
+        for z in &found {
+            assert!(
+                nearest(*z, &expected) < 1e-9 * (1.0 + z.0.hypot(z.1)),
+                "{z:?} extra"
+            );
+        }
+    }
+
+    #[test]
+    fn splitting_off_the_spurious_roots_keeps_the_others() {
+        let (_, p) = gen6r();
+        let mut r = crate::subproblem::test_util::rng(9);
+        for _ in 0..30 {
+            let q: [Real; 6] = std::array::from_fn(|_| crate::subproblem::test_util::angle(&mut r));
+            let g = motion(&p, &q);
+            let reduced = reduce(&Setup::new(&p.screws, &g)).expect("a regular pose");
+            let c = companion(&reduced).expect("a finite companion matrix");
+            let mut full = c;
+            hessenberg(&mut full);
+            let full = hessenberg_eigenvalues(&mut full).expect("the iteration converges");
+            let [a0, a1, a2] = &reduced.a;
+            let null = spurious_null_space(a0, a1, a2).expect("M(i) of rank 8");
+            assert_eq!(null.len(), 4);
+            let mut split = [(0.0, 0.0); 24];
+            assert_eq!(split_off::<8, 16>(&c, &null, &mut split), Some(16));
+            let split = &split[..16];
+            // the 16 kept are the full problem's, and what they leave of it is ±i
+            for z in split {
+                let d = nearest(*z, &full);
+                assert!(
+                    d < 1e-7 * (1.0 + z.0.hypot(z.1)),
+                    "{z:?} not among all 24 ({d})"
+                );
+            }
+            for z in &full {
+                if nearest(*z, split) > 1e-7 * (1.0 + z.0.hypot(z.1)) {
+                    let d = nearest(*z, &[(0.0, 1.0), (0.0, -1.0)]);
+                    assert!(d < 1e-6, "{z:?} neither kept nor ±i ({d})");
+                }
+            }
         }
     }
 }
