@@ -18,7 +18,9 @@
 //! determinant has degree 24 — the up-to-16 solutions' `x3` and 8 spurious roots at ±i.
 //! They are the eigenvalues of a 24×24 companion matrix; the null space of `M(i)` gives the
 //! spurious ones' invariant subspace, split off by a similarity, so a 16×16 eigenproblem
-//! remains (the whole 24×24 one where the split cannot be vouched for). Each real root
+//! remains (14×14 or 12×12 where special geometries such as module kits put 10 or 12
+//! spurious roots there; the whole 24×24 one where the split cannot be vouched for),
+//! solved for eigenvalues only by a double-shift QR iteration. Each real root
 //! gives q3; the null vector of `M(x3)`, q4 and q5; least squares on the 14 equations, q1
 //! and q2; SP1, q6.
 //! The solver then Newton-polishes every candidate.
