@@ -165,6 +165,13 @@ fn parallel(a: &Screw, b: &Screw, tol: &Tolerance) -> bool {
     a.axis.cross(&b.axis).norm() <= tol.angle
 }
 
+/// Whether two consecutive axes are parallel or meet (at the default tolerance): as the
+/// first two joints of the general-6R elimination they make its products dependent.
+pub(crate) fn special_pair(a: &Screw, b: &Screw) -> bool {
+    let tol = Tolerance::default();
+    parallel(a, b, &tol) || meet(a, b, &tol).is_some()
+}
+
 /// The meeting point of two non-parallel lines, if they meet.
 fn meet(a: &Screw, b: &Screw, tol: &Tolerance) -> Option<Vector3<Real>> {
     if parallel(a, b, tol) {

@@ -147,38 +147,56 @@ fn general_6r_any_shift(s: &[Screw], g: &Rigid, out: &mut Candidates) {
         })
         .collect();
     let g_back = g.inverse();
-    for (chain, g, reversed) in [(s, g, false), (&backwards[..], &g_back, true)] {
+    // numberings whose first two joints are a parallel or intersecting pair (module kits:
+    // most neighbours) cannot work, so they go last; the pair closing the loop through the
+    // target (k = 5) is generic
+    let special: Vec<bool> = (0..5)
+        .map(|i| crate::classify::special_pair(&s[i], &s[i + 1]))
+        .collect();
+    let mut order: Vec<(bool, usize)> = [false, true]
+        .into_iter()
+        .flat_map(|r| (0..6).map(move |k| (r, k)))
+        .collect();
+    order.sort_by_key(|&(reversed, k)| match (reversed, k) {
+        (_, 5) => false,
+        (false, k) => special[k],
+        (true, k) => special[4 - k],
+    });
+    for (reversed, k) in order {
+        let (chain, g) = if reversed {
+            (&backwards[..], &g_back)
+        } else {
+            (s, g)
+        };
         let g_inv = g.inverse();
-        for k in 0..6 {
-            let shifted: Vec<Screw> = (0..6)
-                .map(|i| {
-                    let j = (i + k) % 6;
-                    if j >= k {
-                        chain[j]
-                    } else {
-                        Screw {
-                            axis: g_inv.r * chain[j].axis,
-                            point: g_inv.apply(&chain[j].point),
-                            prismatic: false,
-                        }
+        let shifted: Vec<Screw> = (0..6)
+            .map(|i| {
+                let j = (i + k) % 6;
+                if j >= k {
+                    chain[j]
+                } else {
+                    Screw {
+                        axis: g_inv.r * chain[j].axis,
+                        point: g_inv.apply(&chain[j].point),
+                        prismatic: false,
                     }
-                })
-                .collect();
-            let mut c = Candidates::default();
-            general_6r::solve(&shifted, g, &mut c);
-            if c.incomplete {
-                continue;
-            }
-            for raw in c.raw {
-                let mut q = [0.0; 6];
-                for (i, v) in raw.q.iter().enumerate() {
-                    let j = (i + k) % 6;
-                    q[if reversed { 5 - j } else { j }] = *v;
                 }
-                out.raw.push(Raw { q, ..raw });
-            }
-            return;
+            })
+            .collect();
+        let mut c = Candidates::default();
+        general_6r::solve(&shifted, g, &mut c);
+        if c.incomplete {
+            continue;
         }
+        for raw in c.raw {
+            let mut q = [0.0; 6];
+            for (i, v) in raw.q.iter().enumerate() {
+                let j = (i + k) % 6;
+                q[if reversed { 5 - j } else { j }] = *v;
+            }
+            out.raw.push(Raw { q, ..raw });
+        }
+        return;
     }
     out.incomplete = true;
 }
