@@ -140,6 +140,24 @@ fn targets_file(dir: &Path, poses: &[Value]) -> PathBuf {
     file
 }
 
+/// `modik solve ROBOT --base … --tip … --targets FILE EXTRA… --format json` for a case robot
+/// (`all`: its cases.json), parsed.
+fn solve_case_targets(all: &Value, robot: &Path, file: &Path, extra: &[&str]) -> Value {
+    let mut args = vec![
+        "solve",
+        robot.to_str().unwrap(),
+        "--base",
+        all["base_link"].as_str().unwrap(),
+        "--tip",
+        all["tip_link"].as_str().unwrap(),
+        "--targets",
+        file.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["--format", "json"]);
+    json_of(&modik(&args))
+}
+
 fn without_timing(mut v: Value) -> Value {
     for p in v["poses"].as_array_mut().unwrap() {
         p.as_object_mut().unwrap().remove("seconds");
@@ -328,24 +346,19 @@ fn thread_count_does_not_change_the_results() {
     let params = dir.path().join("numeric.ron");
     std::fs::write(&params, "(fast: (analytic: false))").unwrap();
     let run = |threads: &str| {
-        json_of(&modik(&[
-            "solve",
-            robot.to_str().unwrap(),
-            "--base",
-            all["base_link"].as_str().unwrap(),
-            "--tip",
-            all["tip_link"].as_str().unwrap(),
-            "--targets",
-            file.to_str().unwrap(),
-            "--params",
-            params.to_str().unwrap(),
-            "--seed",
-            "11",
-            "--threads",
-            threads,
-            "--format",
-            "json",
-        ]))
+        solve_case_targets(
+            &all,
+            &robot,
+            &file,
+            &[
+                "--params",
+                params.to_str().unwrap(),
+                "--seed",
+                "11",
+                "--threads",
+                threads,
+            ],
+        )
     };
     let one = without_timing(run("1"));
     assert_eq!(one["seed"], 11);
@@ -881,18 +894,7 @@ fn general_6r_and_a_5r_are_answered_in_closed_form() {
         .collect();
     let file = targets_file(dir.path(), &poses);
     let robot = root().join("tests/data/cases/gen6r/robot.urdf");
-    let v = json_of(&modik(&[
-        "solve",
-        robot.to_str().unwrap(),
-        "--base",
-        all["base_link"].as_str().unwrap(),
-        "--tip",
-        all["tip_link"].as_str().unwrap(),
-        "--targets",
-        file.to_str().unwrap(),
-        "--format",
-        "json",
-    ]));
+    let v = solve_case_targets(&all, &robot, &file, &[]);
     for (gt, res) in poses.iter().zip(v["poses"].as_array().unwrap()) {
         assert_eq!(res["method"], "analytic:general-6r");
         let found: Vec<Vec<f64>> = res["solutions"]

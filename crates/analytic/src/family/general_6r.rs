@@ -377,21 +377,28 @@ struct FullLu {
     cols: [usize; 12],
 }
 
+/// Position and magnitude of the largest entry of the trailing block from (k, k) of a
+/// 12×12 matrix, by `magnitude(i, j)`: the full-pivoting step of both LUs.
+fn full_pivot(k: usize, magnitude: impl Fn(usize, usize) -> Real) -> (usize, usize, Real) {
+    let (mut pi, mut pj, mut best) = (k, k, 0.0);
+    for i in k..12 {
+        for j in k..12 {
+            let v = magnitude(i, j);
+            if v > best {
+                (pi, pj, best) = (i, j, v);
+            }
+        }
+    }
+    (pi, pj, best)
+}
+
 impl FullLu {
     fn new(m: &M12) -> FullLu {
         let mut lu: [[Real; 12]; 12] = std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
         let mut rows: [usize; 12] = std::array::from_fn(|i| i);
         let mut cols = rows;
         for k in 0..12 {
-            let (mut pi, mut pj, mut best) = (k, k, 0.0);
-            for i in k..12 {
-                for j in k..12 {
-                    let v = lu[i][j].abs();
-                    if v > best {
-                        (pi, pj, best) = (i, j, v);
-                    }
-                }
-            }
+            let (pi, pj, best) = full_pivot(k, |i, j| lu[i][j].abs());
             if best == 0.0 {
                 // the rest is zero: U's remaining diagonal stays 0
                 break;
@@ -1046,15 +1053,7 @@ fn spurious_null_space(a0: &M12, a1: &M12, a2: &M12) -> Option<ArrayVec<[C64; 12
     let mut first = 0.0;
     let mut rank = 12;
     for k in 0..12 {
-        let (mut pi, mut pj, mut best) = (k, k, 0.0);
-        for i in k..12 {
-            for j in k..12 {
-                let v = m[i][j].norm_sqr();
-                if v > best {
-                    (pi, pj, best) = (i, j, v);
-                }
-            }
-        }
+        let (pi, pj, best) = full_pivot(k, |i, j| m[i][j].norm_sqr());
         if k == 0 {
             first = best;
         }
