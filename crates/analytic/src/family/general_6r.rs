@@ -377,6 +377,21 @@ struct FullLu {
     cols: [usize; 12],
 }
 
+/// One Gaussian elimination step: the rows below `k` minus multiples of row `k`, the
+/// multipliers left in column `k` (the L of the LU).
+fn eliminate_below<const C: usize>(lu: &mut [[Real; C]], k: usize) {
+    let (top, below) = lu.split_at_mut(k + 1);
+    let pivot_row = &top[k];
+    let inv = 1.0 / pivot_row[k];
+    for row in below {
+        let l = row[k] * inv;
+        row[k] = l;
+        for (x, &p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+            *x -= l * p;
+        }
+    }
+}
+
 /// Position and magnitude of the largest entry of the trailing block from (k, k) of a
 /// 12×12 matrix, by `magnitude(i, j)`: the full-pivoting step of both LUs.
 fn full_pivot(k: usize, magnitude: impl Fn(usize, usize) -> Real) -> (usize, usize, Real) {
@@ -411,16 +426,7 @@ impl FullLu {
                 }
                 cols.swap(k, pj);
             }
-            let (top, below) = lu.split_at_mut(k + 1);
-            let pivot_row = &top[k];
-            let inv = 1.0 / pivot_row[k];
-            for row in below {
-                let l = row[k] * inv;
-                row[k] = l;
-                for (x, &p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
-                    *x -= l * p;
-                }
-            }
+            eliminate_below(&mut lu, k);
         }
         FullLu { lu, rows, cols }
     }
@@ -1164,16 +1170,7 @@ fn deflate<const W: usize, const R: usize>(
         }
         lu.swap(k, pi);
         order.swap(k, pi);
-        let (top, below) = lu.split_at_mut(k + 1);
-        let pivot_row = &top[k];
-        let inv = 1.0 / pivot_row[k];
-        for row in below {
-            let l = row[k] * inv;
-            row[k] = l;
-            for (x, &p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
-                *x -= l * p;
-            }
-        }
+        eliminate_below(&mut lu, k);
     }
     // G = L2·L1⁻¹ row by row: g·L1 = l2 with L1 unit lower triangular
     let mut g = [[0.0; W]; R];
