@@ -18,6 +18,8 @@ use std::path::{Path, PathBuf};
 use modik_kinematics::nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
 use modik_kinematics::{Chain, Joint};
 use modik_solver::{Problem, same_configuration};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 
 /// The scalar type: modik-kinematics' one `Real`, re-exported.
@@ -241,4 +243,29 @@ pub fn compare_grouped(
         extra,
         duplicates,
     }
+}
+
+/// Targets of a chain without ground truth: FK of `n` joint vectors uniform within the
+/// limits (ChaCha8 from `seed`), the joint named in `lock` held at its value.
+#[must_use]
+pub fn fk_targets(
+    chain: &Chain,
+    lock: Option<(&str, Real)>,
+    n: usize,
+    seed: u64,
+) -> Vec<Isometry3<Real>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let q: Vec<Real> = chain
+                .joints()
+                .iter()
+                .map(|j| match lock {
+                    Some((name, v)) if name == j.name => v,
+                    _ => rng.random_range(j.lower..=j.upper),
+                })
+                .collect();
+            chain.fk_unchecked(&q)
+        })
+        .collect()
 }

@@ -15,8 +15,6 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use modik_kinematics::Chain;
 use modik_solver::{Mode, Problem, SolveOptions, solve};
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 fn load(rel: &str) -> Chain {
     let path = format!("{}/../../{rel}", env!("CARGO_MANIFEST_DIR"));
@@ -26,19 +24,10 @@ fn load(rel: &str) -> Chain {
 
 /// Problems of `n` poses by FK of random joint vectors, `lock` held.
 fn problems<'a>(chain: &'a Chain, lock: Option<(&str, f64)>, n: usize) -> Vec<Problem<'a>> {
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    (0..n)
-        .map(|_| {
-            let q: Vec<f64> = chain
-                .joints()
-                .iter()
-                .map(|j| match lock {
-                    Some((name, v)) if name == j.name => v,
-                    _ => rng.random_range(j.lower..=j.upper),
-                })
-                .collect();
-            let p = Problem::new(chain, chain.fk(&q).expect("FK of a sized vector"))
-                .expect("finite target");
+    modik_cases::fk_targets(chain, lock, n, 7)
+        .into_iter()
+        .map(|t| {
+            let p = Problem::new(chain, t).expect("finite target");
             match lock {
                 Some((name, v)) => p.with_lock(name, v).expect("lock in limits"),
                 None => p,

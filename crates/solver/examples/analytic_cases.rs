@@ -18,8 +18,6 @@ use modik_cases::{CaseSet, compare};
 use modik_kinematics::Chain;
 use modik_kinematics::nalgebra::{DMatrix, Isometry3, Matrix6xX};
 use modik_solver::{Mode, Problem, SolveOptions, solve};
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 /// A subject: its chain, the locks, its poses and (case robots) the true solutions.
 struct Subject {
@@ -49,19 +47,7 @@ fn load(name: &str) -> Result<Subject, Box<dyn std::error::Error>> {
     };
     let urdf = std::fs::read_to_string(root.join(file))?;
     let chain = Chain::from_urdf_str(&urdf, None, None)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let mut targets = Vec::new();
-    for _ in 0..30 {
-        let q: Vec<f64> = chain
-            .joints()
-            .iter()
-            .map(|j| match lock {
-                Some((n, v)) if n == j.name => v,
-                _ => rng.random_range(j.lower..=j.upper),
-            })
-            .collect();
-        targets.push(chain.fk(&q)?);
-    }
+    let targets = modik_cases::fk_targets(&chain, lock, 30, 11);
     Ok(Subject {
         truth: vec![None; targets.len()],
         chain,

@@ -1284,13 +1284,22 @@ mod tests {
         }
     }
 
+    /// `n` random joint vectors (seeded) and the motions `g` they give.
+    fn random_motions(p: &poe::Poe, seed: u64, n: usize) -> Vec<([Real; 6], Rigid)> {
+        let mut r = crate::subproblem::test_util::rng(seed);
+        (0..n)
+            .map(|_| {
+                let q: [Real; 6] =
+                    std::array::from_fn(|_| crate::subproblem::test_util::angle(&mut r));
+                (q, motion(p, &q))
+            })
+            .collect()
+    }
+
     #[test]
     fn the_generating_angles_are_among_the_candidates() {
         let (_, p) = gen6r();
-        let mut r = crate::subproblem::test_util::rng(5);
-        for _ in 0..50 {
-            let q: [Real; 6] = std::array::from_fn(|_| crate::subproblem::test_util::angle(&mut r));
-            let g = motion(&p, &q);
+        for (q, g) in random_motions(&p, 5, 50) {
             let mut out = Candidates::default();
             solve(&p.screws, &g, &mut out);
             assert!(!out.incomplete);
@@ -1370,10 +1379,7 @@ mod tests {
     #[test]
     fn splitting_off_the_spurious_roots_keeps_the_others() {
         let (_, p) = gen6r();
-        let mut r = crate::subproblem::test_util::rng(9);
-        for _ in 0..30 {
-            let q: [Real; 6] = std::array::from_fn(|_| crate::subproblem::test_util::angle(&mut r));
-            let g = motion(&p, &q);
+        for (_, g) in random_motions(&p, 9, 30) {
             let reduced = reduce(&Setup::new(&p.screws, &g)).expect("a regular pose");
             let c = companion(&reduced).expect("a finite companion matrix");
             let mut full = c;
