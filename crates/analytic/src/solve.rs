@@ -2,7 +2,10 @@
 //! FK check, deduplication.
 
 use modik_kinematics::nalgebra::{Isometry3, Matrix6, Matrix6xX, Vector6};
-use modik_kinematics::{Chain, Frame, PoseError, pose_error};
+use modik_kinematics::{Chain, Frame, PoseError, free_columns, pose_error, sigma_min_of_columns};
+
+use std::cell::RefCell;
+use std::sync::Arc;
 
 use crate::Real;
 use crate::axes::Tolerance;
@@ -25,6 +28,24 @@ const MAX_POLISH: usize = 12;
 /// chain's: exactly 0 at a pose the chain reaches, small for a target within the
 /// tolerances of its reachable set; the polish on the real joints decides.
 const VIRTUAL_ZERO: Real = 1e-3;
+/// Classifications each thread keeps (the oldest gives way): a solve of many poses, a
+/// sweep's KC after KC, classify each chain once.
+const CACHED: usize = 8;
+
+/// What identifies a classification: the chain ([`Chain::id`]), the locks and the
+/// tolerances.
+#[derive(Debug, PartialEq)]
+struct Key {
+    chain: u64,
+    locks: Vec<(usize, u64)>,
+    tol: Tolerance,
+}
+
+thread_local! {
+    /// Recent classifications; `None`: the chain does not decompose.
+    static CLASSIFIED: RefCell<Vec<(Key, Option<Arc<Classified>>)>> =
+        const { RefCell::new(Vec::new()) };
+}
 
 /// Acceptance and identity tolerances of [`Analytic::solve`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,8 +72,8 @@ impl Default for Options {
 /// One analytic solution.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AnalyticSolution {
-    /// Full joint vector in chain order (locked joints at their values; angles as the
-    /// closed form gave them, not wrapped into the limits).
+    /// Full joint vector in chain order (locked joints at their values; rotational angles
+    /// in [−π, π) up to the polish's small steps, not mapped into the limits).
     pub q: Vec<Real>,
     /// E_P and E_O by FK after polishing.
     pub error: PoseError,
@@ -61,6 +82,9 @@ pub struct AnalyticSolution {
     pub least_squares: bool,
     /// Newton steps the polish took (0: the closed form was already below 1e-12 m and rad).
     pub polish_steps: usize,
+    /// Smallest singular value of the Jacobian of the free joints at `q`
+    /// ([`modik_kinematics::sigma_min`]), from the walk that checked the pose.
+    pub sigma_min: Real,
 }
 
 /// Everything one pose gave.
@@ -94,6 +118,14 @@ pub struct AnalyticSet {
 #[derive(Debug, Clone)]
 pub struct Analytic<'a> {
     chain: &'a Chain,
+    /// Shared with the per-thread cache of classifications.
+    c: Arc<Classified>,
+}
+
+/// What classifying a chain with its locks gives: everything [`Analytic`] holds but the
+/// chain itself.
+#[derive(Debug)]
+struct Classified {
     free: Vec<usize>,
     template: Vec<Real>,
     plan: Plan,
@@ -129,12 +161,56 @@ impl<'a> Analytic<'a> {
         Analytic::build(chain, locks, tol, true)
     }
 
+    /// The cached classification of `chain` with `locks` and `tol`, else a new one (cached
+    /// when it succeeds or when `explain` is off, so a chain that does not decompose is not
+    /// classified again for each pose either).
     fn build(
         chain: &'a Chain,
         locks: &[(usize, Real)],
         tol: &Tolerance,
         explain: bool,
     ) -> Result<Analytic<'a>> {
+        let key = Key {
+            chain: chain.id(),
+            locks: locks.iter().map(|&(i, v)| (i, v.to_bits())).collect(),
+            tol: *tol,
+        };
+        let cached = CLASSIFIED.with_borrow(|cache| {
+            cache
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, c)| c.clone())
+        });
+        let c = match cached {
+            Some(Some(c)) => c,
+            Some(None) if !explain => {
+                return Err(Error::NotDecomposable {
+                    reason: String::new(),
+                });
+            }
+            _ => {
+                let built = Analytic::classify(chain, locks, tol, explain).map(Arc::new);
+                if built.is_ok() || !explain {
+                    let value = built.as_ref().ok().cloned();
+                    CLASSIFIED.with_borrow_mut(|cache| {
+                        if cache.len() == CACHED {
+                            cache.remove(0);
+                        }
+                        cache.push((key, value));
+                    });
+                }
+                built?
+            }
+        };
+        Ok(Analytic { chain, c })
+    }
+
+    fn classify(
+        chain: &Chain,
+        locks: &[(usize, Real)],
+        tol: &Tolerance,
+        explain: bool,
+    ) -> Result<Classified> {
         let dof = chain.dof();
         let mut template = vec![0.0; dof];
         for &(index, value) in locks {
@@ -186,8 +262,7 @@ impl<'a> Analytic<'a> {
         if plan.reversed {
             screws.reverse();
         }
-        Ok(Analytic {
-            chain,
+        Ok(Classified {
             free,
             template,
             plan,
@@ -200,7 +275,7 @@ impl<'a> Analytic<'a> {
     /// The family.
     #[must_use]
     pub fn family(&self) -> Family {
-        self.plan.family
+        self.c.plan.family
     }
 
     /// Virtual joints that complete the chain to a 6R (1 for a 5R, 2 for a 4R that no
@@ -208,7 +283,7 @@ impl<'a> Analytic<'a> {
     /// with them at 0.
     #[must_use]
     pub fn virtual_joints(&self) -> usize {
-        self.layout.iter().filter(|x| x.is_none()).count()
+        self.c.layout.iter().filter(|x| x.is_none()).count()
     }
 
     /// The family's name, with `+N-virtual` when virtual joints complete the chain:
@@ -216,8 +291,8 @@ impl<'a> Analytic<'a> {
     #[must_use]
     pub fn name(&self) -> String {
         match self.virtual_joints() {
-            0 => self.plan.family.name().to_string(),
-            n => format!("{}+{n}-virtual", self.plan.family.name()),
+            0 => self.c.plan.family.name().to_string(),
+            n => format!("{}+{n}-virtual", self.c.plan.family.name()),
         }
     }
 
@@ -225,7 +300,7 @@ impl<'a> Analytic<'a> {
     /// (e.g. a spherical "wrist" at joints 1–3).
     #[must_use]
     pub fn reversed(&self) -> bool {
-        self.plan.reversed
+        self.c.plan.reversed
     }
 
     /// The chain.
@@ -237,27 +312,29 @@ impl<'a> Analytic<'a> {
     /// One line for humans: family, joints, subproblems.
     #[must_use]
     pub fn describe(&self) -> String {
-        let names: Vec<&str> = (0..self.screws.len()).map(|k| self.joint_name(k)).collect();
+        let names: Vec<&str> = (0..self.c.screws.len())
+            .map(|k| self.joint_name(k))
+            .collect();
         let completed = match self.virtual_joints() {
             0 => String::new(),
             n => format!(
                 ", the {} free joints completed to a 6R by {n} virtual joint{} (solutions \
                  with {} at 0)",
-                self.free.len(),
+                self.c.free.len(),
                 if n == 1 { "" } else { "s" },
                 if n == 1 { "it" } else { "them" }
             ),
         };
         format!(
             "{}{}{completed} (joints in solving order: {}; {})",
-            self.plan.family.name(),
-            if self.plan.reversed {
+            self.c.plan.family.name(),
+            if self.c.plan.reversed {
                 ", structure at the base: solved from the tip"
             } else {
                 ""
             },
             names.join(", "),
-            self.plan.family.subproblems()
+            self.c.plan.family.subproblems()
         )
     }
 
@@ -271,9 +348,9 @@ impl<'a> Analytic<'a> {
 
     /// Chain index of solve-order position `k`; `None` for a virtual joint.
     fn chain_index(&self, k: usize) -> Option<usize> {
-        let m = self.screws.len();
-        let i = if self.plan.reversed { m - 1 - k } else { k };
-        self.layout[i].map(|f| self.free[f])
+        let m = self.c.screws.len();
+        let i = if self.c.plan.reversed { m - 1 - k } else { k };
+        self.c.layout[i].map(|f| self.c.free[f])
     }
 
     /// Every solution of the tip pose `target`.
@@ -283,8 +360,8 @@ impl<'a> Analytic<'a> {
         if !finite {
             return Err(Error::NonFiniteTarget);
         }
-        let g = Frame::from_isometry(target).mul(&self.home_inv);
-        let g = if self.plan.reversed { g.inverse() } else { g };
+        let g = Frame::from_isometry(target).mul(&self.c.home_inv);
+        let g = if self.c.plan.reversed { g.inverse() } else { g };
         // a formulation whose answer the checks below cannot vouch for gives way to the next
         // (the general 6R's other numberings of the loop); if none can, the first answer
         let mut from = 0;
@@ -297,7 +374,7 @@ impl<'a> Analytic<'a> {
                 incomplete: false,
                 why: None,
             };
-            let used = family::solve(&self.plan, &self.screws, &g, from, &mut cands);
+            let used = family::solve(&self.c.plan, &self.c.screws, &g, from, &mut cands);
             let set = self.accept(target, opts, &cands);
             let Some(at) = used.filter(|_| set.incomplete) else {
                 return Ok(match first {
@@ -329,7 +406,9 @@ impl<'a> Analytic<'a> {
             incomplete: cands.incomplete,
             incomplete_reason: cands.why.filter(|_| cands.incomplete).map(String::from),
         };
-        let mut polish = Polish::new();
+        let mut polish = Polish::new(self.chain.dof());
+        // per solution, the free Jacobian its σ_min is read from (all at once, at the end)
+        let mut columns: Vec<[[Real; 6]; 6]> = Vec::with_capacity(cands.raw.len());
         // per solution: whether a certain root of an elimination gave it
         let mut from_sure_root: Vec<bool> = Vec::with_capacity(cands.raw.len());
         // a certain root told apart as spurious (see `own_solution`)
@@ -346,7 +425,7 @@ impl<'a> Analytic<'a> {
                 }
                 continue;
             }
-            let (error, steps) = polish.run(self.chain, &self.free, target, &mut q);
+            let (error, steps) = polish.run(self.chain, &self.c.free, target, &mut q);
             if error.position > opts.position_tol || error.orientation > opts.orientation_tol {
                 out.rejected += 1;
                 if raw.sure {
@@ -354,13 +433,16 @@ impl<'a> Analytic<'a> {
                 }
                 continue;
             }
+            let cols = polish.columns(self.chain, &self.c.free, &q);
             let sol = AnalyticSolution {
+                sigma_min: Real::NAN,
                 q,
                 error,
                 least_squares: raw.least_squares,
                 polish_steps: steps,
             };
-            let (at, new) = self.insert_distinct(&mut out.solutions, sol, opts.same_angle);
+            let (at, new) =
+                self.insert_distinct(&mut out.solutions, &mut columns, sol, cols, opts.same_angle);
             if new {
                 from_sure_root.push(raw.sure);
             } else if raw.sure && from_sure_root[at] {
@@ -370,9 +452,14 @@ impl<'a> Analytic<'a> {
                 // to a singular pose the deflation can leave)
                 match self.own_solution(raw, target, opts, &mut polish) {
                     Some(Own::Spurious) => spurious_twin = true,
-                    Some(Own::Solution(sol)) => {
-                        let (_, new) =
-                            self.insert_distinct(&mut out.solutions, sol, opts.same_angle);
+                    Some(Own::Solution(sol, cols)) => {
+                        let (_, new) = self.insert_distinct(
+                            &mut out.solutions,
+                            &mut columns,
+                            sol,
+                            cols,
+                            opts.same_angle,
+                        );
                         if new {
                             from_sure_root.push(true);
                         } else {
@@ -385,11 +472,15 @@ impl<'a> Analytic<'a> {
                 from_sure_root[at] |= raw.sure;
             }
         }
+        let sigma = sigma_min_of_columns(&columns, 6, self.c.free.len());
+        for (s, v) in out.solutions.iter_mut().zip(sigma) {
+            s.sigma_min = v;
+        }
         // a full-turn 6R's map onto poses has even mod-2 degree: regular roots come in
         // pairs, so an odd count means a missed or a double root; a double root is a
         // solution at a singular configuration, so with one that near singular (where a
         // spurious twin was just told apart) the count may be odd
-        if self.plan.family == Family::General6R
+        if self.c.plan.family == Family::General6R
             && self.virtual_joints() == 0
             && out.solutions.len() % 2 == 1
             && !(spurious_twin && self.any_near_singular(&out.solutions))
@@ -403,17 +494,20 @@ impl<'a> Analytic<'a> {
     }
 
     /// The chain's joint vector of a candidate in solve order (reversed: joint k of the
-    /// solve order is chain joint m−1−k, angle negated); `None` when a virtual joint is off
-    /// 0 (a 6R solution that is none of the chain's).
+    /// solve order is chain joint m−1−k, angle negated), rotational angles in [−π, π) as
+    /// the solver reports them; `None` when a virtual joint is off 0 (a 6R solution that is
+    /// none of the chain's).
     fn chain_vector(&self, raw: &Raw) -> Option<Vec<Real>> {
-        let mut q = self.template.clone();
-        for k in 0..self.screws.len() {
-            let v = if self.plan.reversed {
+        let mut q = self.c.template.clone();
+        let joints = self.chain.joints();
+        for k in 0..self.c.screws.len() {
+            let v = if self.c.plan.reversed {
                 -raw.q[k]
             } else {
                 raw.q[k]
             };
             match self.chain_index(k) {
+                Some(i) if joints[i].kind.is_rotational() => q[i] = modik_kinematics::wrap_pi(v),
                 Some(i) => q[i] = v,
                 None if modik_kinematics::wrap_pi(v).abs() > VIRTUAL_ZERO => return None,
                 None => {}
@@ -435,32 +529,27 @@ impl<'a> Analytic<'a> {
     ) -> Option<Own> {
         let held = self.chain_index(raw.eliminated?)?;
         let mut q = self.chain_vector(raw)?;
-        let others: Vec<usize> = self.free.iter().copied().filter(|&i| i != held).collect();
+        let others: Vec<usize> = self.c.free.iter().copied().filter(|&i| i != held).collect();
         let (error, _) = polish.run(self.chain, &others, target, &mut q);
         if error.position > opts.position_tol || error.orientation > opts.orientation_tol {
             return Some(Own::Spurious);
         }
-        let (error, steps) = polish.run(self.chain, &self.free, target, &mut q);
-        Some(Own::Solution(AnalyticSolution {
+        let (error, steps) = polish.run(self.chain, &self.c.free, target, &mut q);
+        let cols = polish.columns(self.chain, &self.c.free, &q);
+        let sol = AnalyticSolution {
+            sigma_min: Real::NAN,
             q,
             error,
             least_squares: false,
             polish_steps: steps,
-        }))
+        };
+        Some(Own::Solution(sol, cols))
     }
 
     /// Whether a solution's Jacobian (free joints) has σ_min below [`NEAR_DOUBLE`]: where
     /// two solutions meet in a double root.
     fn any_near_singular(&self, solutions: &[AnalyticSolution]) -> bool {
-        let mut jac = Matrix6xX::zeros(self.chain.dof());
-        solutions.iter().any(|s| {
-            self.chain.jacobian_unchecked(&s.q, &mut jac);
-            let mut j = Matrix6::zeros();
-            for (c, &i) in self.free.iter().enumerate() {
-                j.set_column(c, &jac.column(i));
-            }
-            j.singular_values().min() < NEAR_DOUBLE
-        })
+        solutions.iter().any(|s| s.sigma_min < NEAR_DOUBLE)
     }
 
     fn note(&self, d: Degeneracy) -> String {
@@ -479,12 +568,15 @@ impl<'a> Analytic<'a> {
         }
     }
 
-    /// Adds `sol` unless it is one already in `list` (then keeps the better polished of
-    /// the two); returns the index it went to, and whether it was new.
+    /// Adds `sol` (free Jacobian `cols`) unless it is one already in `list` (then keeps
+    /// the better polished of the two); returns the index it went to, and whether it was
+    /// new. `columns` holds the free Jacobian of each of `list`.
     fn insert_distinct(
         &self,
         list: &mut Vec<AnalyticSolution>,
+        columns: &mut Vec<[[Real; 6]; 6]>,
         sol: AnalyticSolution,
+        cols: [[Real; 6]; 6],
         tol: Real,
     ) -> (usize, bool) {
         let joints = self.chain.joints();
@@ -505,11 +597,13 @@ impl<'a> Analytic<'a> {
             Some(i) => {
                 if score(&sol.error) < score(&list[i].error) {
                     list[i] = sol;
+                    columns[i] = cols;
                 }
                 (i, false)
             }
             None => {
                 list.push(sol);
+                columns.push(cols);
                 (list.len() - 1, true)
             }
         }
@@ -517,11 +611,13 @@ impl<'a> Analytic<'a> {
 }
 
 /// What a root's own eliminated angle gives (see `Analytic::own_solution`).
+// a return value, moved once and never stored: boxing would cost an allocation
+#[allow(clippy::large_enum_variant)]
 enum Own {
     /// No configuration with that angle reaches the target.
     Spurious,
-    /// A solution with that angle.
-    Solution(AnalyticSolution),
+    /// A solution with that angle, and its free Jacobian.
+    Solution(AnalyticSolution, [[Real; 6]; 6]),
 }
 
 /// Marks `set` incomplete for `why` (the first reason stays).
@@ -532,13 +628,29 @@ fn unvouched(set: &mut AnalyticSet, why: &str) {
 
 /// Buffers for the Newton polish.
 struct Polish {
-    /// Allocated on the first Newton step: closed-form answers are mostly polished already.
-    jac: Option<Matrix6xX<Real>>,
+    /// The geometric Jacobian of every joint: its walk also gives the pose (bit-identical
+    /// to FK), so the check of a candidate leaves what its σ_min needs.
+    jac: Matrix6xX<Real>,
+    /// Whether `jac` is the Jacobian at the configuration the last `run` ended at.
+    current: bool,
 }
 
 impl Polish {
-    fn new() -> Polish {
-        Polish { jac: None }
+    fn new(dof: usize) -> Polish {
+        Polish {
+            jac: Matrix6xX::zeros(dof),
+            current: false,
+        }
+    }
+
+    /// The Jacobian of the `free` joints at `q`, the configuration the last `run` ended at
+    /// ([`free_columns`]).
+    fn columns(&mut self, chain: &Chain, free: &[usize], q: &[Real]) -> [[Real; 6]; 6] {
+        if !self.current {
+            chain.jacobian_unchecked(q, &mut self.jac);
+            self.current = true;
+        }
+        free_columns(&self.jac, 6, free)
     }
 
     /// Newton (Gauss–Newton for fewer than 6 free joints) on the 6-D pose residual until
@@ -550,18 +662,19 @@ impl Polish {
         target: &Isometry3<Real>,
         q: &mut [Real],
     ) -> (PoseError, usize) {
-        let mut pose = chain.fk_unchecked(q);
+        let mut pose = chain.jacobian_unchecked(q, &mut self.jac);
+        self.current = true;
         let mut err = pose_error(target, &pose);
         let mut steps = 0;
         while steps < MAX_POLISH && (err.position > POLISHED || err.orientation > POLISHED) {
             let r = residual(target, &pose);
-            let jac = self
-                .jac
-                .get_or_insert_with(|| Matrix6xX::zeros(chain.dof()));
-            chain.jacobian_unchecked(q, jac);
+            if !self.current {
+                chain.jacobian_unchecked(q, &mut self.jac);
+                self.current = true;
+            }
             let mut j = Matrix6::zeros();
             for (c, &i) in free.iter().enumerate() {
-                j.set_column(c, &jac.column(i));
+                j.set_column(c, &self.jac.column(i));
             }
             // Newton where the Jacobian is regular; near a singularity (or with fewer than 6
             // free joints) a truncated-SVD Gauss–Newton step, which does not overshoot
@@ -602,6 +715,7 @@ impl Polish {
                 }
             }
             let Some((trial, e)) = improved else { break };
+            self.current = false;
             pose = trial;
             err = e;
             steps += 1;

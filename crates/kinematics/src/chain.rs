@@ -11,7 +11,7 @@ use crate::joint::{Joint, LinkFrame};
 ///
 /// Built once (usually by [`Chain::from_urdf`]) and shared read-only, e.g. across rayon
 /// threads; algorithms take `&Chain` and write into caller-owned buffers.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(from = "ChainData")]
 pub struct Chain {
     pub(crate) name: String,
@@ -24,7 +24,25 @@ pub struct Chain {
     /// Derived from the fields above; rebuilt on deserialisation, never written.
     #[serde(skip_serializing)]
     pub(crate) compiled: Compiled,
+    /// See [`Chain::id`].
+    #[serde(skip_serializing)]
+    id: u64,
 }
+
+/// Equal models: the identity ([`Chain::id`]) is not compared.
+impl PartialEq for Chain {
+    fn eq(&self, other: &Chain) -> bool {
+        self.name == other.name
+            && self.base == other.base
+            && self.tip == other.tip
+            && self.joints == other.joints
+            && self.tip_offset == other.tip_offset
+            && self.links == other.links
+    }
+}
+
+/// The next [`Chain::id`].
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 /// The serialised form of a [`Chain`]: everything but the derived evaluation data.
 #[derive(Deserialize)]
@@ -66,7 +84,16 @@ impl Chain {
             tip_offset,
             links,
             compiled,
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         }
+    }
+
+    /// An identity for caches of what is derived from the model (e.g. its closed-form
+    /// classification): the same for a chain and its clones, which cannot differ since a
+    /// chain is immutable, and distinct for every chain built, in this process.
+    #[must_use]
+    pub fn id(&self) -> u64 {
+        self.id
     }
 
     /// Robot name from the URDF.

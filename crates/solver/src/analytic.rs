@@ -113,7 +113,7 @@ impl Answer {
             r.x.extend(problem.free_joints().iter().map(|&i| s.q[i]));
             r.error = s.error;
             r.fk_evals = 1 + s.polish_steps as u64;
-            out.add(&r);
+            out.add_closed_form(&r, s.sigma_min);
         }
         // rejected least-squares candidates cost one FK check each
         out.stats.fk_evaluations += self.set.rejected as u64;

@@ -248,14 +248,15 @@ impl<'a, 'o> Collector<'a, 'o> {
     /// arithmetic's floor, or below [`UNPOLISHED`] with the Gauss–Newton step it would still
     /// take, ‖r‖/σ_min, below [`ROOT_STEP`]: near a fold a point 1e-3 rad from the root can
     /// have E_P 1e-10 (σ_min ≈ 1e-7), and only the step size tells it from the root.
-    fn is_root(&self, q: &[Real], e: &PoseError) -> bool {
+    /// `sigma` is σ_min at `q` when known.
+    fn is_root(&self, q: &[Real], e: &PoseError, sigma: Option<Real>) -> bool {
         if e.position > self.polish_floor || e.orientation > UNPOLISHED {
             return false;
         }
         // both ≤ 1e-4 here: no overflow, and what underflows is below the floor anyway
         let r = (e.position * e.position + e.orientation * e.orientation).sqrt();
         r <= MACHINE_FLOOR * self.polish_floor / UNPOLISHED
-            || r <= ROOT_STEP * self.problem.sigma_min(q)
+            || r <= ROOT_STEP * sigma.unwrap_or_else(|| self.problem.sigma_min(q))
     }
 
     /// Near a fold the two branches of a root pair share one flat valley, and the starts
@@ -322,6 +323,18 @@ impl<'a, 'o> Collector<'a, 'o> {
 
     /// Adds one refinement; true when it is a new global solution.
     pub(crate) fn add(&mut self, r: &Refined) -> bool {
+        self.add_checked(r, None)
+    }
+
+    /// Adds a closed-form solution whose error `r.error` and σ_min `sigma` were measured at
+    /// `r.x` by the walk that checked it: when the limits leave the configuration as it is,
+    /// no walk is repeated.
+    pub(crate) fn add_closed_form(&mut self, r: &Refined, sigma: Real) -> bool {
+        self.add_checked(r, Some(sigma))
+    }
+
+    /// [`Collector::add`], with σ_min at `r.x` when known.
+    fn add_checked(&mut self, r: &Refined, known_sigma: Option<Real>) -> bool {
         self.observer.on_refined(r);
         self.stats.refinements += 1;
         self.stats.fk_evaluations += r.fk_evals;
@@ -349,25 +362,29 @@ impl<'a, 'o> Collector<'a, 'o> {
         // a converged point is likely a new solution, whose σ_min needs the Jacobian: the
         // same walk gives the pose (bit-identical to FK), and one walk is saved
         let chain = self.problem.chain();
-        let mut jac_at_q = r.converged;
-        let pose = if jac_at_q {
-            chain.jacobian_unchecked(&q, &mut self.jac)
+        // a closed-form solution the limits left alone was measured where it is reported
+        let mut sigma = known_sigma.filter(|_| q == self.full);
+        let mut jac_at_q = r.converged && sigma.is_none();
+        let mut error = if sigma.is_some() {
+            r.error
+        } else if jac_at_q {
+            self.problem
+                .error_of_pose(&chain.jacobian_unchecked(&q, &mut self.jac))
         } else {
-            chain.fk_unchecked(&q)
+            self.problem.error_of_pose(&chain.fk_unchecked(&q))
         };
-        let mut error = self.problem.error_of_pose(&pose);
         let within = error.position <= self.params.position_tol
             && error.orientation <= self.params.orientation_tol;
-        let mut polished = self.is_root(&q, &error);
+        let mut polished = self.is_root(&q, &error, sigma);
         if within && !polished && self.valley_searches < MAX_VALLEY_SEARCHES {
             // a near-miss on the floor of a near-singular valley: follow the valley to its
             // root rather than report the point (see valley.rs)
             self.valley_searches += 1;
             if let Some((root, root_error, evals)) = self.follow_valley(&q) {
                 self.stats.fk_evaluations += evals;
-                if self.is_root(&root, &root_error) {
+                if self.is_root(&root, &root_error, None) {
                     (q, error, polished) = (root, root_error, true);
-                    jac_at_q = false;
+                    (jac_at_q, sigma) = (false, None);
                     self.valley_roots += 1;
                 }
             }
@@ -400,7 +417,9 @@ impl<'a, 'o> Collector<'a, 'o> {
                     // one's basin: only well-conditioned solutions stop other starts early
                     let index = self.solutions.len() - 1;
                     let s = &mut self.solutions[index];
-                    s.sigma_min = if jac_at_q {
+                    s.sigma_min = if let Some(known) = sigma {
+                        known
+                    } else if jac_at_q {
                         self.problem.sigma_min_of(&self.jac)
                     } else {
                         self.problem.sigma_min_with(&s.q, &mut self.jac)

@@ -43,7 +43,6 @@ mod quasi_newton;
 mod refine;
 mod sbx;
 mod self_motion;
-mod sigma;
 mod singular_family;
 mod solution;
 mod solve;

@@ -241,7 +241,7 @@ impl<'a> Problem<'a> {
     /// σ_min: the smallest singular value of [`Problem::free_jacobian`] at `q` (the
     /// min(rows, free joints)-th), 0 at a singular configuration. Relative error ≤ 1e-8
     /// against an SVD, and the SVD's own value below 2e-3 or at a condition number above
-    /// 10³ (see `sigma.rs`).
+    /// 10³ (see [`modik_kinematics::sigma_min`]).
     #[must_use]
     pub fn sigma_min(&self, q: &[Real]) -> Real {
         self.sigma_min_with(q, &mut Matrix6xX::zeros(self.chain.dof()))
@@ -256,7 +256,7 @@ impl<'a> Problem<'a> {
     /// [`Problem::sigma_min`] from the chain's full geometric Jacobian `jac` at `q`.
     pub(crate) fn sigma_min_of(&self, jac: &Matrix6xX<Real>) -> Real {
         let rows = if self.position_only { 3 } else { 6 };
-        crate::sigma::sigma_min(jac, rows, &self.free)
+        modik_kinematics::sigma_min(jac, rows, &self.free)
     }
 
     /// Objective f (eq. 8) at free values `x`; `full` is scratch of length dof.
