@@ -50,6 +50,33 @@ pub(crate) struct Robot {
     pub(crate) checker: Mutex<Option<Arc<Checker>>>,
 }
 
+/// One closed-form solve at a generic pose, a few microseconds: the first `ik` of a process
+/// then does not pay the ≈ 50 µs of cold code and data, nor the first of a robot its
+/// classification. The configuration sits at fractions of each joint's range spread by the
+/// golden ratio, away from the aligned axes of the zero or mid configuration, where a solve
+/// takes another path (a singular pose's continuum) and milliseconds. Its result is not
+/// needed: a solve that fails costs nothing later.
+fn warm_up(chain: &Chain) {
+    let opts = modik_solver::SolveOptions {
+        mode: modik_solver::Mode::Analytic,
+        ..modik_solver::SolveOptions::default()
+    };
+    let q: Vec<f64> = chain
+        .joints()
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let f = (0.5 + 0.618_034 * (i + 1) as f64).fract();
+            j.lower + f * (j.upper - j.lower)
+        })
+        .collect();
+    if let Ok(target) = chain.fk(&q)
+        && let Ok(problem) = modik_solver::Problem::new(chain, target)
+    {
+        let _ = modik_solver::solve(&problem, &opts);
+    }
+}
+
 /// Whether a `str` source is URDF text rather than a file name.
 fn is_urdf_text(s: &str) -> bool {
     s.trim_start().starts_with('<')
@@ -102,6 +129,9 @@ impl Robot {
         let chain =
             Chain::from_urdf(&urdf, base, tip).map_err(|e| errors::kinematics(&source, &e))?;
         let family = modik_analytic::Analytic::try_new(&chain, &[]).map(|a| a.name());
+        if family.is_some() {
+            warm_up(&chain);
+        }
         Ok(Robot {
             source,
             folder,

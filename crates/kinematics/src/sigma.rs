@@ -85,7 +85,7 @@ pub fn sigma_min_of_columns(columns: &[[[Real; 6]; 6]], rows: usize, m: usize) -
     for cols in columns.chunks(LANES) {
         let mut lanes = [[[0.0; 6]; 6]; LANES];
         for (g, c) in lanes.iter_mut().zip(cols) {
-            *g = gram(c, m);
+            gram_into(c, m, g);
         }
         // one instance per size, so the loops have constant bounds and unroll
         let eig = match m {
@@ -111,6 +111,12 @@ const LANES: usize = 4;
 /// JᵀJ of the first `m` columns.
 fn gram(col: &[[Real; 6]; 6], m: usize) -> [[Real; 6]; 6] {
     let mut g = [[0.0; 6]; 6];
+    gram_into(col, m, &mut g);
+    g
+}
+
+/// [`gram`] into `g` (whose entries beyond `m` stay as they are).
+fn gram_into(col: &[[Real; 6]; 6], m: usize, g: &mut [[Real; 6]; 6]) {
     for a in 0..m {
         for b in 0..=a {
             let v: Real = (0..6).map(|r| col[a][r] * col[b][r]).sum();
@@ -118,7 +124,6 @@ fn gram(col: &[[Real; 6]; 6], m: usize) -> [[Real; 6]; 6] {
             g[b][a] = v;
         }
     }
-    g
 }
 
 /// The Laguerre value of the leading `k × k` block of `g` where it is accurate to 1e-8
@@ -259,7 +264,15 @@ fn tridiagonalise<const K: usize>(a: &mut [[Real; K]; K]) -> ([Real; K], [Real; 
 /// [`smallest_eigenvalue`] of the leading `K × K` blocks of [`LANES`] matrices, the same
 /// operations in the same order per lane (so bit for bit its values), interleaved.
 fn smallest_eigenvalues<const K: usize>(g: &[[[Real; 6]; 6]; LANES]) -> [Option<Real>; LANES] {
-    let mut a: [[[Real; K]; K]; LANES] = std::array::from_fn(|l| block(&g[l]));
+    // element by element: building the blocks with `array::from_fn` went through memcpy
+    let mut a = [[[0.0; K]; K]; LANES];
+    for l in 0..LANES {
+        for i in 0..K {
+            for j in 0..K {
+                a[l][i][j] = g[l][i][j];
+            }
+        }
+    }
     let (d, e) = tridiagonalise_lanes(&mut a);
     let e2: [[Real; K]; LANES] =
         std::array::from_fn(|l| std::array::from_fn(|i| e[l][i] * e[l][i]));

@@ -10,7 +10,7 @@
 //! ```
 //! (subjects comma-separated: `puma560`, `ur5`, `arm4`, `gen6r`, `iiwa14`, `puma_like`, `spatial4`;
 //! then the rounds over the poses). Every solution is FK-checked here again and its σ_min
-//! compared with the SVD's.
+//! compared with the SVD's; `first` is the time of the chain's first solve.
 
 use std::time::Instant;
 
@@ -123,11 +123,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 truth += m.truth;
             }
         }
+        // the chain's first solve: the classification, and for the first subject the
+        // process's cold code and data
+        let first = us[0];
         us.sort_by(f64::total_cmp);
         let at = |p: f64| us[((us.len() - 1) as f64 * p).round() as usize];
         let mean = us.iter().sum::<f64>() / us.len() as f64;
         println!(
-            "{name:<10} solves {:>5} solutions/pose {:>4.1} recall {} median {:>6.1} µs p95 {:>6.1} µs mean {mean:>6.1} µs σ_min rel. err. ≤ {worst_sigma:.1e}",
+            "{name:<10} solves {:>5} solutions/pose {:>4.1} recall {} median {:>6.1} µs p95 {:>6.1} µs mean {mean:>6.1} µs first {first:>6.1} µs σ_min rel. err. ≤ {worst_sigma:.1e}",
             us.len(),
             solutions as f64 / subject.targets.len() as f64,
             if truth > 0 {
