@@ -189,7 +189,11 @@ def bench_batch(n, rounds):
     times, cores = {}, {}
     for threads in (1, 2):
         best = float("inf")
+        out = None
         for _ in range(rounds):
+            # the previous round's 10⁴ results are freed before the clock starts: their
+            # destructors would otherwise run inside the timed call, on one core
+            out = None
             c, t = time.process_time(), time.perf_counter()
             out = robot.ik_batch(Ts, threads=threads)
             wall = time.perf_counter() - t

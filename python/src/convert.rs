@@ -127,27 +127,41 @@ pub(crate) fn joint_vectors(
 
 /// One target from a `(4, 4)` homogeneous matrix (rigid: checked as the targets file's
 /// `matrix`) or a `(3,)` position.
-fn target_of(v: ArrayViewD<'_, f64>, what: &str) -> PyResult<Target> {
+/// `what` names it in errors (built only for one).
+fn target_of(v: ArrayViewD<'_, f64>, what: &dyn Fn() -> String) -> PyResult<Target> {
     match v.shape() {
         [4, 4] => {
             let mut m = [[0.0; 4]; 4];
-            for ((r, c), x) in v.indexed_iter().map(|(i, x)| ((i[0], i[1]), *x)) {
-                m[r][c] = x;
+            match v.as_slice() {
+                // row-major and contiguous (a batch's rows are): no per-entry index
+                // arithmetic on the dynamic shape, which took microseconds per pose
+                Some(s) => {
+                    for (row, chunk) in m.iter_mut().zip(s.chunks_exact(4)) {
+                        row.copy_from_slice(chunk);
+                    }
+                }
+                None => {
+                    for ((r, c), x) in v.indexed_iter().map(|(i, x)| ((i[0], i[1]), *x)) {
+                        m[r][c] = x;
+                    }
+                }
             }
             let t = modik_kinematics::isometry_from_matrix(&m)
-                .map_err(|e| errors::kinematics(what, &e))?;
+                .map_err(|e| errors::kinematics(&what(), &e))?;
             Ok(Target::Pose(t))
         }
         [3] => {
             if let Some((i, x)) = first_non_finite(&v) {
                 return Err(errors::input(format!(
-                    "{what}: coordinate {i} is not finite ({x})"
+                    "{}: coordinate {i} is not finite ({x})",
+                    what()
                 )));
             }
             Ok(Target::Position(Vector3::new(v[[0]], v[[1]], v[[2]])))
         }
         shape => Err(errors::input(format!(
-            "{what}: expected a 4×4 pose matrix or a position of 3 numbers, got shape {}",
+            "{}: expected a 4×4 pose matrix or a position of 3 numbers, got shape {}",
+            what(),
             shape_text(shape)
         ))),
     }
@@ -161,9 +175,9 @@ pub(crate) fn target(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Target> {
         && let Ok(v) = a.to_vec()
         && let Ok(m) = ArrayView2::from_shape((4, 4), &v[..])
     {
-        return target_of(m.into_dyn(), what);
+        return target_of(m.into_dyn(), &|| what.to_string());
     }
-    target_of(array(obj, what)?.view(), what)
+    target_of(array(obj, what)?.view(), &|| what.to_string())
 }
 
 /// Many targets: `(n, 4, 4)` poses or `(n, 3)` positions (a single `(4, 4)` or `(3,)` is
@@ -175,7 +189,7 @@ pub(crate) fn targets(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Target
         [_, 4, 4] | [_, 3] => v
             .outer_iter()
             .enumerate()
-            .map(|(i, t)| target_of(t, &format!("{what}[{i}]")))
+            .map(|(i, t)| target_of(t, &|| format!("{what}[{i}]")))
             .collect(),
         shape => Err(errors::input(format!(
             "{what}: expected n poses of shape (n, 4, 4) or n positions of shape (n, 3), got \

@@ -310,17 +310,18 @@ impl Robot {
         request: &Request,
         pool: Option<&rayon::ThreadPool>,
     ) -> PyResult<Vec<IkResult>> {
-        // every target is checked before the first solve, as the CLI does
-        let problems = targets
-            .iter()
-            .enumerate()
-            .map(|(i, t)| {
-                request
-                    .problem(&self.chain, t)
-                    .map_err(|e| errors::solver(&format!("targets[{i}]"), &e))
-            })
-            .collect::<PyResult<Vec<_>>>()?;
         let run = || {
+            // every target is checked before the first solve, as the CLI does (in parallel
+            // too: 10⁴ problems take milliseconds), and the first bad one named
+            let problems = targets
+                .par_iter()
+                .map(|t| request.problem(&self.chain, t))
+                .collect::<Vec<_>>()
+                .into_iter()
+                .enumerate()
+                .map(|(i, p)| p.map_err(|e| Failure::Solver(format!("targets[{i}]"), e)))
+                .collect::<Result<Vec<_>, Failure>>()?;
+            // the first failure in target order, whichever thread met it first
             problems
                 .par_iter()
                 .enumerate()
@@ -328,6 +329,8 @@ impl Robot {
                     let seed = modik_solver::pose_seed(request.options.seed, i);
                     request.solve(p, seed, &|| format!("targets[{i}]"))
                 })
+                .collect::<Vec<_>>()
+                .into_iter()
                 .collect::<Result<Vec<_>, Failure>>()
         };
         py.detach(|| match pool {
