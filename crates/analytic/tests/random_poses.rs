@@ -532,6 +532,7 @@ fn general_6r_chains_over_ten_thousand_poses() {
         fallbacks += here;
     }
     eprintln!("general 6R: {fallbacks} of 10000 poses not vouched for");
-    // measured: 2 (two poses of kc 144000013 where every numbering loses a certain root)
-    assert!(fallbacks <= 4, "{fallbacks} of 10000 poses not vouched for");
+    // measured: 0 (2 on kc 144000013 until a near-real complex pair there, whose null
+    // space holds no monomial vector, no longer counted as a lost solution)
+    assert_eq!(fallbacks, 0, "{fallbacks} of 10000 poses not vouched for");
 }

@@ -488,3 +488,55 @@ fn a_general_6r_pose_with_sixteen_real_solutions() {
         );
     }
 }
+
+/// Two poses of a module-kit general 6R where the one numbering of the loop that carries the
+/// elimination meets a near-real complex pair of eigenvalues (imaginary part ~2e-3) whose
+/// null space holds no monomial vector: no solution is lost there, so the closed form vouches
+/// for its answer, the generating vector among it, and the numeric search (no closed form)
+/// finds the same set.
+#[test]
+fn a_near_real_complex_pair_is_no_lost_solution() {
+    let chain = load("tests/data/robots/wmrr_kc144000013.urdf");
+    let joints = chain.joints();
+    for generating in [
+        [
+            -2.853761895449609,
+            0.353980457389174,
+            2.02603317284921,
+            1.751925671572144,
+            -1.387472334508636,
+            -1.446672001589884,
+        ],
+        [
+            -1.906323410390828,
+            -1.60274748511525,
+            -2.221704207477576,
+            1.462236308571223,
+            -0.965021139891058,
+            -0.09391642533774,
+        ],
+    ] {
+        let target = chain.fk(&generating).unwrap();
+        let problem = Problem::new(&chain, target).unwrap();
+        let closed = solve(&problem, &analytic()).unwrap();
+        assert!(!closed.incomplete, "{:?}", closed.notes);
+        assert_eq!(closed.method, "analytic:general-6r");
+        assert!(closed.solutions.iter().any(|s| same_configuration(
+            joints,
+            &s.q,
+            &generating,
+            1e-6,
+            1e-6
+        )));
+        let numeric = solve(&problem, &numeric()).unwrap();
+        assert_eq!(numeric.solutions.len(), closed.solutions.len());
+        for s in &numeric.solutions {
+            assert!(
+                closed
+                    .solutions
+                    .iter()
+                    .any(|c| same_configuration(joints, &c.q, &s.q, 1e-6, 1e-6))
+            );
+        }
+    }
+}

@@ -158,6 +158,13 @@ const NEAR_REAL: Real = 1e-3;
 /// Eigenvalues this close to the real axis are certainly real roots: a candidate from one
 /// that the polish rejects means the elimination lost accuracy.
 const SURELY_REAL: Real = 1e-9;
+/// Near-real eigenvalues up to this far off the axis (relative to `1 + |x|`) may be a real
+/// double root that rounding split into a complex pair (an eigenvalue of multiplicity 2
+/// moves by about √ε ≈ 1.5e-8): when no solution can be read from one, the answer is
+/// incomplete. Farther off (up to [`NEAR_REAL`]) it is a complex pair: its candidates are
+/// tried, and a failure to read one is no missing solution (a module-kit pose had a pair at
+/// 2.1e-3 whose null space holds no monomial vector).
+const SPLIT_DOUBLE: Real = 1e-6;
 /// Real roots this close (relative to `1 + |x3|`) are taken for one double root split by
 /// rounding (an eigenvalue of multiplicity 2 is accurate to about √ε): two solutions
 /// sharing the eliminated angle, read from the null plane of `M` there.
@@ -330,12 +337,21 @@ fn solve_numbering(s: &[Screw], g: &Frame, out: &mut Candidates) {
         }
         let x3 = re;
         let m = a2 * (x3 * x3) + a1 * x3 + a0;
+        let sure = im.abs() <= SURELY_REAL * (1.0 + re.abs());
+        // a root that may be a real one (a double root rounding split off the axis) must
+        // give its solutions; one farther off is a complex pair, and no solution read from
+        // it says nothing about the set
+        let real_enough = im.abs() <= SPLIT_DOUBLE * (1.0 + re.abs());
+        let fail = |out: &mut Candidates, why: &'static str| {
+            if real_enough {
+                out.fail(why);
+            }
+        };
         let Some(v) = FullLu::new(&m).null_vector() else {
-            out.fail("no null vector at a root");
+            fail(out, "no null vector at a root");
             continue;
         };
         let q3 = delta + 2.0 * x3.atan();
-        let sure = im.abs() <= SURELY_REAL * (1.0 + re.abs());
         let mut vectors: ArrayVec<SVector<Real, 12>, 2> = ArrayVec::new();
         // a root with a near twin (a double root split by rounding, whose two null vectors
         // need not differ) takes the null-plane path below for both
@@ -354,7 +370,7 @@ fn solve_numbering(s: &[Screw], g: &Frame, out: &mut Candidates) {
             // q4, q5 can be read: the two monomial vectors in that plane, and the nearer
             // root stands for the other solution
             let Some(pair) = null_plane_monomials(&m) else {
-                out.fail("two solutions share the eliminated joint's angle");
+                fail(out, "two solutions share the eliminated joint's angle");
                 continue;
             };
             vectors.extend(pair);
@@ -362,13 +378,16 @@ fn solve_numbering(s: &[Screw], g: &Frame, out: &mut Candidates) {
         }
         for v in vectors {
             let Some((q4, q5)) = monomial_angles(&v) else {
-                out.fail("two solutions share the eliminated joint's angle");
+                fail(out, "two solutions share the eliminated joint's angle");
                 continue;
             };
             let (r3, r4, r5) = (s[2].rotation(q3), s[3].rotation(q4), s[4].rotation(q5));
             let rhs = setup.left(&r3, &r4, &r5) - constant;
             let Some(m12) = factor.solve(&rhs) else {
-                out.fail("the first two joints' products are dependent at a root");
+                fail(
+                    out,
+                    "the first two joints' products are dependent at a root",
+                );
                 continue;
             };
             // m12[pair(j, k) − 1]: c2 at pair(0, 1), s2 at (0, 2), c1 at (1, 0), s1 at (2, 0)
