@@ -42,7 +42,6 @@ use crate::problem::Problem;
 use crate::refine::Refiner;
 
 type V7 = SVector<Real, 7>;
-type M7 = SMatrix<Real, 7, 7>;
 type M6 = SMatrix<Real, 6, 6>;
 type V6 = SVector<Real, 6>;
 type J6 = SMatrix<Real, 6, 7>;
@@ -56,24 +55,100 @@ fn wrapped_diff(periodic: &[bool; 7], a: &V7, b: &V7) -> V7 {
 }
 
 /// [J; tᵀ]: the free Jacobian with the pseudo-arclength row.
-fn augmented(j: &J6, t: &V7) -> M7 {
-    let mut a = M7::zeros();
-    a.fixed_rows_mut::<6>(0).copy_from(j);
-    a.row_mut(6).copy_from(&t.transpose());
-    a
+fn augmented(j: &J6, t: &V7) -> Lu7 {
+    let mut a = [[0.0; 7]; 7];
+    for (r, row) in a.iter_mut().enumerate().take(6) {
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = j[(r, c)];
+        }
+    }
+    for (c, v) in a[6].iter_mut().enumerate() {
+        *v = t[c];
+    }
+    Lu7::new(a)
 }
 
-/// Newton stops once both residuals are below this (m, rad).
-const POLISHED: Real = 1e-12;
-/// A corrected point is accepted when both residuals are below this (m, rad).
+/// LU with partial pivoting of a 7×7 matrix in fixed arrays: a corrector step and a
+/// tangent each factor one, and nalgebra's generic LU took a sixth of a trace's time.
+struct Lu7 {
+    /// L below the diagonal (unit diagonal implied), U on and above.
+    lu: [[Real; 7]; 7],
+    /// Row `i` of the factors is row `perm[i]` of the matrix.
+    perm: [usize; 7],
+    /// Determinant of the matrix (0 when a pivot is).
+    det: Real,
+}
+
+impl Lu7 {
+    fn new(mut a: [[Real; 7]; 7]) -> Lu7 {
+        let mut perm: [usize; 7] = std::array::from_fn(|i| i);
+        let mut det = 1.0;
+        for c in 0..7 {
+            let mut p = c;
+            for r in c + 1..7 {
+                if a[r][c].abs() > a[p][c].abs() {
+                    p = r;
+                }
+            }
+            if p != c {
+                a.swap(p, c);
+                perm.swap(p, c);
+                det = -det;
+            }
+            let pivot = a[c][c];
+            det *= pivot;
+            if pivot == 0.0 {
+                continue;
+            }
+            let inv = 1.0 / pivot;
+            let row = a[c];
+            for below in &mut a[c + 1..] {
+                let l = below[c] * inv;
+                below[c] = l;
+                for (x, &u) in below.iter_mut().zip(&row).skip(c + 1) {
+                    *x -= l * u;
+                }
+            }
+        }
+        Lu7 { lu: a, perm, det }
+    }
+
+    fn determinant(&self) -> Real {
+        self.det
+    }
+
+    /// `A x = b`; `None` when `A` is singular or the answer not finite.
+    fn solve(&self, b: &V7) -> Option<V7> {
+        if self.det == 0.0 {
+            return None;
+        }
+        let mut y = [0.0; 7];
+        for i in 0..7 {
+            let row = &self.lu[i];
+            let v = b[self.perm[i]] - (0..i).map(|k| row[k] * y[k]).sum::<Real>();
+            y[i] = v;
+        }
+        for i in (0..7).rev() {
+            let row = &self.lu[i];
+            let v = y[i] - (i + 1..7).map(|k| row[k] * y[k]).sum::<Real>();
+            y[i] = v / row[i];
+        }
+        let x = V7::from(y);
+        x.iter().all(|v| v.is_finite()).then_some(x)
+    }
+}
+
+/// Newton stops, and a corrected point is accepted, once both residuals are below this (m,
+/// rad): the samples' promised accuracy, which the second-order predictor reaches in one
+/// or two steps.
 const ACCEPTED: Real = 1e-10;
 /// Newton iterations of one correction at most.
 const MAX_NEWTON: usize = 8;
 /// Smallest arclength step before a trace gives up (rad).
 const MIN_STEP: Real = 1e-9;
 /// A crossing and a closed-form root are one point when every joint agrees within this
-/// (rad); both are polished to 1e-12, so only near a fold of the locked 6R do they differ
-/// by more than 1e-9.
+/// (rad); both are polished to 1e-10 or better, so only near a fold of the locked 6R do
+/// they differ by more than 1e-8.
 const MATCH: Real = 1e-5;
 /// A crossing interpolated between samples is a root when every joint agrees within this
 /// (rad): the cubic Hermite error over a 0.02-rad step is ~1e-7, roots of distinct families
@@ -691,7 +766,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
         for _ in 0..MAX_NEWTON {
             let (r, j) = self.eval(&x);
             let size = r.norm();
-            if Self::converged(&r, POLISHED) || (size >= last && Self::converged(&r, ACCEPTED)) {
+            if Self::converged(&r, ACCEPTED) {
                 return Some((x, j));
             }
             if size >= last * 0.9 && last < Real::INFINITY {
@@ -700,7 +775,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             last = size;
             let mut rhs = V7::zeros();
             rhs.fixed_rows_mut::<6>(0).copy_from(&r);
-            x += augmented(&j, t).lu().solve(&rhs)?;
+            x += augmented(&j, t).solve(&rhs)?;
         }
         None
     }
@@ -709,7 +784,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
     /// and the sign of det[J; t_oldᵀ] (the orientation of the smooth null vector field
     /// relative to the travel).
     fn tangent(j: &J6, t_old: &V7) -> Option<(V7, bool)> {
-        let lu = augmented(j, t_old).lu();
+        let lu = augmented(j, t_old);
         let det = lu.determinant();
         let mut e = V7::zeros();
         e[6] = 1.0;
@@ -736,7 +811,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
         for _ in 0..MAX_NEWTON + 4 {
             let (r, j) = self.eval(&x);
             let size = r.norm();
-            if Self::converged(&r, POLISHED) || (size >= last && Self::converged(&r, ACCEPTED)) {
+            if Self::converged(&r, ACCEPTED) {
                 return Some(x);
             }
             if size >= last && last < Real::INFINITY {
@@ -831,6 +906,9 @@ impl<'p, 'a> Tracer<'p, 'a> {
         };
         let mut h = max_step;
         let mut travelled = 0.0;
+        // the curvature vector dt/ds of the last step: the predictor follows it, so the
+        // corrector starts ~h³ instead of ~h² from the curve and needs a Newton step less
+        let mut bend = V7::zeros();
         loop {
             if *budget == 0 {
                 return (out, Stop::End(FamilyEnd::Truncated));
@@ -839,7 +917,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             if hp < MIN_STEP {
                 return (out, Stop::End(FamilyEnd::Stalled));
             }
-            let pred = x + t * hp;
+            let pred = x + t * hp + bend * (0.5 * hp * hp);
             let accepted = self.correct(pred, &t).and_then(|(xn, jn)| {
                 let step = self.diff(&x, &xn);
                 let (tn, sn) = Self::tangent(&jn, &t)?;
@@ -891,7 +969,9 @@ impl<'p, 'a> Tracer<'p, 'a> {
                 return (out, Stop::Closed);
             }
             self.record_crossings(&x, &xn, Some((&t, &tn)), crossings);
-            travelled += step.norm();
+            let s = step.norm();
+            travelled += s;
+            bend = if s > 0.0 { (tn - t) / s } else { V7::zeros() };
             out.push(xn);
             *budget = budget.saturating_sub(1);
             x = xn;
@@ -1138,11 +1218,13 @@ pub(crate) fn solve_families(
         let first = solutions.len();
         let mut range = [Real::INFINITY, 0.0 as Real];
         for q in &f.samples {
-            let sigma = problem.sigma_min_with(q, &mut jac);
+            // one walk gives the pose (bit-identical to FK) and the Jacobian σ_min needs
+            let pose = chain.jacobian_unchecked(q, &mut jac);
+            let sigma = problem.sigma_min_of(&jac);
             range = [range[0].min(sigma), range[1].max(sigma)];
             solutions.push(crate::Solution {
                 q: q.clone(),
-                error: problem.error_of_pose(&chain.fk_unchecked(q)),
+                error: problem.error_of_pose(&pose),
                 kind: crate::SolutionKind::Global,
                 sigma_min: sigma,
                 singular: sigma <= crate::SINGULAR_SIGMA,
