@@ -47,9 +47,18 @@ pub fn sigma_min(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> Real {
 
 /// The Laguerre value where it is accurate to 1e-8 relative and no threshold is near.
 fn fast_sigma(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> Option<Real> {
+    let (g, k) = gram_matrix(jac, rows, cols);
+    fast_value(&g, k)
+}
+
+/// The Gram matrix whose smallest eigenvalue is σ_min² of the columns `cols` of the first
+/// `rows` rows of `jac` — JᵀJ, or JJᵀ when there are more columns than rows — and its size
+/// (the leading block of the array): what [`sigma_min_of_grams`] takes.
+#[must_use]
+pub fn gram_matrix(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> ([[Real; 6]; 6], usize) {
     let m = cols.len();
     if m <= rows {
-        return fast_value(&gram(&free_columns(jac, rows, cols), m), m);
+        return (gram(&free_columns(jac, rows, cols), m), m);
     }
     // a wide Jacobian (more free joints than task rows): the Gram matrix JJᵀ
     let mut g = [[0.0; 6]; 6];
@@ -60,7 +69,38 @@ fn fast_sigma(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> Option<Real
             g[b][a] = v;
         }
     }
-    fast_value(&g, rows)
+    (g, rows)
+}
+
+/// [`sigma_min`] of many Gram matrices of one size `k` ([`gram_matrix`]) at once, bit for
+/// bit, with the eigenvalue iterations interleaved as in [`sigma_min_of_columns`]; `None`
+/// where the value is the SVD's (ill-conditioned or below 2e-3), which needs the Jacobian.
+#[must_use]
+pub fn sigma_min_of_grams(grams: &[[[Real; 6]; 6]], k: usize) -> Vec<Option<Real>> {
+    let mut out = Vec::with_capacity(grams.len());
+    for chunk in grams.chunks(LANES) {
+        let mut lanes = [[[0.0; 6]; 6]; LANES];
+        lanes[..chunk.len()].copy_from_slice(chunk);
+        let eig = eigenvalues_of_lanes(&lanes, k);
+        for l in 0..chunk.len() {
+            out.push(eig[l].and_then(|e| accept(&lanes[l], k, e)));
+        }
+    }
+    out
+}
+
+/// The smallest eigenvalue of the leading `k × k` block of each lane, one instance per size
+/// (so the loops have constant bounds and unroll).
+fn eigenvalues_of_lanes(lanes: &[[[Real; 6]; 6]; LANES], k: usize) -> [Option<Real>; LANES] {
+    match k {
+        0 => [None; LANES],
+        1 => std::array::from_fn(|l| Some(lanes[l][0][0])),
+        2 => smallest_eigenvalues::<2>(lanes),
+        3 => smallest_eigenvalues::<3>(lanes),
+        4 => smallest_eigenvalues::<4>(lanes),
+        5 => smallest_eigenvalues::<5>(lanes),
+        _ => smallest_eigenvalues::<6>(lanes),
+    }
 }
 
 /// The columns `cols` (at most 6, at most `rows`) of the first `rows` rows of `jac`, in the
@@ -87,16 +127,7 @@ pub fn sigma_min_of_columns(columns: &[[[Real; 6]; 6]], rows: usize, m: usize) -
         for (g, c) in lanes.iter_mut().zip(cols) {
             gram_into(c, m, g);
         }
-        // one instance per size, so the loops have constant bounds and unroll
-        let eig = match m {
-            0 => [None; LANES],
-            1 => std::array::from_fn(|l| Some(lanes[l][0][0])),
-            2 => smallest_eigenvalues::<2>(&lanes),
-            3 => smallest_eigenvalues::<3>(&lanes),
-            4 => smallest_eigenvalues::<4>(&lanes),
-            5 => smallest_eigenvalues::<5>(&lanes),
-            _ => smallest_eigenvalues::<6>(&lanes),
-        };
+        let eig = eigenvalues_of_lanes(&lanes, m);
         for (l, c) in cols.iter().enumerate() {
             let fast = eig[l].and_then(|e| accept(&lanes[l], m, e));
             out.push(fast.unwrap_or_else(|| svd_sigma(&DMatrix::from_fn(rows, m, |r, a| c[a][r]))));
@@ -469,6 +500,34 @@ mod tests {
                 for (j, b) in jacs.iter().zip(&batch) {
                     assert_eq!(b.to_bits(), sigma_min(j, 6, &all).to_bits(), "m {m}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn the_interleaved_gram_values_are_the_single_ones_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        for (rows, m) in [(6, 7), (6, 9), (3, 7), (6, 6), (3, 3), (6, 4)] {
+            let all: Vec<usize> = (0..m).collect();
+            let jacs: Vec<Matrix6xX<Real>> = (0..9)
+                .map(|i| {
+                    let mut j = random_jacobian(&mut rng, m);
+                    if i % 3 == 1 {
+                        // nearly rank deficient: the SVD's value
+                        let r0 = j.row(0).into_owned();
+                        j.set_row(rows - 1, &(r0 * 0.5));
+                    }
+                    j
+                })
+                .collect();
+            let grams: Vec<_> = jacs.iter().map(|j| gram_matrix(j, rows, &all)).collect();
+            let k = grams[0].1;
+            let g: Vec<_> = grams.iter().map(|(g, _)| *g).collect();
+            for (j, fast) in jacs.iter().zip(sigma_min_of_grams(&g, k)) {
+                assert_eq!(
+                    fast.map(Real::to_bits),
+                    fast_sigma(j, rows, &all).map(Real::to_bits)
+                );
             }
         }
     }

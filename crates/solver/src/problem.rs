@@ -253,6 +253,13 @@ impl<'a> Problem<'a> {
         self.sigma_min_of(jac)
     }
 
+    /// The Gram matrix of [`Problem::sigma_min`] from the chain's full geometric Jacobian
+    /// `jac` ([`modik_kinematics::gram_matrix`]).
+    pub(crate) fn gram_of(&self, jac: &Matrix6xX<Real>) -> ([[Real; 6]; 6], usize) {
+        let rows = if self.position_only { 3 } else { 6 };
+        modik_kinematics::gram_matrix(jac, rows, &self.free)
+    }
+
     /// [`Problem::sigma_min`] from the chain's full geometric Jacobian `jac` at `q`.
     pub(crate) fn sigma_min_of(&self, jac: &Matrix6xX<Real>) -> Real {
         let rows = if self.position_only { 3 } else { 6 };

@@ -759,15 +759,17 @@ impl<'p, 'a> Tracer<'p, 'a> {
         r.fixed_rows::<3>(0).norm() <= tol && r.fixed_rows::<3>(3).norm() <= tol
     }
 
-    /// Newton with the pseudo-arclength row `t·Δ = 0` from `x`: the root and the free
-    /// Jacobian there.
-    fn correct(&mut self, mut x: V7, t: &V7) -> Option<(V7, J6)> {
+    /// Newton with the pseudo-arclength row `t·Δ = 0` from `x`: the root, the free
+    /// Jacobian there, and the factors of the last step's [J; tᵀ] (none when `x` needed
+    /// no step).
+    fn correct(&mut self, mut x: V7, t: &V7) -> Option<(V7, J6, Option<Lu7>)> {
         let mut last = Real::INFINITY;
+        let mut factors = None;
         for _ in 0..MAX_NEWTON {
             let (r, j) = self.eval(&x);
             let size = r.norm();
             if Self::converged(&r, ACCEPTED) {
-                return Some((x, j));
+                return Some((x, j, factors));
             }
             if size >= last * 0.9 && last < Real::INFINITY {
                 return None;
@@ -775,7 +777,9 @@ impl<'p, 'a> Tracer<'p, 'a> {
             last = size;
             let mut rhs = V7::zeros();
             rhs.fixed_rows_mut::<6>(0).copy_from(&r);
-            x += augmented(&j, t).solve(&rhs)?;
+            let lu = augmented(&j, t);
+            x += lu.solve(&rhs)?;
+            factors = Some(lu);
         }
         None
     }
@@ -784,7 +788,11 @@ impl<'p, 'a> Tracer<'p, 'a> {
     /// and the sign of det[J; t_oldᵀ] (the orientation of the smooth null vector field
     /// relative to the travel).
     fn tangent(j: &J6, t_old: &V7) -> Option<(V7, bool)> {
-        let lu = augmented(j, t_old);
+        Self::tangent_of(&augmented(j, t_old))
+    }
+
+    /// [`Tracer::tangent`] from the factors of [J; t_oldᵀ].
+    fn tangent_of(lu: &Lu7) -> Option<(V7, bool)> {
         let det = lu.determinant();
         let mut e = V7::zeros();
         e[6] = 1.0;
@@ -918,9 +926,15 @@ impl<'p, 'a> Tracer<'p, 'a> {
                 return (out, Stop::End(FamilyEnd::Stalled));
             }
             let pred = x + t * hp + bend * (0.5 * hp * hp);
-            let accepted = self.correct(pred, &t).and_then(|(xn, jn)| {
+            let accepted = self.correct(pred, &t).and_then(|(xn, jn, factors)| {
                 let step = self.diff(&x, &xn);
-                let (tn, sn) = Self::tangent(&jn, &t)?;
+                // the corrector's last factors are of the Jacobian within ~1e-5 of `xn`: a
+                // tangent as good for the next predictor, and the same orientation unless a
+                // singular point lies that close (then the next step sees the sign change)
+                let (tn, sn) = match &factors {
+                    Some(lu) => Self::tangent_of(lu)?,
+                    None => Self::tangent(&jn, &t)?,
+                };
                 let ok = self.dist_inf(&pred, &xn) <= 0.25 * hp
                     && step.amax() <= max_step * (1.0 + 1e-9)
                     && tn.dot(&t) >= cos_turn;
@@ -1036,7 +1050,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             let m = 0.5 * (a + b);
             let same = self
                 .correct(x + t * m, t)
-                .and_then(|(p, j)| Some((p, Self::tangent(&j, t)?.1)));
+                .and_then(|(p, j, _)| Some((p, Self::tangent(&j, t)?.1)));
             match same {
                 Some((p, s)) if s == sign => {
                     a = m;
@@ -1217,19 +1231,31 @@ pub(crate) fn solve_families(
         let (arclength, length) = f.arclength(chain);
         let first = solutions.len();
         let mut range = [Real::INFINITY, 0.0 as Real];
+        // one walk per sample gives the pose (bit-identical to FK) and the Gram matrix of
+        // its σ_min; the σ_min of all of them come at once (interleaved)
+        let mut grams = Vec::with_capacity(f.samples.len());
+        let mut size = 0;
         for q in &f.samples {
-            // one walk gives the pose (bit-identical to FK) and the Jacobian σ_min needs
             let pose = chain.jacobian_unchecked(q, &mut jac);
-            let sigma = problem.sigma_min_of(&jac);
-            range = [range[0].min(sigma), range[1].max(sigma)];
+            let (g, k) = problem.gram_of(&jac);
+            grams.push(g);
+            size = k;
             solutions.push(crate::Solution {
                 q: q.clone(),
                 error: problem.error_of_pose(&pose),
                 kind: crate::SolutionKind::Global,
-                sigma_min: sigma,
-                singular: sigma <= crate::SINGULAR_SIGMA,
+                sigma_min: Real::NAN,
+                singular: false,
                 family: Some(i),
             });
+        }
+        let fast = modik_kinematics::sigma_min_of_grams(&grams, size);
+        for (s, fast) in solutions[first..].iter_mut().zip(fast) {
+            // the SVD's value where the fast one is not accurate enough
+            let sigma = fast.unwrap_or_else(|| problem.sigma_min_with(&s.q, &mut jac));
+            s.sigma_min = sigma;
+            s.singular = sigma <= crate::SINGULAR_SIGMA;
+            range = [range[0].min(sigma), range[1].max(sigma)];
         }
         families.push(SelfMotionFamily {
             kind: f.kind,
