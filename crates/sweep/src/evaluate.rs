@@ -9,7 +9,7 @@ use modik_collision::{CollisionChecker, CollisionOptions, Obstacles};
 use modik_dynamics::{Dynamics, DynamicsData, ModelOptions, gravity_torques};
 use modik_kinematics::nalgebra::Vector3;
 use modik_kinematics::{Chain, JointKind, PoseError, pose_error};
-use modik_solver::{Problem, SolveOptions, solve};
+use modik_solver::{Problem, SelfMotionFamily, SolveOptions, solve};
 
 use crate::Real;
 use crate::candidates::Built;
@@ -133,6 +133,8 @@ impl Reach {
 pub(crate) struct Solved {
     solutions: Vec<Solution>,
     continuum: bool,
+    /// The self-motion families the solutions are samples of (a redundant KC).
+    families: Vec<SelfMotionFamily>,
 }
 
 #[derive(Debug)]
@@ -245,6 +247,7 @@ impl<'a> Evaluator<'a> {
                     return Ok(Solved {
                         solutions: Vec::new(),
                         continuum: false,
+                        families: Vec::new(),
                     });
                 }
             };
@@ -256,6 +259,7 @@ impl<'a> Evaluator<'a> {
         let set = solve(&problem, &options)?;
         Ok(Solved {
             continuum: set.continuum,
+            families: set.families,
             solutions: set
                 .solutions
                 .iter()
@@ -339,6 +343,8 @@ impl<'a> Evaluator<'a> {
                 best_sigma_min: None,
                 seconds: 0.0,
                 torque_ok: self.torque.as_ref().map(|_| 0),
+                families: None,
+                free_length: None,
             };
             if row.reach_ok {
                 let locks: Vec<(usize, Real)> = self.task.points[i]
@@ -361,14 +367,18 @@ impl<'a> Evaluator<'a> {
                 })?;
                 row.continuum = solved.continuum;
                 // the cache solved the canonical chain: check every solution on this KC
-                let verified: Vec<Solution> = solved
+                // (one flag per solution: a family's samples keep their places)
+                let candidates: Vec<Solution> = solved
                     .solutions
                     .iter()
                     .map(|s| Solution {
                         q: turned(&s.q, turn, chain),
                         sigma_min: s.sigma_min,
                     })
-                    .filter(|s| {
+                    .collect();
+                let verified: Vec<bool> = candidates
+                    .iter()
+                    .map(|s| {
                         let ok = chain.fk(&s.q).is_ok_and(|pose| {
                             let e = match target {
                                 Target::Pose(t) => pose_error(t, &pose),
@@ -385,14 +395,21 @@ impl<'a> Evaluator<'a> {
                         ok
                     })
                     .collect();
-                row.solutions = verified.len() as u32;
-                if !verified.is_empty() {
+                row.solutions = verified.iter().filter(|&&ok| ok).count() as u32;
+                let mut free = vec![false; candidates.len()];
+                if row.solutions > 0 {
                     if checker.is_none() {
                         checker = Some(self.checker(built)?);
                     }
                     let c = checker.as_ref().expect("just built");
-                    for s in verified {
+                    for ((s, _), free) in candidates
+                        .iter()
+                        .zip(&verified)
+                        .zip(&mut free)
+                        .filter(|((_, ok), _)| **ok)
+                    {
                         if c.is_collision_free(&s.q)? {
+                            *free = true;
                             row.collision_free += 1;
                             if let Some(model_options) = &self.torque {
                                 if dynamics.is_none() {
@@ -413,6 +430,10 @@ impl<'a> Evaluator<'a> {
                             }
                         }
                     }
+                }
+                if !solved.families.is_empty() {
+                    row.families = Some(solved.families.len() as u32);
+                    row.free_length = Some(free_length(&solved.families, &free));
                 }
             }
             if !self.deterministic {
@@ -539,4 +560,17 @@ mod tests {
             "{deeper} KCs with a fixed origin beyond the first joint"
         );
     }
+}
+
+/// The joint-space length of the collision-free parts of `families`, summed (`free`: one
+/// flag per sample, in the solutions' order).
+fn free_length(families: &[SelfMotionFamily], free: &[bool]) -> Real {
+    families
+        .iter()
+        .map(|f| {
+            let mut f = f.clone();
+            f.set_collision_free(&free[f.first..f.first + f.samples]);
+            f.collision_free.iter().map(|[a, b]| b - a).sum::<Real>()
+        })
+        .sum()
 }

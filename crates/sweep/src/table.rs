@@ -2,7 +2,7 @@
 //!
 //! `points.parquet`: `kc` u64, `point` u32, `reach_ok` bool, `solutions` u32,
 //! `collision_free` u32, `continuum` bool, `best_sigma_min` f64 (nullable), `seconds` f64,
-//! `torque_ok` u32 (nullable).
+//! `torque_ok` u32 (nullable), `families` u32 (nullable), `free_length` f64 (nullable).
 //! `kcs.parquet`: `kc` u64, `modules` string, `clockings` string, `dof` u8, `class` string,
 //! `points_reached` u32, `min_collision_free` u32, `total_collision_free` u64, `mass` f64,
 //! `min_torque_ok` u32 (nullable), `rank` u64. Part files of the kcs table have every column but `rank`.
@@ -51,6 +51,13 @@ pub struct PointRow {
     /// Collision-free solutions whose gravity torque is within every joint's URDF effort
     /// limit (joints without a limit never fail); `None` without the static-torque stage.
     pub torque_ok: Option<u32>,
+    /// Self-motion families of the point (a redundant KC, whose solutions are then samples
+    /// of them: `solutions` and `collision_free` count samples); `None` otherwise.
+    pub families: Option<u32>,
+    /// Joint-space length (rad) of the collision-free parts of those families, summed (the
+    /// arclength from the first to the last collision-free sample of each run); `None`
+    /// without families.
+    pub free_length: Option<Real>,
 }
 
 /// One KC row of `kcs.parquet`.
@@ -100,6 +107,8 @@ pub(crate) fn points_schema() -> SchemaRef {
         Field::new("best_sigma_min", DataType::Float64, true),
         Field::new("seconds", DataType::Float64, false),
         Field::new("torque_ok", DataType::UInt32, true),
+        Field::new("families", DataType::UInt32, true),
+        Field::new("free_length", DataType::Float64, true),
     ]))
 }
 
@@ -145,6 +154,8 @@ pub(crate) fn points_batch(rows: &[PointRow]) -> Result<RecordBatch> {
             rows.iter().map(|r| r.seconds),
         )),
         Arc::new(UInt32Array::from_iter(rows.iter().map(|r| r.torque_ok))),
+        Arc::new(UInt32Array::from_iter(rows.iter().map(|r| r.families))),
+        Arc::new(Float64Array::from_iter(rows.iter().map(|r| r.free_length))),
     ];
     Ok(RecordBatch::try_new(points_schema(), cols)?)
 }
@@ -321,6 +332,8 @@ pub fn read_points(path: &Path) -> Result<Vec<PointRow>> {
         let sigma = b.column(6).as_primitive::<Float64Type>();
         let secs = b.column(7).as_primitive::<Float64Type>();
         let torque = b.column(8).as_primitive::<UInt32Type>();
+        let families = b.column(9).as_primitive::<UInt32Type>();
+        let free_length = b.column(10).as_primitive::<Float64Type>();
         for i in 0..b.num_rows() {
             rows.push(PointRow {
                 kc: kc.value(i),
@@ -332,6 +345,9 @@ pub fn read_points(path: &Path) -> Result<Vec<PointRow>> {
                 best_sigma_min: (!arrow_array::Array::is_null(sigma, i)).then(|| sigma.value(i)),
                 seconds: secs.value(i),
                 torque_ok: (!arrow_array::Array::is_null(torque, i)).then(|| torque.value(i)),
+                families: (!arrow_array::Array::is_null(families, i)).then(|| families.value(i)),
+                free_length: (!arrow_array::Array::is_null(free_length, i))
+                    .then(|| free_length.value(i)),
             });
         }
     }
@@ -391,6 +407,8 @@ mod tests {
                 best_sigma_min: Some(0.25),
                 seconds: 0.001,
                 torque_ok: Some(5),
+                families: None,
+                free_length: None,
             },
             PointRow {
                 kc: 1,
@@ -402,6 +420,8 @@ mod tests {
                 best_sigma_min: None,
                 seconds: 0.0,
                 torque_ok: None,
+                families: Some(2),
+                free_length: Some(4.5),
             },
         ];
         let p = dir.path().join("p.parquet");

@@ -534,3 +534,64 @@ fn the_checking_only_matrix_checks_the_same_pairs_as_the_full_one() {
         "both kinds of answer ({free} of {total})"
     );
 }
+
+/// A 7-DOF arm's points are answered as self-motion families: each point's row counts them
+/// (as `modik solve` traces them) and the joint-space length of their collision-free parts,
+/// which is at most their whole length; a 6-DOF KC's rows have neither.
+#[test]
+fn a_redundant_kc_counts_families_and_collision_free_self_motion_length() {
+    let robot = RobotSource::from_file(&repo().join("tests/data/robots/iiwa14.urdf")).unwrap();
+    let chain = robot.chain.clone();
+    let qs = [
+        [0.4, 0.6, -0.3, -1.2, 0.5, 0.9, 0.2],
+        [-1.0, -0.4, 0.8, 1.5, -0.6, -0.7, 1.1],
+    ];
+    let task = Task::new(
+        qs.iter()
+            .map(|q| TaskPoint {
+                target: Target::Pose(chain.fk(q).unwrap()),
+                locks: vec![],
+            })
+            .collect(),
+    );
+    let sweep = Sweep::new(
+        task,
+        CandidateSource::Robots(vec![robot]),
+        SweepOptions::default(),
+    )
+    .unwrap();
+    let out = tempfile::tempdir().unwrap();
+    sweep.run(out.path(), false, &()).unwrap();
+    let points = read_points(&out.path().join("points.parquet")).unwrap();
+    assert_eq!(points.len(), qs.len());
+    for (p, q) in points.iter().zip(&qs) {
+        let problem = modik_solver::Problem::new(&chain, chain.fk(q).unwrap()).unwrap();
+        let set = modik_solver::solve(&problem, &modik_solver::SolveOptions::default()).unwrap();
+        assert!(!set.families.is_empty());
+        assert_eq!(
+            p.families,
+            Some(set.families.len() as u32),
+            "point {}",
+            p.point
+        );
+        let total: f64 = set.families.iter().map(|f| f.length).sum();
+        let free = p.free_length.expect("a length with families");
+        assert!(free > 0.0 && free <= total + 1e-9, "{free} of {total}");
+        assert!(p.continuum && p.collision_free <= p.solutions);
+    }
+    let puma_points = {
+        let robot = puma();
+        let task = fk_task(&robot.chain, &QS[..1]);
+        let sweep = Sweep::new(
+            task,
+            CandidateSource::Robots(vec![robot]),
+            SweepOptions::default(),
+        )
+        .unwrap();
+        let out = tempfile::tempdir().unwrap();
+        sweep.run(out.path(), false, &()).unwrap();
+        read_points(&out.path().join("points.parquet")).unwrap()
+    };
+    assert_eq!(puma_points[0].families, None);
+    assert_eq!(puma_points[0].free_length, None);
+}
