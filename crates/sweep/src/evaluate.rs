@@ -482,6 +482,19 @@ fn sigma_min_of(s: &modik_solver::Solution) -> Option<Real> {
     s.sigma_min.is_finite().then_some(s.sigma_min)
 }
 
+/// The joint-space length of the collision-free parts of `families`, summed (`free`: one
+/// flag per sample, in the solutions' order).
+fn free_length(families: &[SelfMotionFamily], free: &[bool]) -> Real {
+    families
+        .iter()
+        .map(|f| {
+            let mut f = f.clone();
+            f.set_collision_free(&free[f.first..f.first + f.samples]);
+            f.collision_free.iter().map(|[a, b]| b - a).sum::<Real>()
+        })
+        .sum()
+}
+
 #[cfg(test)]
 mod tests {
     use modik_kinematics::nalgebra::{Isometry3, Translation3, UnitQuaternion};
@@ -560,17 +573,4 @@ mod tests {
             "{deeper} KCs with a fixed origin beyond the first joint"
         );
     }
-}
-
-/// The joint-space length of the collision-free parts of `families`, summed (`free`: one
-/// flag per sample, in the solutions' order).
-fn free_length(families: &[SelfMotionFamily], free: &[bool]) -> Real {
-    families
-        .iter()
-        .map(|f| {
-            let mut f = f.clone();
-            f.set_collision_free(&free[f.first..f.first + f.samples]);
-            f.collision_free.iter().map(|[a, b]| b - a).sum::<Real>()
-        })
-        .sum()
 }
