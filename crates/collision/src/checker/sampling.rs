@@ -184,12 +184,10 @@ impl AllowedPairs {
         };
         let mut drawn = 0;
         while drawn < n_samples && !alive.is_empty() {
-            // the first blocks small: most pairs leave at the first sample
-            let block = if drawn == 0 {
-                1
-            } else {
-                SAMPLE_BLOCK.min(n_samples - drawn)
-            };
+            // the first blocks small, growing: most pairs leave at the first sample and
+            // nearly all within a few, so drawing the rest at once would be wasted (the
+            // blocks come from one RNG stream: the same samples as drawing all at once)
+            let block = (16 * drawn).clamp(1, SAMPLE_BLOCK).min(n_samples - drawn);
             drawn += block;
             let samples = Self::sample_block(&mut rng, joints, block);
             let keep = samples
@@ -197,6 +195,10 @@ impl AllowedPairs {
                 .map(|chunk| -> Result<Vec<bool>> {
                     let mut keep = vec![true; alive.len()];
                     for q in chunk {
+                        // every pair of the chunk has left: the rest cannot bring one back
+                        if !keep.contains(&true) {
+                            break;
+                        }
                         checker.place(q, |placed| -> Result<()> {
                             for (k, &(a, b)) in alive.iter().enumerate() {
                                 if keep[k] && !touching(placed, a, b)? {
