@@ -470,22 +470,23 @@ fn a_general_6r_pose_with_sixteen_real_solutions() {
         let e = modik_kinematics::pose_error(&target, &chain.fk(&s.q).unwrap());
         assert!(e.position < 1e-9 && e.orientation < 1e-9, "{e:?}");
     }
-    assert!(closed.solutions.iter().any(|s| same_configuration(
-        joints,
-        &s.q,
-        &generating,
-        1e-6,
-        1e-6
-    )));
+    assert!(contains(joints, &closed, &generating));
     let numeric = solve(&problem, &numeric()).unwrap();
     assert_eq!(numeric.solutions.len(), 16);
-    for s in &numeric.solutions {
-        assert!(
-            closed
-                .solutions
-                .iter()
-                .any(|c| same_configuration(joints, &c.q, &s.q, 1e-6, 1e-6))
-        );
+    assert_within(joints, &numeric, &closed);
+}
+
+/// Whether `q` is one of the solutions of `set` (every joint within 1e-6).
+fn contains(joints: &[modik_kinematics::Joint], set: &SolutionSet, q: &[f64]) -> bool {
+    set.solutions
+        .iter()
+        .any(|c| same_configuration(joints, &c.q, q, 1e-6, 1e-6))
+}
+
+/// Every solution of `a` is one of `b`.
+fn assert_within(joints: &[modik_kinematics::Joint], a: &SolutionSet, b: &SolutionSet) {
+    for s in &a.solutions {
+        assert!(contains(joints, b, &s.q), "{:?} is missing", s.q);
     }
 }
 
@@ -521,22 +522,9 @@ fn a_near_real_complex_pair_is_no_lost_solution() {
         let closed = solve(&problem, &analytic()).unwrap();
         assert!(!closed.incomplete, "{:?}", closed.notes);
         assert_eq!(closed.method, "analytic:general-6r");
-        assert!(closed.solutions.iter().any(|s| same_configuration(
-            joints,
-            &s.q,
-            &generating,
-            1e-6,
-            1e-6
-        )));
+        assert!(contains(joints, &closed, &generating));
         let numeric = solve(&problem, &numeric()).unwrap();
         assert_eq!(numeric.solutions.len(), closed.solutions.len());
-        for s in &numeric.solutions {
-            assert!(
-                closed
-                    .solutions
-                    .iter()
-                    .any(|c| same_configuration(joints, &c.q, &s.q, 1e-6, 1e-6))
-            );
-        }
+        assert_within(joints, &numeric, &closed);
     }
 }

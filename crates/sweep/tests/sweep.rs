@@ -16,7 +16,7 @@ fn repo() -> PathBuf {
 }
 
 /// Poses of FK at seeded joint vectors of `chain` (reachable by construction).
-fn fk_task(chain: &Chain, qs: &[[f64; 6]]) -> Task {
+fn fk_task<const N: usize>(chain: &Chain, qs: &[[f64; N]]) -> Task {
     Task::new(
         qs.iter()
             .map(|q| TaskPoint {
@@ -42,15 +42,7 @@ const QS: [[f64; 6]; 4] = [
 fn puma_like_assembly_gets_the_ground_truth_count_on_every_point() {
     let robot = puma();
     let task = fk_task(&robot.chain, &QS);
-    let sweep = Sweep::new(
-        task,
-        CandidateSource::Robots(vec![robot]),
-        SweepOptions::default(),
-    )
-    .unwrap();
-    let out = tempfile::tempdir().unwrap();
-    let report = sweep.run(out.path(), false, &()).unwrap();
-    let points = read_points(&out.path().join("points.parquet")).unwrap();
+    let (report, points) = sweep_of(robot, task);
     assert_eq!(points.len(), QS.len());
     for p in &points {
         assert!(p.reach_ok);
@@ -535,6 +527,25 @@ fn the_checking_only_matrix_checks_the_same_pairs_as_the_full_one() {
     );
 }
 
+/// A default sweep of `robot` over `task`: its report and points table.
+fn sweep_of(
+    robot: RobotSource,
+    task: Task,
+) -> (modik_sweep::RunReport, Vec<modik_sweep::PointRow>) {
+    let sweep = Sweep::new(
+        task,
+        CandidateSource::Robots(vec![robot]),
+        SweepOptions::default(),
+    )
+    .unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let report = sweep.run(out.path(), false, &()).unwrap();
+    (
+        report,
+        read_points(&out.path().join("points.parquet")).unwrap(),
+    )
+}
+
 /// A 7-DOF arm's points are answered as self-motion families: each point's row counts them
 /// (as `modik solve` traces them) and the joint-space length of their collision-free parts,
 /// which is at most their whole length; a 6-DOF KC's rows have neither.
@@ -546,23 +557,7 @@ fn a_redundant_kc_counts_families_and_collision_free_self_motion_length() {
         [0.4, 0.6, -0.3, -1.2, 0.5, 0.9, 0.2],
         [-1.0, -0.4, 0.8, 1.5, -0.6, -0.7, 1.1],
     ];
-    let task = Task::new(
-        qs.iter()
-            .map(|q| TaskPoint {
-                target: Target::Pose(chain.fk(q).unwrap()),
-                locks: vec![],
-            })
-            .collect(),
-    );
-    let sweep = Sweep::new(
-        task,
-        CandidateSource::Robots(vec![robot]),
-        SweepOptions::default(),
-    )
-    .unwrap();
-    let out = tempfile::tempdir().unwrap();
-    sweep.run(out.path(), false, &()).unwrap();
-    let points = read_points(&out.path().join("points.parquet")).unwrap();
+    let (_, points) = sweep_of(robot, fk_task(&chain, &qs));
     assert_eq!(points.len(), qs.len());
     for (p, q) in points.iter().zip(&qs) {
         let problem = modik_solver::Problem::new(&chain, chain.fk(q).unwrap()).unwrap();
@@ -579,19 +574,9 @@ fn a_redundant_kc_counts_families_and_collision_free_self_motion_length() {
         assert!(free > 0.0 && free <= total + 1e-9, "{free} of {total}");
         assert!(p.continuum && p.collision_free <= p.solutions);
     }
-    let puma_points = {
-        let robot = puma();
-        let task = fk_task(&robot.chain, &QS[..1]);
-        let sweep = Sweep::new(
-            task,
-            CandidateSource::Robots(vec![robot]),
-            SweepOptions::default(),
-        )
-        .unwrap();
-        let out = tempfile::tempdir().unwrap();
-        sweep.run(out.path(), false, &()).unwrap();
-        read_points(&out.path().join("points.parquet")).unwrap()
-    };
+    let robot = puma();
+    let task = fk_task(&robot.chain, &QS[..1]);
+    let (_, puma_points) = sweep_of(robot, task);
     assert_eq!(puma_points[0].families, None);
     assert_eq!(puma_points[0].free_length, None);
 }
