@@ -1,6 +1,6 @@
 //! Serial-chain kinematics for modik: URDF → [`Chain`], forward kinematics of the tip and of
-//! every link, the geometric Jacobian, and the pose error and objective of the reference
-//! paper (eq. 5–9).
+//! every link, the geometric Jacobian and its smallest singular value ([`sigma_min`]), and
+//! the pose error and objective of the reference paper (eq. 5–9).
 //!
 //! The model is immutable and `Send + Sync`; every evaluation writes into caller-owned
 //! buffers, so one `Chain` serves any number of threads.
