@@ -39,6 +39,18 @@ fn page_scene(page: &str) -> serde_json::Value {
     serde_json::from_str(body).unwrap()
 }
 
+/// The scene of `modik view --sweep DIR -o PAGE`.
+fn sweep_page(dir: &std::path::Path, page: &std::path::Path) -> serde_json::Value {
+    ok(&[
+        "view",
+        "--sweep",
+        dir.to_str().unwrap(),
+        "-o",
+        page.to_str().unwrap(),
+    ]);
+    page_scene(&std::fs::read_to_string(page).unwrap())
+}
+
 /// The JSON chunk of a .glb.
 fn glb_json(bytes: &[u8]) -> serde_json::Value {
     assert_eq!(&bytes[..4], b"glTF");
@@ -442,15 +454,7 @@ fn sweep_page_opens_the_top_kcs_at_every_task_point() {
             assert_eq!(free, row.collision_free as usize, "a{id:06} point {p}");
         }
     }
-    let again = dir.path().join("again.html");
-    ok(&[
-        "view",
-        "--sweep",
-        out.to_str().unwrap(),
-        "-o",
-        again.to_str().unwrap(),
-    ]);
-    let viewed = page_scene(&std::fs::read_to_string(&again).unwrap());
+    let viewed = sweep_page(&out, &dir.path().join("again.html"));
     assert_eq!(viewed["sweep"], scene["sweep"]);
     assert_eq!(viewed["targets"], scene["targets"]);
 }
@@ -618,15 +622,7 @@ fn merged_sweep_page_ranks_the_merged_kcs() {
         r#"{ "base": 1, "rot": 2, "pivot": 2, "link_200": 1, "link_300": 1, "tool": 1 }"#,
     )
     .unwrap();
-    let again = dir.path().join("again.html");
-    ok(&[
-        "view",
-        "--sweep",
-        merged.to_str().unwrap(),
-        "-o",
-        again.to_str().unwrap(),
-    ]);
-    let scene = page_scene(&std::fs::read_to_string(&again).unwrap());
+    let scene = sweep_page(&merged, &dir.path().join("again.html"));
     for s in scene["sweep"]["kcs"].as_array().unwrap() {
         assert!(s["robot"].is_null() && s["targets"].as_array().unwrap().is_empty());
     }
