@@ -234,7 +234,7 @@ impl Merged {
 }
 
 /// The sign `s` with which `b`'s angle adds to `a`'s when `b` turns about `a`'s line.
-fn coaxial(a: &Joint, b: &Joint) -> Option<Real> {
+pub(crate) fn coaxial(a: &Joint, b: &Joint) -> Option<Real> {
     if !(a.kind.is_rotational() && b.kind.is_rotational()) {
         return None;
     }
@@ -248,7 +248,7 @@ fn coaxial(a: &Joint, b: &Joint) -> Option<Real> {
 }
 
 /// A rotational joint's range, [-π, π) for a continuous one.
-fn range(j: &Joint) -> (Real, Real) {
+pub(crate) fn range(j: &Joint) -> (Real, Real) {
     match j.kind {
         JointKind::Continuous => (-PI, PI),
         _ => (j.lower, j.upper),

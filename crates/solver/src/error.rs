@@ -19,6 +19,14 @@ pub enum Error {
         /// The limit (m).
         limit: f64,
     },
+    /// An axis of an axis target that is zero or not finite.
+    #[error("the {what} {axis:?} is no direction (zero or not finite)")]
+    BadAxis {
+        /// `tool axis` or `target axis`.
+        what: &'static str,
+        /// The vector given.
+        axis: [f64; 3],
+    },
     /// The same joint locked twice.
     #[error("joint `{joint}` is locked twice ({first} and {second})")]
     LockedTwice {

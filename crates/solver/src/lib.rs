@@ -29,6 +29,7 @@
 //! ```
 
 mod analytic;
+mod axis;
 mod cluster;
 mod coaxial;
 mod collect;

@@ -1,7 +1,7 @@
 //! An IK problem: a chain, a target, the objective weights and optional joint locks.
 
 use modik_kinematics::nalgebra::{
-    DMatrix, Isometry3, Matrix6xX, Translation3, UnitQuaternion, Vector3,
+    DMatrix, Isometry3, Matrix6xX, Translation3, Unit, UnitQuaternion, Vector3,
 };
 use modik_kinematics::{Chain, JointKind, Objective, PoseError, pose_error};
 
@@ -12,6 +12,35 @@ use crate::error::{Error, Result};
 /// kinematics crate bounds link lengths by the same magnitude.
 pub const MAX_TARGET_DISTANCE: Real = 1e6;
 
+/// The tool axis of an axis target ([`Problem::axis`]).
+#[derive(Debug, Clone, Copy)]
+struct ToolAxis {
+    /// In the tip frame.
+    tool: Unit<Vector3<Real>>,
+    /// In the base frame.
+    target: Unit<Vector3<Real>>,
+    /// Two unit normals of `target`, normal to each other: the directions of the
+    /// orientation constraints.
+    normal: [Vector3<Real>; 2],
+}
+
+impl ToolAxis {
+    fn new(tool: Unit<Vector3<Real>>, target: Unit<Vector3<Real>>) -> ToolAxis {
+        // the coordinate axis farthest from `target` gives a well-conditioned normal
+        let away = if target.x.abs() < 0.6 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        let e1 = target.cross(&away).normalize();
+        ToolAxis {
+            tool,
+            target,
+            normal: [e1, target.cross(&e1)],
+        }
+    }
+}
+
 /// One IK problem. Borrows the chain, which stays shared and read-only.
 ///
 /// The search runs over the *free* joints (those not locked); every solution is still a
@@ -21,6 +50,8 @@ pub struct Problem<'a> {
     chain: &'a Chain,
     target: Isometry3<Real>,
     position_only: bool,
+    /// For an axis target: the tool axis, which must point along the target axis.
+    axis: Option<ToolAxis>,
     objective: Objective,
     /// Full joint vector with locked values in place (free entries are overwritten).
     template: Vec<Real>,
@@ -47,6 +78,7 @@ impl<'a> Problem<'a> {
             objective: Objective::for_target(chain, &target),
             target,
             position_only: false,
+            axis: None,
             template: chain.mid_configuration(),
             free: (0..chain.dof()).collect(),
         })
@@ -60,6 +92,51 @@ impl<'a> Problem<'a> {
         )?;
         p.position_only = true;
         p.objective = Objective::position_only();
+        Ok(p)
+    }
+
+    /// Axis target: the tip at `position` with its `tool_axis` (a direction in the tip
+    /// frame, e.g. the approach axis `z`) pointing along `axis` (in the base frame); the
+    /// rotation about the axis is free: five constraints, as for a drill, a welding torch
+    /// or a spindle. The orientation error E_O is the angle between the two axes.
+    ///
+    /// [`solve`](crate::solve) answers it as the full pose of the chain with one more joint
+    /// that turns the tip about the tool axis: a 6-joint chain then has one degree of
+    /// redundancy, and its solutions are self-motion families.
+    pub fn axis(
+        chain: &'a Chain,
+        position: Vector3<Real>,
+        axis: Vector3<Real>,
+        tool_axis: Vector3<Real>,
+    ) -> Result<Problem<'a>> {
+        let unit = |v: Vector3<Real>, what: &'static str| {
+            let n = v.norm();
+            if n.is_finite() && n > 1e-9 {
+                Ok(Unit::new_unchecked(v / n))
+            } else {
+                Err(Error::BadAxis {
+                    what,
+                    axis: [v.x, v.y, v.z],
+                })
+            }
+        };
+        let tool = unit(tool_axis, "tool axis")?;
+        let target = unit(axis, "target axis")?;
+        let rotation = UnitQuaternion::rotation_between_axis(&tool, &target).unwrap_or_else(|| {
+            // antiparallel: half a turn about any axis normal to the tool axis
+            let normal = tool.cross(&Vector3::x());
+            let normal = if normal.norm() > 0.5 {
+                normal
+            } else {
+                tool.cross(&Vector3::y())
+            };
+            UnitQuaternion::from_axis_angle(&Unit::new_normalize(normal), std::f64::consts::PI)
+        });
+        let mut p = Problem::new(
+            chain,
+            Isometry3::from_parts(Translation3::from(position), rotation),
+        )?;
+        p.axis = Some(ToolAxis::new(tool, target));
         Ok(p)
     }
 
@@ -108,6 +185,9 @@ impl<'a> Problem<'a> {
         if !self.position_only {
             p.objective = Objective::for_target(self.chain, &target);
         }
+        if let Some(a) = &mut p.axis {
+            *a = ToolAxis::new(a.tool, target.rotation * a.tool);
+        }
         p
     }
 
@@ -127,6 +207,25 @@ impl<'a> Problem<'a> {
     #[must_use]
     pub fn is_position_only(&self) -> bool {
         self.position_only
+    }
+
+    /// For an axis target ([`Problem::axis`]): the unit tool axis in the tip frame and the
+    /// unit target axis in the base frame. The target pose ([`Problem::target`]) is then one
+    /// pose that meets it: its rotation turns the tool axis onto the target axis.
+    #[must_use]
+    pub fn tool_axis(&self) -> Option<(Vector3<Real>, Vector3<Real>)> {
+        self.axis
+            .map(|a| (a.tool.into_inner(), a.target.into_inner()))
+    }
+
+    /// Number of task constraints: 6 for a pose, 5 for an axis target, 3 for a position.
+    #[must_use]
+    pub fn task_dim(&self) -> usize {
+        match (self.position_only, self.axis.is_some()) {
+            (true, _) => 3,
+            (false, true) => 5,
+            (false, false) => 6,
+        }
     }
 
     /// The objective weights (eq. 9).
@@ -168,7 +267,7 @@ impl<'a> Problem<'a> {
     /// Whether the solution set is a continuum: more free joints than task constraints.
     #[must_use]
     pub fn is_redundant(&self) -> bool {
-        self.dim() > if self.position_only { 3 } else { 6 }
+        self.dim() > self.task_dim()
     }
 
     /// F_limit = F_obj(T_t, I) (eq. 16).
@@ -209,15 +308,42 @@ impl<'a> Problem<'a> {
         self.free.iter().map(|&i| full[i]).collect()
     }
 
-    /// Pose error of `pose` against the target (orientation ignored for position-only).
+    /// Pose error of `pose` against the target (orientation ignored for position-only; for
+    /// an axis target, the angle between the tool axis and the target axis).
     #[inline]
     #[must_use]
     pub fn error_of_pose(&self, pose: &Isometry3<Real>) -> PoseError {
         let mut e = pose_error(&self.target, pose);
         if self.position_only {
             e.orientation = 0.0;
+        } else if let Some(a) = &self.axis {
+            let tool = pose.rotation * a.tool.into_inner();
+            e.orientation = tool.cross(&a.target).norm().atan2(tool.dot(&a.target));
         }
         e
+    }
+
+    /// The orientation residual at `pose`: the rotation vector from the tip's orientation
+    /// to the target's, or for an axis target the smallest rotation turning the tool axis
+    /// onto the target axis (none about the axis itself); its norm is E_O.
+    pub(crate) fn orientation_residual(&self, pose: &Isometry3<Real>) -> Vector3<Real> {
+        match &self.axis {
+            None => (self.target.rotation * pose.rotation.inverse()).scaled_axis(),
+            Some(a) => {
+                let tool = pose.rotation * a.tool.into_inner();
+                let normal = tool.cross(&a.target);
+                let sin = normal.norm();
+                let angle = sin.atan2(tool.dot(&a.target));
+                if sin > 0.0 {
+                    normal * (angle / sin)
+                } else if angle > 0.0 {
+                    // antiparallel: half a turn about a normal of the axis
+                    a.normal[0] * angle
+                } else {
+                    Vector3::zeros()
+                }
+            }
+        }
     }
 
     /// Pose error at free values `x`; `full` is scratch of length dof.
@@ -234,8 +360,23 @@ impl<'a> Problem<'a> {
     pub fn free_jacobian(&self, q: &[Real]) -> DMatrix<Real> {
         let mut jac = Matrix6xX::zeros(self.chain.dof());
         let _ = self.chain.jacobian_unchecked(q, &mut jac);
-        let rows = if self.position_only { 3 } else { 6 };
-        DMatrix::from_fn(rows, self.free.len(), |r, c| jac[(r, self.free[c])])
+        self.project_axis(&mut jac);
+        DMatrix::from_fn(self.task_dim(), self.free.len(), |r, c| {
+            jac[(r, self.free[c])]
+        })
+    }
+
+    /// For an axis target, turns the angular rows of `jac` into the rates about the two
+    /// normals of the target axis (rows 3 and 4) and about the axis (row 5, which the target
+    /// leaves free): the first five rows are then the task's Jacobian.
+    fn project_axis(&self, jac: &mut Matrix6xX<Real>) {
+        let Some(a) = &self.axis else { return };
+        for mut c in jac.column_iter_mut() {
+            let w = Vector3::new(c[3], c[4], c[5]);
+            c[3] = a.normal[0].dot(&w);
+            c[4] = a.normal[1].dot(&w);
+            c[5] = a.target.dot(&w);
+        }
     }
 
     /// σ_min: the smallest singular value of [`Problem::free_jacobian`] at `q` (the
@@ -256,14 +397,22 @@ impl<'a> Problem<'a> {
     /// The Gram matrix of [`Problem::sigma_min`] from the chain's full geometric Jacobian
     /// `jac` ([`modik_kinematics::gram_matrix`]).
     pub(crate) fn gram_of(&self, jac: &Matrix6xX<Real>) -> ([[Real; 6]; 6], usize) {
-        let rows = if self.position_only { 3 } else { 6 };
-        modik_kinematics::gram_matrix(jac, rows, &self.free)
+        if self.axis.is_some() {
+            let mut projected = jac.clone();
+            self.project_axis(&mut projected);
+            return modik_kinematics::gram_matrix(&projected, 5, &self.free);
+        }
+        modik_kinematics::gram_matrix(jac, self.task_dim(), &self.free)
     }
 
     /// [`Problem::sigma_min`] from the chain's full geometric Jacobian `jac` at `q`.
     pub(crate) fn sigma_min_of(&self, jac: &Matrix6xX<Real>) -> Real {
-        let rows = if self.position_only { 3 } else { 6 };
-        modik_kinematics::sigma_min(jac, rows, &self.free)
+        if self.axis.is_some() {
+            let mut projected = jac.clone();
+            self.project_axis(&mut projected);
+            return modik_kinematics::sigma_min(&projected, 5, &self.free);
+        }
+        modik_kinematics::sigma_min(jac, self.task_dim(), &self.free)
     }
 
     /// Objective f (eq. 8) at free values `x`; `full` is scratch of length dof.

@@ -48,7 +48,7 @@ impl Gradient for Eq8<'_, '_> {
         let pose = p.chain().jacobian_unchecked(&full, &mut jac);
         let t = p.target();
         let dp = t.translation.vector - pose.translation.vector;
-        let w = (t.rotation * pose.rotation.inverse()).scaled_axis();
+        let w = p.orientation_residual(&pose);
         let o = p.objective();
         let up = if dp.norm() > 0.0 {
             dp / dp.norm() * o.w_p

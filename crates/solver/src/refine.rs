@@ -144,15 +144,17 @@ impl Refiner {
         }
     }
 
-    /// Residual [ΔP; rotation vector of R_t·Rᵀ] (3 or 6 rows) at the current FK pose.
+    /// Residual [ΔP; rotation vector of R_t·Rᵀ] (3 or 6 rows) at the current FK pose; for
+    /// an axis target the rotation is the smallest one turning the tool axis onto the target
+    /// axis, so the rate about the axis is held at zero and the fixed points are the axis
+    /// target's.
     pub(crate) fn residual(problem: &Problem<'_>, pose: &Isometry3<Real>) -> [Real; 6] {
         let t = problem.target();
         let dp: Vector3<Real> = t.translation.vector - pose.translation.vector;
         if problem.is_position_only() {
             return [dp.x, dp.y, dp.z, 0.0, 0.0, 0.0];
         }
-        let rot = t.rotation * pose.rotation.inverse();
-        let w = rot.scaled_axis();
+        let w = problem.orientation_residual(pose);
         [dp.x, dp.y, dp.z, w.x, w.y, w.z]
     }
 

@@ -351,7 +351,7 @@ impl TracedFamily {
 
 /// Whether a joint turns exactly a full circle within its limits (continuous, or a revolute
 /// range of 2π): its angle is then treated modulo 2π.
-fn is_periodic_joint(j: &modik_kinematics::Joint) -> bool {
+pub(crate) fn is_periodic_joint(j: &modik_kinematics::Joint) -> bool {
     match j.kind {
         JointKind::Continuous => true,
         JointKind::Revolute => (j.upper - j.lower - std::f64::consts::TAU).abs() <= 1e-6,
@@ -463,7 +463,7 @@ pub fn trace_self_motion(
 }
 
 /// Lexicographic order of joint vectors (total on finite values).
-fn cmp_q(a: &[Real], b: &[Real]) -> std::cmp::Ordering {
+pub(crate) fn cmp_q(a: &[Real], b: &[Real]) -> std::cmp::Ordering {
     for (x, y) in a.iter().zip(b) {
         match x.total_cmp(y) {
             std::cmp::Ordering::Equal => {}

@@ -65,6 +65,11 @@ fn solve_classes<O: Observe>(
     opts: &SolveOptions,
     observer: &mut O,
 ) -> Result<SolutionSet> {
+    if let Some(rolled) = crate::axis::Rolled::of(problem) {
+        return rolled.solve(problem, opts.self_motion.max_step, |p| {
+            solve_classes(p, opts, observer)
+        });
+    }
     let families_apply = opts.self_motion.enabled
         && matches!(opts.mode, Mode::Fast | Mode::Analytic)
         && crate::self_motion::applies(problem);
