@@ -500,6 +500,10 @@ pub(crate) fn draw_svg(
             })
             .collect(),
         Target::Position(_) => Vec::new(),
+        Target::Axis { position, axis, .. } => {
+            let tip = Point3::from(position + axis.normalize() * (1.5 * triad_len));
+            vec![(tip, "#1f77b4", "axis")]
+        }
     };
 
     let mut b = Bounds::empty();

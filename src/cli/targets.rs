@@ -14,23 +14,35 @@ use serde_json::Value;
 /// quaternion that is not one.
 pub(crate) const QUATERNION_NORM_TOL: f64 = 1e-3;
 
-/// Where the tip should be.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) enum Target {
-    /// Position and orientation of the tip link in the base link.
-    Pose(Isometry3<f64>),
-    /// Position only; the orientation is free.
-    Position(Vector3<f64>),
-}
+/// Where the tip should be: the sweep's task target, in the base link's frame here.
+pub(crate) use modik_sweep::Target;
 
-impl Target {
-    /// The target position.
-    pub(crate) fn position(&self) -> Vector3<f64> {
-        match self {
-            Target::Pose(t) => t.translation.vector,
-            Target::Position(p) => *p,
+/// How the viewer shows `target`: the pose (identity rotation where the orientation is
+/// free), whether only the position counts, and the axis of an axis target.
+pub(crate) fn scene_goal(target: &Target) -> (modik_scene::Pose7, bool, Option<[f64; 3]>) {
+    let at = |p: &Vector3<f64>| [p.x, p.y, p.z, 0.0, 0.0, 0.0, 1.0];
+    match target {
+        Target::Pose(t) => (modik_scene::pose7(t), false, None),
+        Target::Position(p) => (at(p), true, None),
+        Target::Axis { position, axis, .. } => {
+            let a = axis.normalize();
+            (at(position), false, Some([a.x, a.y, a.z]))
         }
     }
+}
+
+/// A direction given in a file or on the command line: finite and not zero.
+pub(crate) fn check_direction(v: &Vector3<f64>) -> Result<()> {
+    let n = v.norm();
+    if !n.is_finite() || n <= 1e-9 {
+        bail!(
+            "[{}, {}, {}] is no direction: give a nonzero vector",
+            v.x,
+            v.y,
+            v.z
+        );
+    }
+    Ok(())
 }
 
 /// One target with the joints it holds fixed (joint name, rad or m).
@@ -114,7 +126,14 @@ pub(crate) fn parse_targets(text: &str) -> Result<Vec<TargetSpec>> {
         .collect()
 }
 
-const POSE_FIELDS: [&str; 4] = ["position", "quaternion", "matrix", "lock"];
+const POSE_FIELDS: [&str; 6] = [
+    "position",
+    "quaternion",
+    "axis",
+    "tool_axis",
+    "matrix",
+    "lock",
+];
 
 fn parse_pose(v: &Value) -> Result<TargetSpec> {
     let Value::Object(obj) = v else {
@@ -126,9 +145,20 @@ fn parse_pose(v: &Value) -> Result<TargetSpec> {
             POSE_FIELDS.map(|f| format!("`{f}`")).join(", ")
         );
     }
+    if obj.contains_key("tool_axis") && !obj.contains_key("axis") {
+        bail!("field `tool_axis` needs an `axis`");
+    }
+    if obj.contains_key("axis") && obj.contains_key("quaternion") {
+        bail!(
+            "give either `quaternion` (a full pose) or `axis` (the rotation about it free), not both"
+        );
+    }
     let target = if let Some(m) = obj.get("matrix") {
-        if obj.contains_key("position") || obj.contains_key("quaternion") {
-            bail!("give either `matrix` or `position` (+ `quaternion`), not both");
+        if ["position", "quaternion", "axis"]
+            .iter()
+            .any(|k| obj.contains_key(*k))
+        {
+            bail!("give either `matrix` or `position` (+ `quaternion` or `axis`), not both");
         }
         let m = matrix_field(m).context("field `matrix`")?;
         let t = modik_kinematics::isometry_from_matrix(&m).context("field `matrix`")?;
@@ -143,7 +173,24 @@ fn parse_pose(v: &Value) -> Result<TargetSpec> {
         };
         let p = Vector3::from(numbers::<3>(p).context("field `position`")?);
         check_position(&p).context("field `position`")?;
+        let direction = |field: &str| -> Result<Option<Vector3<f64>>> {
+            obj.get(field)
+                .map(|v| {
+                    let d = Vector3::from(numbers::<3>(v)?);
+                    check_direction(&d)?;
+                    Ok::<_, anyhow::Error>(d)
+                })
+                .transpose()
+                .with_context(|| format!("field `{field}`"))
+        };
+        let axis = direction("axis")?;
+        let tool = direction("tool_axis")?.unwrap_or_else(Vector3::z);
         match obj.get("quaternion") {
+            None if axis.is_some() => Target::Axis {
+                position: p,
+                axis: axis.expect("checked"),
+                tool,
+            },
             None => Target::Position(p),
             Some(q) => {
                 let q = numbers::<4>(q).context("field `quaternion`")?;
@@ -230,6 +277,15 @@ fn targets_json(specs: &[TargetSpec]) -> Value {
                 }
                 Target::Position(p) => {
                     o.insert("position".into(), serde_json::json!(p.as_slice()));
+                }
+                Target::Axis {
+                    position,
+                    axis,
+                    tool,
+                } => {
+                    o.insert("position".into(), serde_json::json!(position.as_slice()));
+                    o.insert("axis".into(), serde_json::json!(axis.as_slice()));
+                    o.insert("tool_axis".into(), serde_json::json!(tool.as_slice()));
                 }
             }
             if !s.locks.is_empty() {
@@ -397,6 +453,38 @@ mod tests {
     }
 
     #[test]
+    fn an_axis_makes_an_axis_target_with_the_tip_z_as_default_tool_axis() {
+        let t = parse_targets(r#"{"poses":[{"position":[1,2,3],"axis":[0,0,-1]}]}"#).unwrap();
+        let expected = Target::Axis {
+            position: Vector3::new(1.0, 2.0, 3.0),
+            axis: -Vector3::z(),
+            tool: Vector3::z(),
+        };
+        assert_eq!(t[0].target, expected);
+        for (text, says) in [
+            (
+                r#"{"poses":[{"position":[1,2,3],"axis":[0,0,0]}]}"#,
+                "no direction",
+            ),
+            (
+                r#"{"poses":[{"position":[1,2,3],"tool_axis":[1,0,0]}]}"#,
+                "needs an `axis`",
+            ),
+            (
+                r#"{"poses":[{"position":[1,2,3],"axis":[1,0,0],"quaternion":[1,0,0,0]}]}"#,
+                "not both",
+            ),
+            (
+                r#"{"poses":[{"position":[1,2,3],"axis":[1,0]}]}"#,
+                "field `axis`",
+            ),
+        ] {
+            let e = format!("{:#}", parse_targets(text).unwrap_err());
+            assert!(e.contains(says) && e.contains("pose 0"), "{e}");
+        }
+    }
+
+    #[test]
     fn targets_json_round_trips() {
         let specs = vec![
             TargetSpec {
@@ -410,10 +498,19 @@ mod tests {
                 target: Target::Position(Vector3::new(0.5, 0.0, 0.2)),
                 locks: vec![],
             },
+            TargetSpec {
+                target: Target::Axis {
+                    position: Vector3::new(0.5, 0.0, 0.2),
+                    axis: Vector3::new(0.0, 0.6, -0.8),
+                    tool: Vector3::x(),
+                },
+                locks: vec![],
+            },
         ];
         let back = parse_targets(&targets_json(&specs).to_string()).unwrap();
-        assert_eq!(back.len(), 2);
+        assert_eq!(back.len(), 3);
         assert_eq!(back[1], specs[1]);
+        assert_eq!(back[2], specs[2]);
         assert_eq!(back[0].locks, specs[0].locks);
         let (Target::Pose(a), Target::Pose(b)) = (&back[0].target, &specs[0].target) else {
             panic!("pose targets expected");

@@ -962,3 +962,67 @@ fn windings_list_every_in_limit_lift() {
         }
     }
 }
+
+/// An axis target (`--axis`, the roll about it free) of a 6-joint arm: self-motion families
+/// of 6-joint vectors, each sample's tool axis on the target axis; a targets file says the
+/// same with `"axis"`, and a zero axis is named.
+#[test]
+fn an_axis_target_gives_families_of_the_arm_s_joint_vectors() {
+    let urdf = puma();
+    let chain = Chain::from_urdf_str(&std::fs::read_to_string(&urdf).unwrap(), None, None).unwrap();
+    let q0 = [0.4, -0.6, 0.9, 0.7, -1.1, 0.3];
+    let tool = modik_kinematics::nalgebra::Vector3::new(0.0, 0.6, 0.8);
+    let t = chain.fk(&q0).unwrap();
+    let (p, axis) = (t.translation.vector, t.rotation * tool);
+    let xyz = format!("{},{},{}", p.x, p.y, p.z);
+    let along = format!("{},{},{}", axis.x, axis.y, axis.z);
+    let args = [
+        "solve",
+        &urdf,
+        "--xyz",
+        &xyz,
+        "--axis",
+        &along,
+        "--tool-axis",
+        "0,0.6,0.8",
+    ];
+    let one = json_of(&modik(&[&args[..], &["--format", "json"]].concat()));
+    let pose = &one["poses"][0];
+    assert_eq!(pose["method"], "self-motion");
+    assert_eq!(pose["continuum"], true);
+    let families = pose["families"].as_array().unwrap();
+    assert!(!families.is_empty());
+    let solutions = pose["solutions"].as_array().unwrap();
+    for s in solutions {
+        let q: Vec<f64> = serde_json::from_value(s["q"].clone()).unwrap();
+        assert_eq!(q.len(), 6);
+        let at = chain.fk(&q).unwrap();
+        assert!((at.translation.vector - p).norm() < 1e-9);
+        let dir = at.rotation * tool.normalize();
+        assert!(dir.cross(&axis).norm() < 1e-9 && dir.dot(&axis) > 0.0);
+    }
+    let table = stdout(&modik(&args));
+    assert!(
+        table.contains("roll free") && table.contains("self-motion families"),
+        "{table}"
+    );
+    // the same target from a targets file
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("axis.json");
+    let poses = json!({"poses": [{"position": [p.x, p.y, p.z], "axis": [axis.x, axis.y, axis.z],
+        "tool_axis": [0.0, 0.6, 0.8]}]});
+    std::fs::write(&file, poses.to_string()).unwrap();
+    let from_file = json_of(&modik(&[
+        "solve",
+        &urdf,
+        "--targets",
+        file.to_str().unwrap(),
+        "--format",
+        "json",
+    ]));
+    assert_eq!(from_file["poses"][0]["families"], pose["families"]);
+    crate::util::fails_with(
+        &["solve", &urdf, "--xyz", &xyz, "--axis", "0,0,0"],
+        &["--axis", "no direction"],
+    );
+}

@@ -160,6 +160,10 @@ pub struct Target {
     pub pose: Option<Pose7>,
     /// The orientation is free.
     pub position_only: bool,
+    /// For an axis target: the direction the tool axis must point along (the rotation
+    /// about it is free); the pose's rotation is then meaningless.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axis: Option<[f64; 3]>,
     /// The solutions are samples of a continuum (the scrub slider walks them).
     pub continuum: bool,
     /// `numeric` or `analytic:<family>`.

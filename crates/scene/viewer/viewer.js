@@ -388,7 +388,11 @@
     const s = shown();
     const t = currentTarget();
     const lines = axes(identity(), 0.25 * size);
-    if (t && t.pose) lines.push(...axes(fromPose(t.pose), 0.15 * size));
+    if (t && t.pose && t.axis) {
+      // an axis target: the line the tool axis must lie on, through the target point
+      const [x, y, z] = t.pose, [a, b, c] = t.axis, l = 0.2 * size, col = [0.2, 0.35, 0.9];
+      lines.push(x - l * a, y - l * b, z - l * c, ...col, x + l * a, y + l * b, z + l * c, ...col);
+    } else if (t && t.pose) lines.push(...axes(fromPose(t.pose), 0.15 * size));
     if (s) lines.push(...axes(linkPoses(s.robot, s.q).tip, 0.08 * size));
     if (s && s.collision) {
       for (const c of s.collision) lines.push(...c.on_a, 1, 0.85, 0, ...c.on_b, 1, 0.85, 0);
@@ -629,7 +633,8 @@
     const p = t.pose;
     info.textContent = 'robot ' + robot.name + ' · method ' + (t.method || '–') +
       (p ? ' · target xyz ' + p.slice(0, 3).map((v) => v.toFixed(4)).join(', ') : '') +
-      (t.position_only ? ' (position only)' : '') + (t.continuum ? ' · continuum: the slider walks the samples' : '') +
+      (t.position_only ? ' (position only)' : '') +
+      (t.axis ? ' · tool axis along ' + t.axis.map((v) => v.toFixed(3)).join(', ') + ' (roll free)' : '') + (t.continuum ? ' · continuum: the slider walks the samples' : '') +
       (t.note ? ' · ' + t.note : '') + (t.solutions.length ? '' : ' · no solution');
     scrub.min = String(first);
     scrub.max = String(Math.max(first, last));

@@ -67,7 +67,8 @@ impl Rolled {
             Isometry3::identity(),
             Vec::new(),
         );
-        let last = chain.dof() - 1;
+        // the rolled chain's last two joints: the arm's last one and the roll
+        let last = chain.dof() - 2;
         let spin = (problem.free_joints().last() == Some(&last)
             && crate::coaxial::coaxial(&chain.joints()[last], &chain.joints()[last + 1]).is_some())
         .then_some(last);
@@ -231,7 +232,8 @@ fn spun(problem: &Problem<'_>, last: usize, set: SolutionSet, max_step: Real) ->
         });
     }
     let mut notes = vec![format!(
-        "axis target: the tool axis is the line of joint {} ({}), which spins the tool about          it: each of the {} solutions with it held is a family over its whole range",
+        "axis target: the tool axis is the line of joint {} ({}), which spins the tool about \
+         it: each of the {} solutions with it held is a family over its whole range",
         last + 1,
         joint.name,
         families.len()

@@ -8,8 +8,8 @@ use std::time::Instant;
 use modik_collision::{CollisionChecker, CollisionOptions, Obstacles};
 use modik_dynamics::{Dynamics, DynamicsData, ModelOptions, gravity_torques};
 use modik_kinematics::nalgebra::Vector3;
-use modik_kinematics::{Chain, JointKind, PoseError, pose_error};
-use modik_solver::{Problem, SelfMotionFamily, SolveOptions, solve};
+use modik_kinematics::{Chain, JointKind};
+use modik_solver::{SelfMotionFamily, SolveOptions, solve};
 
 use crate::Real;
 use crate::candidates::Built;
@@ -234,10 +234,7 @@ impl<'a> Evaluator<'a> {
         target: &Target,
     ) -> Result<Solved> {
         let chain = key.canonical_chain();
-        let mut problem = match target {
-            Target::Pose(t) => Problem::new(&chain, *t)?,
-            Target::Position(p) => Problem::position_only(&chain, *p)?,
-        };
+        let mut problem = target.problem(&chain)?;
         for &(i, v) in locks {
             problem = match problem.with_lock(&format!("q{}", i + 1), v) {
                 Ok(p) => p,
@@ -380,13 +377,7 @@ impl<'a> Evaluator<'a> {
                     .iter()
                     .map(|s| {
                         let ok = chain.fk(&s.q).is_ok_and(|pose| {
-                            let e = match target {
-                                Target::Pose(t) => pose_error(t, &pose),
-                                Target::Position(p) => PoseError {
-                                    position: (pose.translation.vector - p).norm(),
-                                    orientation: 0.0,
-                                },
-                            };
+                            let e = target.error(&pose);
                             e.position <= tol_p && e.orientation <= tol_o
                         });
                         if !ok {

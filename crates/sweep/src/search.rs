@@ -254,7 +254,7 @@ impl<'c> Tree<'c> {
                     .iter()
                     .map(|t| match t {
                         Target::Pose(p) => Some(*p),
-                        Target::Position(_) => None,
+                        Target::Position(_) | Target::Axis { .. } => None,
                     })
                     .collect(),
                 tol_p,

@@ -2,6 +2,8 @@
 
 use modik_collision::Obstacles;
 use modik_kinematics::nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use modik_kinematics::{Chain, PoseError, pose_error};
+use modik_solver::Problem;
 use serde::Serialize;
 
 use crate::Real;
@@ -14,6 +16,15 @@ pub enum Target {
     Pose(Isometry3<Real>),
     /// Position only (orientation free), in the task frame.
     Position(Vector3<Real>),
+    /// Position and tool axis, the rotation about the axis free ([`Problem::axis`]).
+    Axis {
+        /// Tip position, task frame (m).
+        position: Vector3<Real>,
+        /// Direction the tool axis points along, task frame.
+        axis: Vector3<Real>,
+        /// The tool axis in the tip frame.
+        tool: Vector3<Real>,
+    },
 }
 
 impl Target {
@@ -22,7 +33,44 @@ impl Target {
     pub fn position(&self) -> Vector3<Real> {
         match self {
             Target::Pose(t) => t.translation.vector,
-            Target::Position(p) => *p,
+            Target::Position(p) | Target::Axis { position: p, .. } => *p,
+        }
+    }
+
+    /// The IK problem of reaching this target (in `chain`'s base frame) with `chain`.
+    pub fn problem<'a>(&self, chain: &'a Chain) -> modik_solver::Result<Problem<'a>> {
+        match self {
+            Target::Pose(t) => Problem::new(chain, *t),
+            Target::Position(p) => Problem::position_only(chain, *p),
+            Target::Axis {
+                position,
+                axis,
+                tool,
+            } => Problem::axis(chain, *position, *axis, *tool),
+        }
+    }
+
+    /// E_P and E_O of the tip pose `pose` against this target: E_O is 0 for a position and
+    /// the angle between the tool axis and the target axis for an axis target.
+    #[must_use]
+    pub fn error(&self, pose: &Isometry3<Real>) -> PoseError {
+        match self {
+            Target::Pose(t) => pose_error(t, pose),
+            Target::Position(p) => PoseError {
+                position: (pose.translation.vector - p).norm(),
+                orientation: 0.0,
+            },
+            Target::Axis {
+                position,
+                axis,
+                tool,
+            } => {
+                let along = pose.rotation * tool;
+                PoseError {
+                    position: (pose.translation.vector - position).norm(),
+                    orientation: along.cross(axis).norm().atan2(along.dot(axis)),
+                }
+            }
         }
     }
 }
@@ -82,6 +130,11 @@ impl Task {
                     finite(t.translation.vector.as_slice()) && finite(t.rotation.coords.as_slice())
                 }
                 Target::Position(x) => finite(x.as_slice()),
+                Target::Axis {
+                    position,
+                    axis,
+                    tool,
+                } => [position, axis, tool].iter().all(|v| finite(v.as_slice())),
             } && p.locks.iter().all(|(_, v)| v.is_finite());
             if !ok {
                 return Err(Error::Invalid(format!(
@@ -99,6 +152,15 @@ impl Task {
         match &self.points[i].target {
             Target::Pose(t) => Target::Pose(inv * t),
             Target::Position(p) => Target::Position(inv.transform_point(&(*p).into()).coords),
+            Target::Axis {
+                position,
+                axis,
+                tool,
+            } => Target::Axis {
+                position: inv.transform_point(&(*position).into()).coords,
+                axis: inv.rotation * axis,
+                tool: *tool,
+            },
         }
     }
 

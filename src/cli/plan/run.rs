@@ -15,7 +15,7 @@ use modik_solver::{FamilyKind, Problem, SolveOptions};
 use rayon::prelude::*;
 
 use super::config::PlanConfig;
-use crate::cli::targets::{Target, TargetSpec};
+use crate::cli::targets::TargetSpec;
 use modik_solver::pose_seed;
 
 /// The candidate joint vectors of one task point.
@@ -67,10 +67,7 @@ pub(super) struct Outcome {
 }
 
 fn problem<'a>(chain: &'a modik_kinematics::Chain, spec: &TargetSpec) -> Result<Problem<'a>> {
-    let mut p = match &spec.target {
-        Target::Pose(t) => Problem::new(chain, *t)?,
-        Target::Position(x) => Problem::position_only(chain, *x)?,
-    };
+    let mut p = spec.target.problem(chain)?;
     for (name, v) in &spec.locks {
         p = p.with_lock(name, *v)?;
     }

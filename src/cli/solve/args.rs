@@ -38,12 +38,31 @@ pub(crate) struct SolveArgs {
         requires = "xyz"
     )]
     pub(crate) quat: Option<String>,
+    /// Target direction X,Y,Z of the tool axis in the base link: the rotation about it is
+    /// free (five constraints, as for a drill or a welding torch).
+    #[arg(
+        long,
+        value_name = "X,Y,Z",
+        allow_hyphen_values = true,
+        requires = "xyz",
+        conflicts_with_all = ["rpy", "quat"]
+    )]
+    pub(crate) axis: Option<String>,
+    /// The tool axis X,Y,Z in the tip link's frame for --axis (default: 0,0,1, the tip's z).
+    #[arg(
+        long,
+        value_name = "X,Y,Z",
+        allow_hyphen_values = true,
+        requires = "axis"
+    )]
+    pub(crate) tool_axis: Option<String>,
     /// Read --rpy and revolute --lock values in degrees.
     #[arg(long)]
     pub(crate) degrees: bool,
     /// Targets file (JSON): many poses, solved in parallel. `{"poses": [{"position": [x, y,
     /// z], "quaternion": [w, x, y, z]}, {"matrix": [[4 numbers] × 4 rows]}, …]}`; a pose
-    /// without orientation is position-only, and `"lock": {"JOINT": value}` holds joints.
+    /// without orientation is position-only, one with `"axis": [x, y, z]` an axis target, and
+    /// `"lock": {"JOINT": value}` holds joints.
     #[arg(long, value_name = "FILE.json", conflicts_with = "xyz")]
     pub(crate) targets: Option<PathBuf>,
     /// Algorithm (default: fast, or what --params sets).

@@ -26,6 +26,13 @@ pub(super) fn describe_target(spec: &TargetSpec) -> String {
             )
         }
         Target::Position(_) => format!("{xyz}, orientation free"),
+        Target::Axis { axis, tool, .. } => {
+            let v = |d: &modik_kinematics::nalgebra::Vector3<f64>| {
+                let d = d.normalize();
+                format!("({}, {}, {})", fixed(d.x, 4), fixed(d.y, 4), fixed(d.z, 4))
+            };
+            format!("{xyz}, tool axis {} along {}, roll free", v(tool), v(axis))
+        }
     }
 }
 

@@ -16,7 +16,8 @@ use crate::cli::common::Format;
 use crate::cli::common::{LoadedRobot, load_robot, parse_fixed};
 use crate::cli::picture::{LinkShapes, PictureFormat};
 use crate::cli::targets::{
-    Target, TargetSpec, check_magnitude, check_position, quaternion_from_wxyz, read_targets,
+    Target, TargetSpec, check_direction, check_magnitude, check_position, quaternion_from_wxyz,
+    read_targets,
 };
 use crate::cli::view::SceneOutputs;
 use modik_io::write::{Output, check_outputs};
@@ -307,9 +308,25 @@ fn cli_target(args: &SolveArgs, xyz: &str) -> Result<TargetSpec> {
     } else {
         None
     };
-    let target = match rotation {
-        Some(r) => Target::Pose(Isometry3::from_parts(Translation3::from(p), r)),
-        None => Target::Position(p),
+    let direction = |text: &Option<String>, flag: &str| -> Result<Option<Vector3<f64>>> {
+        text.as_deref()
+            .map(|t| {
+                let d = Vector3::from(parse_fixed::<3>(t, flag)?);
+                check_direction(&d).context(flag.to_string())?;
+                Ok(d)
+            })
+            .transpose()
+    };
+    let axis = direction(&args.axis, "--axis")?;
+    let tool = direction(&args.tool_axis, "--tool-axis")?.unwrap_or_else(Vector3::z);
+    let target = match (rotation, axis) {
+        (Some(r), _) => Target::Pose(Isometry3::from_parts(Translation3::from(p), r)),
+        (None, Some(axis)) => Target::Axis {
+            position: p,
+            axis,
+            tool,
+        },
+        (None, None) => Target::Position(p),
     };
     Ok(TargetSpec {
         target,
@@ -348,10 +365,7 @@ fn parse_lock(text: &str, chain: &Chain, degrees: bool) -> Result<(String, f64)>
 }
 
 fn problem<'a>(chain: &'a Chain, spec: &TargetSpec) -> Result<Problem<'a>> {
-    let mut p = match &spec.target {
-        Target::Pose(t) => Problem::new(chain, *t)?,
-        Target::Position(x) => Problem::position_only(chain, *x)?,
-    };
+    let mut p = spec.target.problem(chain)?;
     for (name, v) in &spec.locks {
         p = p.with_lock(name, *v)?;
     }

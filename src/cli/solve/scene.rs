@@ -5,7 +5,7 @@ use modik_scene::{Scene, Target};
 
 use super::config::SolveConfig;
 use super::run::PoseOutcome;
-use crate::cli::targets::{Results, Target as Goal};
+use crate::cli::targets::{Results, scene_goal};
 use crate::cli::view::{robot_scene, solver_solutions};
 
 /// The scene of a solve: one target per pose (the target pose, the method, the notes) with
@@ -21,10 +21,7 @@ pub(super) fn solve_scene(
     let mut scene = robot_scene(&config.robot, &config.package_paths, collision)?;
     for (outcome, record) in outcomes.iter().zip(&results.poses) {
         let solutions = solver_solutions(&scene, 0, &outcome.set.solutions, checker)?;
-        let (pose, position_only) = match &outcome.target.target {
-            Goal::Pose(t) => (modik_scene::pose7(t), false),
-            Goal::Position(p) => ([p.x, p.y, p.z, 0.0, 0.0, 0.0, 1.0], true),
-        };
+        let (pose, position_only, axis) = scene_goal(&outcome.target.target);
         let families =
             crate::cli::view::family_views(&mut scene, &outcome.set.families, &solutions);
         scene.add_target(Target {
@@ -32,6 +29,7 @@ pub(super) fn solve_scene(
             robot: 0,
             pose: Some(pose),
             position_only,
+            axis,
             continuum: record.continuum,
             method: record.method.clone(),
             note: record.note.clone(),

@@ -8,7 +8,7 @@ use modik_collision::Obstacles;
 use modik_solver::SolveOptions;
 use modik_sweep::{
     CandidateSource, CollisionSettings, InputFile, Ranking, RobotSource, Shard, StaticTorque,
-    Sweep, SweepOptions, Target, Task, TaskPoint, base_from_xyz_rpy,
+    Sweep, SweepOptions, Task, TaskPoint, base_from_xyz_rpy,
 };
 
 use super::args::{SweepArgs, SweepMergeArgs};
@@ -100,10 +100,7 @@ pub(super) fn task_from_specs(specs: Vec<targets::TargetSpec>) -> Task {
     let points = specs
         .into_iter()
         .map(|s| TaskPoint {
-            target: match s.target {
-                targets::Target::Pose(t) => Target::Pose(t),
-                targets::Target::Position(p) => Target::Position(p),
-            },
+            target: s.target,
             locks: s.locks,
         })
         .collect();

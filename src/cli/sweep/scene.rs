@@ -9,7 +9,7 @@ use anyhow::{Context, Result, bail};
 use modik_collision::{CollisionChecker, CollisionOptions};
 use modik_kinematics::{Chain, urdf_rs};
 use modik_scene::{MeshSource, Scene, SceneBuilder, Sweep, SweepKc, Target};
-use modik_solver::{Problem, SolveOptions, pose_seed};
+use modik_solver::{SolveOptions, pose_seed};
 use modik_sweep::{KcRow, Manifest, PointRow, SweepOptions, Task};
 use rayon::prelude::*;
 
@@ -54,6 +54,8 @@ struct Solved {
     /// The target in the base frame.
     pose: modik_scene::Pose7,
     position_only: bool,
+    /// The axis of an axis target.
+    axis: Option<[f64; 3]>,
     solutions: Vec<modik_solver::Solution>,
     continuum: bool,
     method: String,
@@ -83,16 +85,9 @@ fn open(kc: u64, text: &str, dir: &Path, task: &Task, options: &SweepOptions) ->
     let names = chain.joint_names();
     let mut points = Vec::with_capacity(task.points.len());
     for (i, point) in task.points.iter().enumerate() {
-        let (problem, pose, position_only) = match task.target_in_base(i) {
-            modik_sweep::Target::Pose(t) => {
-                (Problem::new(&chain, t)?, modik_scene::pose7(&t), false)
-            }
-            modik_sweep::Target::Position(p) => (
-                Problem::position_only(&chain, p)?,
-                [p.x, p.y, p.z, 0.0, 0.0, 0.0, 1.0],
-                true,
-            ),
-        };
+        let target = task.target_in_base(i);
+        let problem = target.problem(&chain)?;
+        let (pose, position_only, axis) = crate::cli::targets::scene_goal(&target);
         // as the sweep does: a lock on a joint this KC lacks does not concern it, and one it
         // cannot take leaves the point without solutions
         let mut locked = Some(problem);
@@ -106,6 +101,7 @@ fn open(kc: u64, text: &str, dir: &Path, task: &Task, options: &SweepOptions) ->
         let mut solved = Solved {
             pose,
             position_only,
+            axis,
             solutions: Vec::new(),
             continuum: false,
             method: String::new(),
@@ -197,6 +193,7 @@ pub(crate) fn sweep_scene(v: &SweepView) -> Result<Scene> {
                     robot: r,
                     pose: Some(p.pose),
                     position_only: p.position_only,
+                    axis: p.axis,
                     continuum: p.continuum,
                     method: p.method.clone(),
                     note: None,
