@@ -96,7 +96,28 @@ impl Rolled {
             if !set.solutions.is_empty() && !set.continuum {
                 return Ok(spun(problem, last, set, max_step));
             }
-            return Ok(self.project(problem, set));
+            let mut out = self.project(problem, set);
+            if out.continuum && !out.solutions.is_empty() {
+                // a continuum with the spinning joint held: the set is one dimension more,
+                // and the held joint's value is no property of it
+                out.families.clear();
+                out.notes.retain(|n| !n.starts_with("self-motion:"));
+                for s in &mut out.solutions {
+                    s.family = None;
+                }
+                out.notes.insert(
+                    0,
+                    format!(
+                        "axis target: the solutions form a continuum of more than one \
+                         dimension (joint {} ({}) spins the tool about the axis on top of \
+                         the chain's own redundancy); they are samples with it held at {}",
+                        last + 1,
+                        joints[last].name,
+                        0.5 * (lo + hi)
+                    ),
+                );
+            }
+            return Ok(out);
         }
         let set = inner(&rolled)?;
         Ok(self.project(problem, set))

@@ -263,3 +263,27 @@ fn axis_answers_are_the_same_on_any_thread_count() {
     assert_eq!(a.solutions, b.solutions);
     assert_eq!(a.families, b.families);
 }
+
+#[test]
+fn a_seven_joint_arm_at_an_axis_target_has_a_two_dimensional_set_sampled_without_families() {
+    let chain = chain("tests/data/robots/iiwa14.urdf");
+    let q0 = [0.3, 0.5, -0.4, -1.2, 0.6, 0.9, 0.2];
+    let z = Vector3::z();
+    let (p, axis) = axis_at(&chain, &q0, &z);
+    let set = solve(
+        &Problem::axis(&chain, p, axis, z).unwrap(),
+        &SolveOptions::default(),
+    )
+    .unwrap();
+    assert!(set.continuum && set.families.is_empty() && !set.solutions.is_empty());
+    assert!(
+        set.notes[0].contains("more than one dimension"),
+        "{:?}",
+        set.notes
+    );
+    for s in &set.solutions {
+        assert!(s.family.is_none());
+        let (at, dir) = axis_at(&chain, &s.q, &z);
+        assert!((at - p).norm() <= 1e-9 && angle(&dir, &axis) <= 1e-9);
+    }
+}
