@@ -11,6 +11,7 @@ __version__: str
 ArrayLike = npt.ArrayLike
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+IntArray = npt.NDArray[np.int64]
 PathLike = Union[str, os.PathLike]
 # solver parameters: the fields of `modik solve --params` as a dict, or a RON file
 Params = Union[Mapping[str, Any], PathLike, None]
@@ -58,6 +59,8 @@ class Robot:
         self,
         target: ArrayLike,
         *,
+        axis: Optional[ArrayLike] = None,
+        tool_axis: Optional[ArrayLike] = None,
         mode: Optional[str] = None,
         seed: Optional[int] = None,
         params: Params = None,
@@ -71,6 +74,8 @@ class Robot:
         self,
         targets: ArrayLike,
         *,
+        axis: Optional[ArrayLike] = None,
+        tool_axis: Optional[ArrayLike] = None,
         threads: Optional[int] = None,
         mode: Optional[str] = None,
         seed: Optional[int] = None,
@@ -123,6 +128,10 @@ class IkResult:
     def method(self) -> str: ...
     @property
     def notes(self) -> list[str]: ...
+    @property
+    def families(self) -> list[dict[str, Any]]: ...
+    @property
+    def family(self) -> IntArray: ...
     @property
     def local_optima(self) -> FloatArray: ...
     @property

@@ -13,13 +13,76 @@ use pyo3::prelude::*;
 
 use crate::errors;
 
-/// Where the tip should be: a full pose or a position.
-#[derive(Debug, Clone)]
-pub(crate) enum Target {
-    /// A rigid transform (from a 4×4 matrix).
-    Pose(Isometry3<f64>),
-    /// A position; the orientation is free (from a 3-vector).
-    Position(Vector3<f64>),
+/// Where the tip should be: a pose (from a 4×4 matrix), a position (a 3-vector) or, with
+/// `axis`, an axis target.
+pub(crate) use modik_sweep::Target;
+
+/// `targets` made axis targets: every one must be a position, `axis` is one direction
+/// `(3,)` for all or one per target `(n, 3)`, `tool_axis` one `(3,)` (default the tip's z).
+pub(crate) fn with_axis(
+    targets: Vec<Target>,
+    axis: Option<&Bound<'_, PyAny>>,
+    tool_axis: Option<&Bound<'_, PyAny>>,
+    what: &str,
+) -> PyResult<Vec<Target>> {
+    let Some(axis) = axis else {
+        if tool_axis.is_some() {
+            return Err(errors::input("tool_axis: needs an axis"));
+        }
+        return Ok(targets);
+    };
+    let direction = |v: [f64; 3], name: &dyn Fn() -> String| -> PyResult<Vector3<f64>> {
+        let d = Vector3::from(v);
+        let n = d.norm();
+        if !n.is_finite() || n <= 1e-9 {
+            return Err(errors::input(format!(
+                "{}: {v:?} is no direction (zero or not finite)",
+                name()
+            )));
+        }
+        Ok(d)
+    };
+    let tool = match tool_axis {
+        Some(t) => direction(three(t, "tool_axis")?, &|| "tool_axis".into())?,
+        None => Vector3::z(),
+    };
+    let a = array(axis, "axis")?;
+    let n = targets.len();
+    let axes: Vec<[f64; 3]> = match a.shape() {
+        [3] => vec![[a[[0]], a[[1]], a[[2]]]; n],
+        [k, 3] if *k == n => a.outer_iter().map(|r| [r[0], r[1], r[2]]).collect(),
+        shape => {
+            return Err(errors::input(format!(
+                "axis: expected 3 numbers or one row of 3 per target ({n}, 3), got shape {}",
+                shape_text(shape)
+            )));
+        }
+    };
+    targets
+        .into_iter()
+        .zip(axes)
+        .enumerate()
+        .map(|(i, (t, a))| {
+            let name = || {
+                if n == 1 {
+                    "axis".to_string()
+                } else {
+                    format!("axis[{i}]")
+                }
+            };
+            match t {
+                Target::Position(position) => Ok(Target::Axis {
+                    position,
+                    axis: direction(a, &name)?,
+                    tool,
+                }),
+                _ => Err(errors::input(format!(
+                    "{what}: with axis, a target is a position of 3 numbers (the rotation about \
+                     the axis is free), not a 4×4 pose"
+                ))),
+            }
+        })
+        .collect()
 }
 
 /// `obj` as a float64 array of any shape, copied (lists and integer arrays are converted).

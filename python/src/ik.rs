@@ -5,7 +5,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 
 use modik_collision::{CollisionChecker as Checker, Contact};
 use modik_kinematics::Chain;
-use modik_solver::{Problem, SolutionSet, SolveOptions};
+use modik_solver::{FamilyEnd, FamilyKind, LimitSide, Problem, SolutionSet, SolveOptions};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
@@ -137,10 +137,7 @@ impl Request {
 
     /// The solver problem of `target` on `chain`, with the locks.
     fn problem<'a>(&self, chain: &'a Chain, target: &Target) -> modik_solver::Result<Problem<'a>> {
-        let mut p = match target {
-            Target::Pose(t) => Problem::new(chain, *t)?,
-            Target::Position(x) => Problem::position_only(chain, *x)?,
-        };
+        let mut p = target.problem(chain)?;
         for (name, v) in &self.locks {
             p = p.with_lock(name, *v)?;
         }
@@ -175,6 +172,8 @@ impl Request {
         let contacts = match contacts {
             Some(contacts) if self.collision_free_only => {
                 let before = contacts.len();
+                let keep: Vec<bool> = contacts.iter().map(Option::is_none).collect();
+                keep_family_samples(&mut set, &keep);
                 let (kept, free): (Vec<_>, Vec<_>) = std::mem::take(&mut set.solutions)
                     .into_iter()
                     .zip(contacts)
@@ -192,6 +191,28 @@ impl Request {
             contacts,
             dropped,
         })
+    }
+}
+
+/// The families of `set` with only the samples `keep` says (one flag per solution): each
+/// family's samples run on from the kept ones before it, a family left without any is
+/// dropped and the solutions' family indices follow.
+fn keep_family_samples(set: &mut SolutionSet, keep: &[bool]) {
+    let mut first = 0;
+    let mut index = vec![None; set.families.len()];
+    let mut families = Vec::with_capacity(set.families.len());
+    for (i, mut f) in std::mem::take(&mut set.families).into_iter().enumerate() {
+        let range = f.first..f.first + f.samples;
+        let kept = f.retain_samples(&keep[range], first);
+        if kept > 0 {
+            index[i] = Some(families.len());
+            families.push(f);
+            first += kept;
+        }
+    }
+    set.families = families;
+    for s in &mut set.solutions {
+        s.family = s.family.and_then(|f| index[f]);
     }
 }
 
@@ -217,14 +238,16 @@ impl Robot {
     /// >>> result.q.shape            # (solutions, dof)
     /// (8, 6)
     /// >>> [s.sigma_min for s in result]
-    #[pyo3(signature = (target, *, mode = None, seed = None, lock = None, position_tol = None,
-                        orientation_tol = None, params = None, collision = None,
-                        collision_free_only = false))]
+    #[pyo3(signature = (target, *, axis = None, tool_axis = None, mode = None, seed = None,
+                        lock = None, position_tol = None, orientation_tol = None, params = None,
+                        collision = None, collision_free_only = false))]
     #[allow(clippy::too_many_arguments)]
     fn ik(
         &self,
         py: Python<'_>,
         target: &Bound<'_, PyAny>,
+        axis: Option<&Bound<'_, PyAny>>,
+        tool_axis: Option<&Bound<'_, PyAny>>,
         mode: Option<&str>,
         seed: Option<u64>,
         lock: Option<&Bound<'_, PyAny>>,
@@ -234,7 +257,14 @@ impl Robot {
         collision: Option<&Bound<'_, PyAny>>,
         collision_free_only: bool,
     ) -> PyResult<IkResult> {
-        let target = convert::target(target, "target")?;
+        let target = convert::with_axis(
+            vec![convert::target(target, "target")?],
+            axis,
+            tool_axis,
+            "target",
+        )?
+        .pop()
+        .expect("one target in, one out");
         let request = Request::new(
             py,
             self,
@@ -264,14 +294,16 @@ impl Robot {
     ///
     /// >>> results = robot.ik_batch(Ts)          # Ts.shape == (n, 4, 4)
     /// >>> [len(r) for r in results]
-    #[pyo3(signature = (targets, *, threads = None, mode = None, seed = None, lock = None,
-                        position_tol = None, orientation_tol = None, params = None,
-                        collision = None, collision_free_only = false))]
+    #[pyo3(signature = (targets, *, axis = None, tool_axis = None, threads = None, mode = None,
+                        seed = None, lock = None, position_tol = None, orientation_tol = None,
+                        params = None, collision = None, collision_free_only = false))]
     #[allow(clippy::too_many_arguments)]
     fn ik_batch(
         &self,
         py: Python<'_>,
         targets: &Bound<'_, PyAny>,
+        axis: Option<&Bound<'_, PyAny>>,
+        tool_axis: Option<&Bound<'_, PyAny>>,
         threads: Option<usize>,
         mode: Option<&str>,
         seed: Option<u64>,
@@ -282,7 +314,12 @@ impl Robot {
         collision: Option<&Bound<'_, PyAny>>,
         collision_free_only: bool,
     ) -> PyResult<Vec<IkResult>> {
-        let targets = convert::targets(targets, "targets")?;
+        let targets = convert::with_axis(
+            convert::targets(targets, "targets")?,
+            axis,
+            tool_axis,
+            "targets",
+        )?;
         let request = Request::new(
             py,
             self,
@@ -468,6 +505,72 @@ impl IkResult {
     #[getter]
     fn method(&self) -> &str {
         &self.set.method
+    }
+
+    /// The self-motion families of a one-degree-redundant target (a 7-joint arm's pose, a
+    /// 6-joint arm's axis target; `docs/self-motion.md`), one dict each: ``kind``
+    /// (``"loop"``, ``"arc"``, ``"point"``), ``ends`` (an arc's two ends, dicts with
+    /// ``kind`` and for ``"joint_limit"`` the ``joint`` and ``side``), ``first`` and
+    /// ``samples`` (its samples are ``q[first:first + samples]``, in order along it),
+    /// ``length`` (rad), ``arclength`` (per sample) and ``sigma_min`` (its range). Empty for
+    /// other targets.
+    #[getter]
+    fn families<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.set
+            .families
+            .iter()
+            .map(|f| {
+                let d = PyDict::new(py);
+                let kind = |k: FamilyKind| match k {
+                    FamilyKind::Loop => "loop",
+                    FamilyKind::Arc => "arc",
+                    FamilyKind::Point => "point",
+                };
+                d.set_item("kind", kind(f.kind))?;
+                let ends = f
+                    .ends
+                    .iter()
+                    .map(|e| {
+                        let end = PyDict::new(py);
+                        match e {
+                            FamilyEnd::JointLimit { joint, side } => {
+                                end.set_item("kind", "joint_limit")?;
+                                end.set_item("joint", joint)?;
+                                let side = match side {
+                                    LimitSide::Lower => "lower",
+                                    LimitSide::Upper => "upper",
+                                };
+                                end.set_item("side", side)?;
+                            }
+                            FamilyEnd::Singular => end.set_item("kind", "singular")?,
+                            FamilyEnd::Truncated => end.set_item("kind", "truncated")?,
+                            FamilyEnd::Stalled => end.set_item("kind", "stalled")?,
+                        }
+                        Ok(end)
+                    })
+                    .collect::<PyResult<Vec<_>>>()?;
+                d.set_item("ends", ends)?;
+                d.set_item("first", f.first)?;
+                d.set_item("samples", f.samples)?;
+                d.set_item("length", f.length)?;
+                d.set_item("arclength", convert::vector(py, &f.arclength))?;
+                d.set_item("sigma_min", (f.sigma_min[0], f.sigma_min[1]))?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// ``(k,)`` ints: the family of each solution (an index into ``families``), -1 when the
+    /// solutions are no family's samples.
+    #[getter]
+    fn family<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let v: Vec<i64> = self
+            .set
+            .solutions
+            .iter()
+            .map(|s| s.family.map_or(-1, |f| f as i64))
+            .collect();
+        PyArray1::from_slice(py, &v)
     }
 
     /// What needs saying about the target (e.g. it looks out of reach).

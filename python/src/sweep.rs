@@ -9,14 +9,14 @@ use std::path::{Path, PathBuf};
 use modik_collision::Obstacles;
 use modik_sweep::{
     CandidateSource, CollisionSettings, InputFile, Ranking, RobotSource, StaticTorque, Sweep,
-    SweepOptions, Target as TaskTarget, Task, TaskPoint, base_from_xyz_rpy,
+    SweepOptions, Task, TaskPoint, base_from_xyz_rpy,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::catalog::{Catalog, inventory, limit, rules};
 use crate::collision::mesh_mode;
-use crate::convert::{self, Target};
+use crate::convert;
 use crate::errors;
 use crate::ik;
 use crate::params;
@@ -36,10 +36,7 @@ fn task(
     let points = convert::targets(targets, "targets")?
         .into_iter()
         .map(|t| TaskPoint {
-            target: match t {
-                Target::Pose(t) => TaskTarget::Pose(t),
-                Target::Position(p) => TaskTarget::Position(p),
-            },
+            target: t,
             locks: locks.clone(),
         })
         .collect();

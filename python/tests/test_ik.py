@@ -109,6 +109,51 @@ def test_position_only_targets(robots):
     np.testing.assert_array_equal(batch[0].q, result.q)
 
 
+def test_axis_targets_give_self_motion_families(robots):
+    robot = robots["puma560"]
+    q0 = np.array([0.4, -0.6, 0.9, 0.7, -1.1, 0.3])
+    tool = np.array([0.0, 0.6, 0.8])
+    T = robot.fk(q0)
+    p, axis = T[:3, 3], T[:3, :3] @ tool
+    result = robot.ik(p, axis=axis, tool_axis=tool)
+    assert result.continuum and result.method == "self-motion"
+    assert len(result.families) >= 1
+    assert result.family.shape == (len(result),) and result.family.min() == 0
+    for i, f in enumerate(result.families):
+        assert f["kind"] in ("loop", "arc", "point")
+        assert f["arclength"].shape == (f["samples"],)
+        assert np.all(result.family[f["first"]:f["first"] + f["samples"]] == i)
+    for q in result.q:
+        F = robot.fk(q)
+        np.testing.assert_allclose(F[:3, 3], p, atol=1e-9)
+        np.testing.assert_allclose(F[:3, :3] @ tool, axis, atol=1e-9)
+    # one axis for a batch of positions, or one per position
+    batch = robot.ik_batch(np.array([p, p]), axis=axis, tool_axis=tool)
+    np.testing.assert_array_equal(batch[1].q, result.q)
+    batch = robot.ik_batch(np.array([p, p]), axis=np.array([axis, axis]), tool_axis=tool)
+    np.testing.assert_array_equal(batch[0].q, result.q)
+    # a pose target has no family
+    assert len(robot.ik(T).families) == 0 and np.all(robot.ik(T).family == -1)
+    with pytest.raises(modik.InputError, match="no direction"):
+        robot.ik(p, axis=[0, 0, 0])
+    with pytest.raises(modik.InputError, match="not a 4×4 pose"):
+        robot.ik(T, axis=axis)
+    with pytest.raises(modik.InputError, match="needs an axis"):
+        robot.ik(p, tool_axis=tool)
+
+
+def test_families_keep_their_samples_when_colliding_ones_are_dropped():
+    robot = modik.Robot(str(ROBOTS / "iiwa14.urdf"))
+    q0 = np.array([0.3, 0.5, -0.4, -1.2, 0.6, 0.9, 0.2])
+    everything = robot.ik(robot.fk(q0), collision=True)
+    free = robot.ik(robot.fk(q0), collision_free_only=True)
+    assert len(everything.families) >= 1
+    assert len(free) == int(everything.collision_free.sum())
+    assert sum(f["samples"] for f in free.families) == len(free)
+    for i, f in enumerate(free.families):
+        assert np.all(free.family[f["first"]:f["first"] + f["samples"]] == i)
+
+
 def test_result_is_iterable_indexable_and_readable(robots, cases):
     robot = robots["puma560"]
     r = robot.ik(np.array(cases["puma560"]["poses"][0]["T"]))
