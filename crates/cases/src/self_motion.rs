@@ -1,7 +1,10 @@
 //! Dense self-motion ground truth of one-degree-redundant chains (7 joints, full pose),
 //! independent of the solver's continuation: joints are held in turn on a fine grid and
 //! the remaining 6R is solved in closed form at every value (`modik-analytic`, every branch,
-//! Newton-polished); every in-limit root is a point of the set. Points within `link`
+//! Newton-polished); every in-limit root is a point of the set. Where the roots of two
+//! neighbouring grid values do not pair up within `link` (a branch moves fast while the
+//! held joint barely does, folds back, or leaves the limits), the grid is refined between
+//! them until they do or the interval is [`MIN_WIDTH`] narrow. Points within `link`
 //! (max-norm, rad) of each other are joined (union–find), and the components are the
 //! families. A family with a point within `link` of a joint limit touches it (an arc),
 //! else it is a loop. Several held joints fill each other's gaps: where one folds, the
@@ -42,7 +45,7 @@ pub fn dense_self_motion(
     spacing: Real,
     link: Real,
 ) -> DenseSelfMotion {
-    let points = dense(chain, pose, held, spacing);
+    let points = dense(chain, pose, held, spacing, link);
     let families = components(chain, &points, link);
     DenseSelfMotion { points, families }
 }
@@ -76,50 +79,133 @@ pub fn periodic(j: &modik_kinematics::Joint) -> bool {
             && (j.upper - j.lower - std::f64::consts::TAU).abs() <= 1e-6)
 }
 
-/// Every in-limit root of the 6R left by holding each joint of `held` on its grid.
-fn dense(chain: &Chain, pose: &Isometry3<Real>, held: &[usize], spacing: Real) -> Vec<Vec<Real>> {
+/// Every in-limit root of the 6R left by holding each joint of `held` on its grid, the grid
+/// refined where it is too coarse: between two neighbouring values whose roots do not pair
+/// up within `link` (a branch moves fast there, folds back, or leaves the limits) the middle
+/// value is solved too, down to intervals of [`MIN_WIDTH`].
+fn dense(
+    chain: &Chain,
+    pose: &Isometry3<Real>,
+    held: &[usize],
+    spacing: Real,
+    link: Real,
+) -> Vec<Vec<Real>> {
     let joints = chain.joints();
-    let opts = Options::default();
+    let per: Vec<bool> = joints.iter().map(periodic).collect();
     let mut out = Vec::new();
     for &k in held {
         let j = &joints[k];
-        let (lo, hi) = if periodic(j) {
+        let (lo, hi) = if per[k] {
             (-std::f64::consts::PI, std::f64::consts::PI)
         } else {
             (j.lower, j.upper)
         };
         let n = ((hi - lo) / spacing).ceil() as usize;
-        for i in 0..n {
-            let t = lo + (i as Real + 0.5) * (hi - lo) / n as Real;
-            let Ok(a) = Analytic::new(chain, &[(k, t)]) else {
-                continue;
-            };
-            let Ok(set) = a.solve(pose, &opts) else {
-                continue;
-            };
-            for s in &set.solutions {
-                let mut q = s.q.clone();
-                let mut ok = true;
-                for (v, jj) in q.iter_mut().zip(joints) {
-                    if periodic(jj) {
-                        *v = wrap_pi(*v);
-                        continue;
-                    }
-                    // the in-limit representative (these robots' ranges are below 2π)
-                    let w = wrap_pi(*v);
-                    let cand = [w, w - std::f64::consts::TAU, w + std::f64::consts::TAU];
-                    match cand
-                        .iter()
-                        .find(|c| **c >= jj.lower - 1e-9 && **c <= jj.upper + 1e-9)
-                    {
-                        Some(c) => *v = c.clamp(jj.lower, jj.upper),
-                        None => ok = false,
-                    }
-                }
-                if ok {
-                    out.push(q);
-                }
+        let values: Vec<Real> = (0..n)
+            .map(|i| lo + (i as Real + 0.5) * (hi - lo) / n as Real)
+            .collect();
+        let roots: Vec<Vec<Vec<Real>>> = values
+            .iter()
+            .map(|&t| roots_at(chain, pose, k, t))
+            .collect();
+        let pairs = if per[k] { n } else { n.saturating_sub(1) };
+        for i in 0..pairs {
+            let (a, b) = (
+                values[i],
+                values[(i + 1) % n] + if i + 1 == n { hi - lo } else { 0.0 },
+            );
+            refine(
+                chain,
+                pose,
+                k,
+                (a, &roots[i]),
+                (b, &roots[(i + 1) % n]),
+                link,
+                &per,
+                &mut out,
+            );
+        }
+        out.extend(roots.into_iter().flatten());
+    }
+    out
+}
+
+/// Intervals of the held joint narrower than this (rad) are not split further: a branch
+/// that still finds no partner folds back or leaves the limits inside it.
+pub const MIN_WIDTH: Real = 1e-9;
+
+/// The roots at the middle values of `[a, b]` (recursively) while the roots at its ends do
+/// not pair up within `link`.
+#[allow(clippy::too_many_arguments)]
+fn refine(
+    chain: &Chain,
+    pose: &Isometry3<Real>,
+    k: usize,
+    (a, ra): (Real, &[Vec<Real>]),
+    (b, rb): (Real, &[Vec<Real>]),
+    link: Real,
+    per: &[bool],
+    out: &mut Vec<Vec<Real>>,
+) {
+    let near = |p: &Vec<Real>, q: &Vec<Real>| max_dist(per, p, q) <= link;
+    let paired =
+        |xs: &[Vec<Real>], ys: &[Vec<Real>]| xs.iter().all(|x| ys.iter().any(|y| near(x, y)));
+    if b - a <= MIN_WIDTH || (paired(ra, rb) && paired(rb, ra)) {
+        return;
+    }
+    let m = 0.5 * (a + b);
+    let rm = roots_at(chain, pose, k, m);
+    refine(chain, pose, k, (a, ra), (m, &rm), link, per, out);
+    refine(chain, pose, k, (m, &rm), (b, rb), link, per, out);
+    out.extend(rm);
+}
+
+/// Max-norm distance, periodic joints modulo 2π.
+fn max_dist(per: &[bool], a: &[Real], b: &[Real]) -> Real {
+    a.iter()
+        .zip(b)
+        .zip(per)
+        .map(|((x, y), &p)| {
+            if p {
+                wrap_pi(x - y).abs()
+            } else {
+                (x - y).abs()
             }
+        })
+        .fold(0.0, Real::max)
+}
+
+/// The in-limit roots of the 6R left by holding joint `k` at `t` (periodic joints wrapped).
+fn roots_at(chain: &Chain, pose: &Isometry3<Real>, k: usize, t: Real) -> Vec<Vec<Real>> {
+    let joints = chain.joints();
+    let Ok(a) = Analytic::new(chain, &[(k, t)]) else {
+        return Vec::new();
+    };
+    let Ok(set) = a.solve(pose, &Options::default()) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for s in &set.solutions {
+        let mut q = s.q.clone();
+        let mut ok = true;
+        for (v, jj) in q.iter_mut().zip(joints) {
+            if periodic(jj) {
+                *v = wrap_pi(*v);
+                continue;
+            }
+            // the in-limit representative (these robots' ranges are below 2π)
+            let w = wrap_pi(*v);
+            let cand = [w, w - std::f64::consts::TAU, w + std::f64::consts::TAU];
+            match cand
+                .iter()
+                .find(|c| **c >= jj.lower - 1e-9 && **c <= jj.upper + 1e-9)
+            {
+                Some(c) => *v = c.clamp(jj.lower, jj.upper),
+                None => ok = false,
+            }
+        }
+        if ok {
+            out.push(q);
         }
     }
     out
@@ -137,19 +223,7 @@ fn find(parent: &mut [usize], mut i: usize) -> usize {
 fn components(chain: &Chain, points: &[Vec<Real>], link: Real) -> Vec<TruthFamily> {
     let joints = chain.joints();
     let per: Vec<bool> = joints.iter().map(periodic).collect();
-    let dist = |a: &[Real], b: &[Real]| {
-        a.iter()
-            .zip(b)
-            .zip(&per)
-            .map(|((x, y), &p)| {
-                if p {
-                    wrap_pi(x - y).abs()
-                } else {
-                    (x - y).abs()
-                }
-            })
-            .fold(0.0, Real::max)
-    };
+    let dist = |a: &[Real], b: &[Real]| max_dist(&per, a, b);
     // sweep along joint 0 (with wrapped copies when it is periodic)
     let mut order: Vec<(Real, usize)> = points.iter().enumerate().map(|(i, p)| (p[0], i)).collect();
     if per[0] {

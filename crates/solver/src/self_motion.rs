@@ -3,10 +3,11 @@
 //! traced as an ordered curve of FK-exact samples.
 //!
 //! Method (see `docs/self-motion.md`):
-//! 1. **Check grids.** Two *check joints* are chosen (free joints whose locking leaves a
+//! 1. **Check grids.** The *check joints* are chosen (free joints whose locking leaves a
 //!    closed-form 6R, cheapest family first). Each is locked at `grid` values (cell
-//!    centres of its limits) and the locked 6R is solved in closed form
-//!    ([`modik_analytic`]), every branch: the *roots* of that grid value.
+//!    centres of its limits) and at its limits, every other bounded joint at its limits,
+//!    and the locked 6R is solved in closed form ([`modik_analytic`]), every branch: the
+//!    *roots* of that grid value.
 //! 2. **Continuation.** From an unclaimed root, the curve is followed both ways by
 //!    predictor–corrector continuation on arclength: the tangent is the null vector of the
 //!    6×7 free Jacobian (oriented by the previous tangent), the corrector Newton's method on
@@ -23,11 +24,11 @@
 //!    unclaimed roots until none is left. A crossing that matches no root is counted
 //!    ([`SelfMotion::unmatched`]): the closed form missed a branch there.
 //!
-//! Guarantee: with complete closed-form answers, every family that contains a grid value
-//! of either check joint in its range is found, exactly once. A family missed must be a
-//! closed loop whose extent in the first check joint lies strictly between two of its grid
-//! values *and* whose extent in the second lies between two of its grid values (an isola
-//! smaller than one grid cell in both joints, `(hi − lo)/grid`).
+//! Guarantee: with complete closed-form answers, every arc that ends at a joint limit and
+//! every family that contains a grid value of a check joint in its range is found, exactly
+//! once. A family missed touches no limit and its extent in every check joint lies strictly
+//! between two of its grid values (an isola smaller than one grid cell, `(hi − lo)/grid`,
+//! in all of them).
 
 use modik_analytic::{Analytic, Options as AnalyticOptions};
 use modik_kinematics::nalgebra::{Matrix6xX, SMatrix, SVector};
@@ -295,6 +296,8 @@ pub struct SelfMotion {
     pub families: Vec<TracedFamily>,
     /// The check joints (chain indices).
     pub check_joints: Vec<usize>,
+    /// The other bounded joints, solved at their limits only (chain indices).
+    pub limit_joints: Vec<usize>,
     /// Closed-form roots over all grid values.
     pub roots: usize,
     /// Grid crossings of a trace that matched no closed-form root.
@@ -389,10 +392,23 @@ pub fn trace_self_motion(
     let free = problem.free_joints();
     let periodic: [bool; 7] = std::array::from_fn(|k| is_periodic_joint(&chain.joints()[free[k]]));
     // closed-form roots per check joint and grid value
-    let grids: Vec<Grid> = checks
+    let mut grids: Vec<Grid> = checks
         .iter()
         .map(|&c| Grid::new(problem, c, params.grid, &periodic))
         .collect();
+    // the other bounded joints at their two limits (a general 6R each, if nothing cheaper):
+    // an arc that ends at one of their limits has a root there, however little the check
+    // joints move along it
+    grids.extend(
+        (0..7)
+            .filter(|k| !checks.contains(k) && !periodic[*k])
+            .filter(|&k| {
+                let mut locks = problem.locks();
+                locks.push((free[k], chain.joints()[free[k]].lower));
+                Analytic::try_new(chain, &locks).is_some()
+            })
+            .map(|k| Grid::limits(problem, k)),
+    );
     let solved: Vec<Vec<Option<Vec<V7>>>> = grids
         .iter()
         .map(|g| {
@@ -455,6 +471,7 @@ pub fn trace_self_motion(
     Ok(Some(SelfMotion {
         families: out,
         check_joints: checks.iter().map(|&c| free[c]).collect(),
+        limit_joints: grids[checks.len()..].iter().map(|g| free[g.k]).collect(),
         roots: total_roots,
         unmatched,
         doubtful_grid_values: doubtful,
@@ -569,6 +586,20 @@ impl Grid {
             lo,
             width,
             periodic: periodic[k],
+        }
+    }
+
+    /// The grid of a bounded joint that is no check joint: its two limits only, which no
+    /// step crosses (an arc ends there).
+    fn limits(problem: &Problem<'_>, k: usize) -> Grid {
+        let j = &problem.chain().joints()[problem.free_joints()[k]];
+        Grid {
+            k,
+            values: vec![j.lower, j.upper],
+            cells: 0,
+            lo: j.lower,
+            width: j.upper - j.lower,
+            periodic: false,
         }
     }
 
@@ -1268,19 +1299,25 @@ pub(crate) fn solve_families(
             collision_free: Vec::new(),
         });
     }
-    let names: Vec<&str> = traced
-        .check_joints
-        .iter()
-        .map(|&i| chain.joints()[i].name.as_str())
-        .collect();
+    let names = |joints: &[usize]| -> String {
+        let names: Vec<&str> = joints
+            .iter()
+            .map(|&i| chain.joints()[i].name.as_str())
+            .collect();
+        names.join(", ")
+    };
+    let limits = match traced.limit_joints.is_empty() {
+        true => String::new(),
+        false => format!(" and at the limits of {}", names(&traced.limit_joints)),
+    };
     let mut notes = vec![format!(
         "self-motion: {} famil{} traced with max step {} rad, checked against the closed form \
-         at {} values of {}",
+         at {} values of {}{limits}",
         families.len(),
         if families.len() == 1 { "y" } else { "ies" },
         opts.self_motion.max_step,
         opts.self_motion.grid,
-        names.join(" and ")
+        names(&traced.check_joints)
     )];
     if traced.unmatched > 0 {
         notes.push(format!(

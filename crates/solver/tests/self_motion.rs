@@ -369,3 +369,38 @@ fn a_smaller_max_step_gives_denser_samples_of_the_same_families() {
         assert!((a - b).abs() <= 0.01 * a.max(1e-3), "{a} vs {b}");
     }
 }
+
+/// Arcs along which the check joints barely move (less than one grid cell) and that end at
+/// limits of joints no check grid holds (the Panda-like arm's joints 1–3): the limits of
+/// those joints are solved too, so the arcs are found. The poses are three of the bench's
+/// seeded ones; the truth is `modik_cases::self_motion`'s refined dense sampling.
+#[test]
+fn arcs_ending_at_limits_of_joints_without_a_check_grid_are_found() {
+    let chain = Chain::from_urdf_str(
+        &std::fs::read_to_string(format!("{}/tests/data/robots/panda_like.urdf", root())).unwrap(),
+        None,
+        None,
+    )
+    .unwrap();
+    let held = modik_cases::self_motion::held_joints(&chain, 3);
+    let targets = modik_cases::fk_targets(&chain, None, 100, 2026);
+    let per = periodic(&chain);
+    for i in [4, 58, 77] {
+        let truth =
+            modik_cases::self_motion::dense_self_motion(&chain, &targets[i], &held, 0.002, 0.015);
+        let set = solve(
+            &Problem::new(&chain, targets[i]).unwrap(),
+            &SolveOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(set.families.len(), truth.families.len(), "pose {i}");
+        for p in &truth.points {
+            assert!(
+                set.solutions
+                    .iter()
+                    .any(|s| dist_inf(&per, &s.q, p) <= 0.02),
+                "pose {i}: truth point {p:?} is no sample's"
+            );
+        }
+    }
+}
