@@ -146,6 +146,7 @@ impl Rolled {
                 kind: f.kind,
                 ends: Vec::new(),
                 samples: samples.iter().map(|s| s.q.clone()).collect(),
+                evaluated: Vec::new(),
             };
             (f.arclength, f.length) = traced.arclength(problem.chain());
             f.sigma_min = samples.iter().fold([Real::INFINITY, 0.0], |[lo, hi], s| {
@@ -225,6 +226,7 @@ fn spun(problem: &Problem<'_>, last: usize, set: SolutionSet, max_step: Real) ->
                     q
                 })
                 .collect(),
+            evaluated: Vec::new(),
         };
         let (arclength, length) = traced.arclength(chain);
         let first = solutions.len();

@@ -31,7 +31,7 @@
 //! in all of them).
 
 use modik_analytic::{Analytic, Options as AnalyticOptions};
-use modik_kinematics::nalgebra::{Matrix6xX, SMatrix, SVector};
+use modik_kinematics::nalgebra::{Isometry3, Matrix6xX, SMatrix, SVector};
 use modik_kinematics::{Chain, JointKind};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -156,6 +156,8 @@ const MATCH: Real = 1e-5;
 /// at one grid value lie farther apart except near a singular pose (then the crossing is
 /// polished and matched within `MATCH`).
 const INTERPOLATED: Real = 1e-4;
+/// The fraction of `max_step` a step aims at.
+const FILL: Real = 0.98;
 /// Bisection steps locating a singular point.
 const BISECT: usize = 30;
 
@@ -318,6 +320,8 @@ pub struct TracedFamily {
     pub ends: Vec<FamilyEnd>,
     /// Full joint vectors along the curve; periodic joints wrapped into [-π, π).
     pub samples: Vec<Vec<Real>>,
+    /// Per sample, its pose error and σ_min Gram matrix when the tracing computed them.
+    pub(crate) evaluated: Vec<Option<Evaluated>>,
 }
 
 impl TracedFamily {
@@ -719,8 +723,17 @@ enum Stop {
 struct Walked {
     kind: FamilyKind,
     ends: Vec<FamilyEnd>,
-    samples: Vec<V7>,
+    /// The samples, each with what its last corrector evaluation gave (none for seeds,
+    /// limit exits and singular points, which are found otherwise).
+    samples: Vec<(V7, Option<Evaluated>)>,
     crossings: Vec<Crossing>,
+}
+
+/// A sample's pose error and the Gram matrix of its σ_min.
+#[derive(Debug, Clone)]
+pub(crate) struct Evaluated {
+    error: modik_kinematics::PoseError,
+    gram: [[Real; 6]; 6],
 }
 
 /// Buffers and settings of the continuation.
@@ -737,6 +750,8 @@ struct Tracer<'p, 'a> {
     jac: Matrix6xX<Real>,
     crossed: Vec<(usize, Real)>,
     evaluations: u64,
+    /// The tip pose of the last [`Tracer::eval`].
+    pose: Isometry3<Real>,
 }
 
 impl<'p, 'a> Tracer<'p, 'a> {
@@ -760,6 +775,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             jac: Matrix6xX::zeros(problem.chain().dof()),
             crossed: Vec::new(),
             evaluations: 0,
+            pose: Isometry3::identity(),
         }
     }
 
@@ -783,6 +799,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
         let r = V6::from(Refiner::residual(self.problem, &pose));
         let free = self.problem.free_joints();
         let j = J6::from_fn(|row, c| self.jac[(row, free[c])]);
+        self.pose = pose;
         (r, j)
     }
 
@@ -792,7 +809,8 @@ impl<'p, 'a> Tracer<'p, 'a> {
 
     /// Newton with the pseudo-arclength row `t·Δ = 0` from `x`: the root, the free
     /// Jacobian there, and the factors of the last step's [J; tᵀ] (none when `x` needed
-    /// no step).
+    /// no step); the root's pose error and σ_min Gram matrix are then in `self.pose` and
+    /// [`Tracer::evaluated`].
     fn correct(&mut self, mut x: V7, t: &V7) -> Option<(V7, J6, Option<Lu7>)> {
         let mut last = Real::INFINITY;
         let mut factors = None;
@@ -813,6 +831,24 @@ impl<'p, 'a> Tracer<'p, 'a> {
             factors = Some(lu);
         }
         None
+    }
+
+    /// The pose error at the last [`Tracer::eval`] and the σ_min Gram matrix of its free
+    /// Jacobian `j`: what the sample there reports, without walking the chain again. The
+    /// same numbers as [`Problem::error_of_pose`] and [`Problem::gram_of`] give.
+    fn evaluated(&self, j: &J6) -> Evaluated {
+        let mut gram = [[0.0; 6]; 6];
+        for a in 0..6 {
+            for b in 0..=a {
+                let v: Real = (0..7).map(|c| j[(a, c)] * j[(b, c)]).sum();
+                gram[a][b] = v;
+                gram[b][a] = v;
+            }
+        }
+        Evaluated {
+            error: self.problem.error_of_pose(&self.pose),
+            gram,
+        }
     }
 
     /// The unit tangent of the set where the free Jacobian is `j`, oriented like `t_old`,
@@ -880,7 +916,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             return Walked {
                 kind: FamilyKind::Point,
                 ends: Vec::new(),
-                samples: vec![x0],
+                samples: vec![(x0, None)],
                 crossings: Vec::new(),
             };
         }
@@ -888,7 +924,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
         let mut crossings = Vec::new();
         let (fwd, stop) = self.walk(x0, t0, true, budget, &mut crossings);
         if let Stop::Closed = stop {
-            let mut samples = vec![x0];
+            let mut samples = vec![(x0, None)];
             samples.extend(fwd);
             return Walked {
                 kind: FamilyKind::Loop,
@@ -905,8 +941,8 @@ impl<'p, 'a> Tracer<'p, 'a> {
             Stop::End(e) => e,
             Stop::Closed => FamilyEnd::Stalled,
         };
-        let mut samples: Vec<V7> = bwd.into_iter().rev().collect();
-        samples.push(x0);
+        let mut samples: Vec<(V7, Option<Evaluated>)> = bwd.into_iter().rev().collect();
+        samples.push((x0, None));
         samples.extend(fwd);
         let kind = if samples.len() == 1 {
             FamilyKind::Point
@@ -933,11 +969,11 @@ impl<'p, 'a> Tracer<'p, 'a> {
         closing: bool,
         budget: &mut usize,
         crossings: &mut Vec<Crossing>,
-    ) -> (Vec<V7>, Stop) {
+    ) -> (Vec<(V7, Option<Evaluated>)>, Stop) {
         let max_step = self.params.max_step;
         let cos_turn = self.params.max_turn.cos();
         let cap = max_step * 7f64.sqrt();
-        let mut out: Vec<V7> = Vec::new();
+        let mut out: Vec<(V7, Option<Evaluated>)> = Vec::new();
         let (mut x, mut t) = (x0, t0);
         let (_, j0) = self.eval(&x0);
         let Some((_, mut sign)) = Self::tangent(&j0, &t0) else {
@@ -952,12 +988,21 @@ impl<'p, 'a> Tracer<'p, 'a> {
             if *budget == 0 {
                 return (out, Stop::End(FamilyEnd::Truncated));
             }
-            let hp = h.min(max_step / t.amax());
+            let mut hp = h.min(max_step / t.amax());
+            // the curved predictor's own step within the bound with a margin: the corrected
+            // point lands ~h³ from it, so it is not rejected for a step a hair too long (and
+            // the step halved), which cost a quarter of the samples
+            let reach = (t * hp + bend * (0.5 * hp * hp)).amax();
+            if reach > FILL * max_step {
+                hp *= FILL * max_step / reach;
+            }
             if hp < MIN_STEP {
                 return (out, Stop::End(FamilyEnd::Stalled));
             }
             let pred = x + t * hp + bend * (0.5 * hp * hp);
+            let mut too_long = None;
             let accepted = self.correct(pred, &t).and_then(|(xn, jn, factors)| {
+                let evaluated = self.evaluated(&jn);
                 let step = self.diff(&x, &xn);
                 // the corrector's last factors are of the Jacobian within ~1e-5 of `xn`: a
                 // tangent as good for the next predictor, and the same orientation unless a
@@ -966,13 +1011,19 @@ impl<'p, 'a> Tracer<'p, 'a> {
                     Some(lu) => Self::tangent_of(lu)?,
                     None => Self::tangent(&jn, &t)?,
                 };
-                let ok = self.dist_inf(&pred, &xn) <= 0.25 * hp
-                    && step.amax() <= max_step * (1.0 + 1e-9)
-                    && tn.dot(&t) >= cos_turn;
-                ok.then_some((xn, step, tn, sn))
+                let near = self.dist_inf(&pred, &xn) <= 0.25 * hp && tn.dot(&t) >= cos_turn;
+                let long = step.amax();
+                if near && long > max_step * (1.0 + 1e-9) {
+                    too_long = Some(long);
+                }
+                (near && too_long.is_none()).then_some((xn, step, tn, sn, evaluated))
             });
-            let Some((xn, step, tn, sn)) = accepted else {
-                h = hp * 0.5;
+            let Some((xn, step, tn, sn, evaluated)) = accepted else {
+                h = match too_long {
+                    // only the length was wrong: shorten to fit instead of halving
+                    Some(long) => hp * (FILL * max_step / long).min(0.9),
+                    None => hp * 0.5,
+                };
                 continue;
             };
             // a joint limit between x and xn
@@ -989,7 +1040,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
                     Some(e) => {
                         self.record_crossings(&x, &e, None, crossings);
                         self.record_limit(k, side, &e, crossings);
-                        out.push(e);
+                        out.push((e, None));
                         *budget = budget.saturating_sub(1);
                         let joint = self.problem.chain().joints()[self.problem.free_joints()[k]]
                             .name
@@ -1005,7 +1056,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             if sn != sign {
                 let p = self.locate_singular(&x, &t, hp, sign);
                 self.record_crossings(&x, &p, None, crossings);
-                out.push(p);
+                out.push((p, None));
                 *budget = budget.saturating_sub(1);
                 return (out, Stop::End(FamilyEnd::Singular));
             }
@@ -1017,7 +1068,7 @@ impl<'p, 'a> Tracer<'p, 'a> {
             let s = step.norm();
             travelled += s;
             bend = if s > 0.0 { (tn - t) / s } else { V7::zeros() };
-            out.push(xn);
+            out.push((xn, Some(evaluated)));
             *budget = budget.saturating_sub(1);
             x = xn;
             t = tn;
@@ -1199,12 +1250,12 @@ impl<'p, 'a> Tracer<'p, 'a> {
     /// Canonical form: full joint vectors, loops started at their smallest sample and run
     /// towards the smaller neighbour, arcs run from the smaller end.
     fn finish(&self, w: Walked) -> TracedFamily {
-        let mut samples: Vec<V7> = w.samples;
-        for s in &mut samples {
+        let mut samples = w.samples;
+        for (s, _) in &mut samples {
             self.wrap(s);
         }
         let mut ends = w.ends;
-        let cmp = |a: &V7, b: &V7| cmp_q(a.as_slice(), b.as_slice());
+        let cmp = |a: &(V7, _), b: &(V7, _)| cmp_q(a.0.as_slice(), b.0.as_slice());
         match w.kind {
             FamilyKind::Loop => {
                 let start = (0..samples.len())
@@ -1225,18 +1276,19 @@ impl<'p, 'a> Tracer<'p, 'a> {
             FamilyKind::Point => {}
         }
         let template = self.problem.full_buffer();
-        let samples = samples
-            .iter()
-            .map(|x| {
+        let (samples, evaluated) = samples
+            .into_iter()
+            .map(|(x, e)| {
                 let mut q = template.clone();
                 self.problem.scatter(x.as_slice(), &mut q);
-                q
+                (q, e)
             })
-            .collect();
+            .unzip();
         TracedFamily {
             kind: w.kind,
             ends,
             samples,
+            evaluated,
         }
     }
 }
@@ -1266,14 +1318,19 @@ pub(crate) fn solve_families(
         // its σ_min; the σ_min of all of them come at once (interleaved)
         let mut grams = Vec::with_capacity(f.samples.len());
         let mut size = 0;
-        for q in &f.samples {
-            let pose = chain.jacobian_unchecked(q, &mut jac);
-            let (g, k) = problem.gram_of(&jac);
+        for (q, evaluated) in f.samples.iter().zip(&f.evaluated) {
+            let (error, g) = match evaluated {
+                Some(e) => (e.error, e.gram),
+                None => {
+                    let pose = chain.jacobian_unchecked(q, &mut jac);
+                    (problem.error_of_pose(&pose), problem.gram_of(&jac).0)
+                }
+            };
             grams.push(g);
-            size = k;
+            size = 6;
             solutions.push(crate::Solution {
                 q: q.clone(),
-                error: problem.error_of_pose(&pose),
+                error,
                 kind: crate::SolutionKind::Global,
                 sigma_min: Real::NAN,
                 singular: false,
