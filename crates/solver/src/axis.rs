@@ -9,6 +9,11 @@
 //! stage — the closed forms, the self-motion tracing, the GA — runs unchanged on the longer
 //! chain. Errors and σ_min are then computed again for the axis target itself.
 //!
+//! A position-only target of a four-joint chain is solved alike with three extra joints, a
+//! spherical wrist at the tip, and a generic target orientation: any orientation is
+//! reachable through the wrist, so the longer chain's solutions are the position's, with one
+//! degree of redundancy.
+//!
 //! Most arms' tool axis is the line of their last joint: that joint then only spins the tool
 //! about the axis, the longer chain's last two joints turn about one line, and its Jacobian
 //! is singular everywhere. There the set is exact without tracing: every solution with the
@@ -17,7 +22,7 @@
 
 use std::f64::consts::PI;
 
-use modik_kinematics::nalgebra::{Isometry3, Unit};
+use modik_kinematics::nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3};
 use modik_kinematics::{Chain, Joint, JointKind};
 
 use crate::Real;
@@ -29,36 +34,57 @@ use crate::solution::{SINGULAR_SIGMA, Solution, SolutionKind, SolutionSet};
 
 /// Name of the extra joint; a chain that has a joint of that name gets a numbered one.
 const ROLL: &str = "tool_roll";
+/// Names of the three extra joints of a position-only target (rotations about the tip's x,
+/// y and z axes).
+const WRIST: [&str; 3] = ["tool_wrist_x", "tool_wrist_y", "tool_wrist_z"];
 
-/// The chain of an axis-target problem with the tool-roll joint after its last joint.
+/// The chain of a problem with extra joints after its last one that turn the tip: the
+/// tool roll of an axis target, or a spherical wrist for a position-only target of a
+/// four-joint chain (its one degree of redundancy then makes families too).
 pub(crate) struct Rolled {
     chain: Chain,
     /// The last joint when it is free and turns about the tool axis.
     spin: Option<usize>,
 }
 
+/// A continuous joint turning the tip about `axis` (tip frame), named `name` or, if the
+/// chain has that name, a numbered variant.
+fn tip_joint(chain: &Chain, name: &str, axis: Vector3<Real>, origin: Isometry3<Real>) -> Joint {
+    let taken = |n: &str| chain.joint_index(n).is_some();
+    let name = std::iter::once(name.to_string())
+        .chain((2..).map(|k| format!("{name}_{k}")))
+        .find(|n| !taken(n))
+        .expect("some numbered name is free");
+    Joint {
+        name,
+        kind: JointKind::Continuous,
+        axis: Unit::new_normalize(axis),
+        origin,
+        lower: -PI,
+        upper: PI,
+        effort: 0.0,
+        velocity: 0.0,
+        child_link: chain.tip_link().to_string(),
+    }
+}
+
 impl Rolled {
-    /// `None` unless `problem` has an axis target.
+    /// `None` unless `problem` has an axis target, or a position-only one with 4 free
+    /// joints.
     pub(crate) fn of(problem: &Problem<'_>) -> Option<Rolled> {
-        let (tool, _) = problem.tool_axis()?;
         let chain = problem.chain();
-        let taken = |n: &str| chain.joint_index(n).is_some();
-        let name = std::iter::once(ROLL.to_string())
-            .chain((2..).map(|k| format!("{ROLL}_{k}")))
-            .find(|n| !taken(n))
-            .expect("some numbered name is free");
         let mut joints = chain.joints().to_vec();
-        joints.push(Joint {
-            name,
-            kind: JointKind::Continuous,
-            axis: Unit::new_normalize(tool),
-            origin: *chain.tip_offset(),
-            lower: -PI,
-            upper: PI,
-            effort: 0.0,
-            velocity: 0.0,
-            child_link: chain.tip_link().to_string(),
-        });
+        let tip = *chain.tip_offset();
+        match problem.tool_axis() {
+            Some((tool, _)) => joints.push(tip_joint(chain, ROLL, tool, tip)),
+            None if problem.is_position_only() && problem.dim() == 4 => {
+                for (k, name) in WRIST.iter().enumerate() {
+                    let origin = if k == 0 { tip } else { Isometry3::identity() };
+                    joints.push(tip_joint(chain, name, Vector3::ith(k, 1.0), origin));
+                }
+            }
+            None => return None,
+        }
         let chain = Chain::from_parts(
             chain.name(),
             chain.base_link(),
@@ -69,7 +95,8 @@ impl Rolled {
         );
         // the rolled chain's last two joints: the arm's last one and the roll
         let last = chain.dof() - 2;
-        let spin = (problem.free_joints().last() == Some(&last)
+        let spin = (problem.tool_axis().is_some()
+            && problem.free_joints().last() == Some(&last)
             && crate::coaxial::coaxial(&chain.joints()[last], &chain.joints()[last + 1]).is_some())
         .then_some(last);
         Some(Rolled { chain, spin })
@@ -82,10 +109,33 @@ impl Rolled {
         &self,
         problem: &Problem<'_>,
         max_step: Real,
-        inner: impl FnOnce(&Problem<'_>) -> Result<SolutionSet>,
+        mut inner: impl FnMut(&Problem<'_>) -> Result<SolutionSet>,
     ) -> Result<SolutionSet> {
-        let mut rolled = Problem::new(&self.chain, *problem.target())?;
         let joints = problem.chain().joints();
+        if problem.is_position_only() {
+            // any orientation of the wrist's tip will do; a spherical wrist is singular on a
+            // set of orientations of codimension 2, which a family of an arm whose axes line
+            // up with the base frame can run through at the identity: a generic orientation
+            // misses it, and another one is tried where a family still ends at a point that
+            // is no singular point of the arm's own set
+            let mut set = None;
+            for attempt in 0..WRIST_TRIES {
+                let target =
+                    Isometry3::from_parts(problem.target().translation, generic_rotation(attempt));
+                let mut rolled = Problem::new(&self.chain, target)?;
+                for (i, v) in problem.locks() {
+                    rolled = rolled.with_lock(&joints[i].name, v)?;
+                }
+                let projected = self.project(problem, inner(&rolled)?);
+                let clean = !has_false_singular_end(&projected);
+                set = Some(projected);
+                if clean {
+                    break;
+                }
+            }
+            return Ok(set.expect("at least one attempt"));
+        }
+        let mut rolled = Problem::new(&self.chain, *problem.target())?;
         for (i, v) in problem.locks() {
             rolled = rolled.with_lock(&joints[i].name, v)?;
         }
@@ -153,16 +203,25 @@ impl Rolled {
                 [lo.min(s.sigma_min), hi.max(s.sigma_min)]
             });
         }
-        let roll = &self.chain.joints()[dof].name;
+        let extra: Vec<&str> = self.chain.joints()[dof..]
+            .iter()
+            .map(|j| j.name.as_str())
+            .collect();
         let mut notes = set.notes;
-        if notes.iter().any(|n| n.contains(roll.as_str())) {
-            notes.insert(
-                0,
-                format!(
-                    "axis target: solved as a full pose with `{roll}`, a rotation of the tip \
-                     about the tool axis, as one more joint"
+        if notes.iter().any(|n| extra.iter().any(|e| n.contains(e))) {
+            let how = match extra.len() {
+                1 => format!(
+                    "axis target: solved as a full pose with `{}`, a rotation of the tip about \
+                     the tool axis, as one more joint",
+                    extra[0]
                 ),
-            );
+                _ => format!(
+                    "position-only target: solved as a full pose with `{}`, rotations of the \
+                     tip about its axes, as three more joints",
+                    extra.join("`, `")
+                ),
+            };
+            notes.insert(0, how);
         }
         SolutionSet {
             solutions,
@@ -172,6 +231,28 @@ impl Rolled {
             ..set
         }
     }
+}
+
+/// Orientations of the wrist's tip tried for a position-only target.
+const WRIST_TRIES: usize = 3;
+
+/// A rotation with no special relation to the coordinate axes (golden-ratio angles), a
+/// different one per `attempt`.
+fn generic_rotation(attempt: usize) -> UnitQuaternion<Real> {
+    let phi = 0.618_033_988_749_894_9 * (attempt as Real + 1.0);
+    UnitQuaternion::from_euler_angles(1.0 + phi, 0.5 + 2.0 * phi, 0.25 + 3.0 * phi)
+}
+
+/// Whether a family of `set` ends as `singular` at a sample where the arm's own Jacobian is
+/// well conditioned: a singular point of the extra joints, not of the set.
+fn has_false_singular_end(set: &SolutionSet) -> bool {
+    set.families.iter().any(|f| {
+        let ends = [f.first, f.first + f.samples - 1];
+        f.ends
+            .iter()
+            .zip(ends)
+            .any(|(e, i)| *e == FamilyEnd::Singular && set.solutions[i].sigma_min > 1e-4)
+    })
 }
 
 /// The families of an axis target whose tool axis is the line of the free `last` joint,
@@ -275,7 +356,6 @@ fn spun(problem: &Problem<'_>, last: usize, set: SolutionSet, max_step: Real) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-    use modik_kinematics::nalgebra::Vector3;
 
     #[test]
     fn the_rolled_chain_turns_the_tip_about_the_tool_axis() {

@@ -84,7 +84,9 @@ impl<'a> Problem<'a> {
         })
     }
 
-    /// Position-only target: w_o = 0, orientation free.
+    /// Position-only target: w_o = 0, orientation free. With 4 free joints the solutions
+    /// are self-motion families ([`solve`](crate::solve) adds a spherical wrist at the tip
+    /// and solves a full pose, as for [`Problem::axis`]).
     pub fn position_only(chain: &'a Chain, position: Vector3<Real>) -> Result<Problem<'a>> {
         let mut p = Problem::new(
             chain,

@@ -287,3 +287,63 @@ fn a_seven_joint_arm_at_an_axis_target_has_a_two_dimensional_set_sampled_without
         assert!((at - p).norm() <= 1e-9 && angle(&dir, &axis) <= 1e-9);
     }
 }
+
+/// A position-only target of a four-joint arm leaves one degree of redundancy: families too,
+/// checked against an independent sweep of joint 2 (the three other joints solved
+/// numerically for the position at each of 720 values).
+#[test]
+fn a_four_joint_arm_at_a_position_has_families_covering_a_joint_sweep() {
+    let chain = chain("tests/data/cases/arm4/robot.urdf");
+    for q0 in [
+        [0.3, -0.4, 0.5, 0.2],
+        [-2.0, 1.1, -0.7, 2.4],
+        [1.2, 2.5, 1.9, -1.0],
+    ] {
+        let p = chain.fk_unchecked(&q0).translation.vector;
+        let set = solve(
+            &Problem::position_only(&chain, p).unwrap(),
+            &SolveOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(set.method, "self-motion", "{:?}", set.notes);
+        assert!(set.continuum && !set.families.is_empty());
+        for f in &set.families {
+            let samples = &set.solutions[f.first..f.first + f.samples];
+            for s in samples {
+                assert_eq!(s.q.len(), 4);
+                assert!(chain.within_limits(&s.q, 1e-9));
+                let at = chain.fk_unchecked(&s.q).translation.vector;
+                assert!((at - p).norm() <= 1e-9 && s.error.orientation == 0.0);
+            }
+            for w in samples.windows(2) {
+                assert!(dist(&w[0].q, &w[1].q) <= 0.02 + 1e-9);
+            }
+            assert!(
+                f.ends
+                    .iter()
+                    .all(|e| matches!(e, FamilyEnd::JointLimit { .. })),
+                "q0 {q0:?}: {:?} {:?}",
+                f.ends,
+                set.notes
+            );
+        }
+        assert!(set.solutions.iter().any(|s| dist(&s.q, &q0) <= 0.02));
+        let mut truth = 0;
+        for k in 0..720 {
+            let t = -std::f64::consts::PI + k as f64 * std::f64::consts::TAU / 720.0;
+            let locked = Problem::position_only(&chain, p)
+                .unwrap()
+                .with_lock("joint2", t)
+                .unwrap();
+            for s in solve(&locked, &SolveOptions::default()).unwrap().solutions {
+                truth += 1;
+                assert!(
+                    set.solutions.iter().any(|f| dist(&f.q, &s.q) <= 0.02),
+                    "q0 {q0:?}: the solution {:?} at joint 2 = {t} is no family's",
+                    s.q
+                );
+            }
+        }
+        assert!(truth > 0);
+    }
+}
