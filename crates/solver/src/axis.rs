@@ -72,12 +72,17 @@ impl Rolled {
     /// `None` unless `problem` has an axis target, or a position-only one with 4 free
     /// joints.
     pub(crate) fn of(problem: &Problem<'_>) -> Option<Rolled> {
+        let wrist = problem.is_position_only() && problem.dim() == 4;
+        // every solve asks: answer the common case before building anything
+        if problem.tool_axis().is_none() && !wrist {
+            return None;
+        }
         let chain = problem.chain();
         let mut joints = chain.joints().to_vec();
         let tip = *chain.tip_offset();
         match problem.tool_axis() {
             Some((tool, _)) => joints.push(tip_joint(chain, ROLL, tool, tip)),
-            None if problem.is_position_only() && problem.dim() == 4 => {
+            None if wrist => {
                 for (k, name) in WRIST.iter().enumerate() {
                     let origin = if k == 0 { tip } else { Isometry3::identity() };
                     joints.push(tip_joint(chain, name, Vector3::ith(k, 1.0), origin));
