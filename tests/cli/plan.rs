@@ -402,3 +402,64 @@ fn plan_over_self_motion_families_chooses_samples_of_them() {
         stderr(&out)
     );
 }
+
+/// Axis targets (`"axis"` in the targets file): a 6-joint arm's solutions are families, the
+/// plan chooses samples of them, and the chosen configurations put the tool axis on the
+/// target axis.
+#[test]
+fn plan_over_axis_targets_keeps_the_tool_axis_on_the_target_axis() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = crate::util::puma();
+    let chain = modik_kinematics::Chain::from_urdf_str(
+        &std::fs::read_to_string(&urdf).unwrap(),
+        None,
+        None,
+    )
+    .unwrap();
+    let qs = [
+        [0.4, -0.6, 0.9, 0.7, -1.1, 0.3],
+        [0.5, -0.5, 0.8, 0.6, -1.0, 0.4],
+    ];
+    let tool = modik_kinematics::nalgebra::Vector3::new(0.0, 0.6, 0.8);
+    let goals: Vec<_> = qs
+        .iter()
+        .map(|q| {
+            let t = chain.fk(q).unwrap();
+            (t.translation.vector, t.rotation * tool)
+        })
+        .collect();
+    let poses: Vec<Value> = goals
+        .iter()
+        .map(|(p, a)| {
+            serde_json::json!({"position": [p.x, p.y, p.z], "axis": [a.x, a.y, a.z],
+                "tool_axis": [tool.x, tool.y, tool.z]})
+        })
+        .collect();
+    let targets = dir.path().join("axis.json");
+    std::fs::write(&targets, serde_json::json!({ "poses": poses }).to_string()).unwrap();
+    let out = modik(&[
+        "plan",
+        &urdf,
+        "--targets",
+        targets.to_str().unwrap(),
+        "--samples",
+        "10",
+        "--format",
+        "json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v = json_of(&out);
+    for (i, (p, a)) in goals.iter().enumerate() {
+        assert!(
+            v["points"][i]["family_samples"].as_u64().is_some(),
+            "point {i} on families"
+        );
+        let q: Vec<f64> = serde_json::from_value(v["path"][i].clone()).unwrap();
+        let t = chain.fk(&q).unwrap();
+        assert!((t.translation.vector - p).norm() < 1e-9);
+        assert!(
+            (t.rotation * tool - a).norm() < 1e-9,
+            "point {i}: the tool axis is off"
+        );
+    }
+}

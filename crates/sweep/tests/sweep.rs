@@ -580,3 +580,53 @@ fn a_redundant_kc_counts_families_and_collision_free_self_motion_length() {
     assert_eq!(puma_points[0].families, None);
     assert_eq!(puma_points[0].free_length, None);
 }
+
+/// Axis targets (the roll about the tool axis free) make a 6-joint KC one-degree redundant:
+/// its points count families as `solve` traces them, each sample meets the axis, and the
+/// task frame's base pose turns the axis with the position.
+#[test]
+fn axis_targets_count_families_of_a_six_joint_kc() {
+    let robot = puma();
+    let chain = robot.chain.clone();
+    let tool = modik_sweep::nalgebra::Vector3::new(0.0, 0.6, 0.8);
+    let targets: Vec<Target> = QS[..2]
+        .iter()
+        .map(|q| {
+            let t = chain.fk(q).unwrap();
+            Target::Axis {
+                position: t.translation.vector,
+                axis: t.rotation * tool,
+                tool,
+            }
+        })
+        .collect();
+    let task = Task::new(
+        targets
+            .iter()
+            .map(|t| TaskPoint {
+                target: t.clone(),
+                locks: vec![],
+            })
+            .collect(),
+    );
+    let (_, points) = sweep_of(robot, task);
+    for (p, t) in points.iter().zip(&targets) {
+        let set = modik_solver::solve(
+            &t.problem(&chain).unwrap(),
+            &modik_solver::SolveOptions::default(),
+        )
+        .unwrap();
+        assert!(p.reach_ok && p.continuum);
+        assert_eq!(
+            p.families,
+            Some(set.families.len() as u32),
+            "point {}",
+            p.point
+        );
+        assert_eq!(p.solutions as usize, set.solutions.len());
+        for s in &set.solutions {
+            let e = t.error(&chain.fk(&s.q).unwrap());
+            assert!(e.position <= 1e-9 && e.orientation <= 1e-9);
+        }
+    }
+}
