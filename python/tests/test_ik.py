@@ -103,6 +103,8 @@ def test_position_only_targets(robots):
     p = robot.fk(q)[:3, 3]
     result = robot.ik(p)
     assert len(result) >= 1
+    # four joints and a position: one degree of redundancy, self-motion families
+    assert result.continuum and len(result.families) >= 1
     for s in result:
         np.testing.assert_allclose(robot.fk(s.q)[:3, 3], p, atol=2e-6)
     batch = robot.ik_batch(p[None, :])
