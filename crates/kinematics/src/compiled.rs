@@ -109,7 +109,7 @@ impl Frame {
         if prismatic {
             self.translate_z(q);
         } else {
-            let (s, c) = q.sin_cos();
+            let (s, c) = crate::sin_cos(q);
             self.rotate_z(s, c);
         }
     }

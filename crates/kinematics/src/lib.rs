@@ -33,7 +33,7 @@ mod pose_error;
 mod rigid;
 mod sigma;
 
-pub use angle::wrap_pi;
+pub use angle::{sin_cos, wrap_pi};
 pub use chain::Chain;
 pub use compiled::Frame;
 pub use error::{Error, Result};

@@ -100,7 +100,7 @@ impl<T, const N: usize> Solutions<T, N> {
 /// `R(k, θ)` by Rodrigues' formula (`k` unit).
 #[must_use]
 pub fn rot(k: &Vector3<Real>, theta: Real) -> Matrix3<Real> {
-    let (s, c) = theta.sin_cos();
+    let (s, c) = modik_kinematics::sin_cos(theta);
     // Rodrigues with [k]×² = k·kᵀ − I for a unit k: c·I + s·[k]× + (1 − c)·k·kᵀ
     let t = 1.0 - c;
     let (x, y, z) = (k.x, k.y, k.z);

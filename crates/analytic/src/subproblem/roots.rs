@@ -184,8 +184,8 @@ pub fn trig2_roots(f: [Real; 5], zero: Real) -> Option<ArrayVec<Root, 4>> {
             theta0 = t0;
         }
     }
-    let (sn, cs) = theta0.sin_cos();
-    let (sn2, cs2) = (2.0 * theta0).sin_cos();
+    let (sn, cs) = modik_kinematics::sin_cos(theta0);
+    let (sn2, cs2) = modik_kinematics::sin_cos(2.0 * theta0);
     let cc1 = c1 * cs + s1 * sn;
     let ss1 = s1 * cs - c1 * sn;
     let cc2 = c2 * cs2 + s2 * sn2;

@@ -265,7 +265,7 @@ impl RightFactor {
 /// `(1 + x²)·Σ(q3)` at offset δ (`q3 = δ + 2·atan x`) as coefficients of `x², x, 1`, each
 /// converted to the power basis of `x4, x5` (column `pair(a, b)` multiplies `x4^a·x5^b`).
 pub(super) fn quadratic(sigma: &[B69; 3], delta: Real) -> [B69; 3] {
-    let (sd, cd) = delta.sin_cos();
+    let (sd, cd) = modik_kinematics::sin_cos(delta);
     let c = sigma[1] * cd + sigma[2] * sd;
     let s = sigma[2] * cd - sigma[1] * sd;
     let trig = [sigma[0] + c, s * 2.0, sigma[0] - c];

@@ -177,8 +177,8 @@ const MONOMIAL_TOL: Real = 1e-6;
 /// tangents of `q4`, `q5`, up to scale: in homogeneous form `s4^a·c4^(3−a)·s5^b·c5^(2−b)`
 /// with `s, c` of the half angles, finite also at q = π.
 fn is_monomial_vector(v: &SVector<Real, 12>, q4: Real, q5: Real) -> bool {
-    let (s4, c4) = (q4 / 2.0).sin_cos();
-    let (s5, c5) = (q5 / 2.0).sin_cos();
+    let (s4, c4) = modik_kinematics::sin_cos(q4 / 2.0);
+    let (s5, c5) = modik_kinematics::sin_cos(q5 / 2.0);
     let mut w = SVector::<Real, 12>::zeros();
     for a in 0..4 {
         for b in 0..3 {
