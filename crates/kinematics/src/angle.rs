@@ -19,7 +19,7 @@ const REDUCED: Real = 1e5;
 #[inline]
 #[must_use]
 pub fn sin_cos(x: Real) -> (Real, Real) {
-    if !(x.abs() <= REDUCED) {
+    if x.is_nan() || x.abs() > REDUCED {
         return x.sin_cos();
     }
     // the nearest integer by the 1.5·2⁵² shift (round half to even; `round` is a libm call
