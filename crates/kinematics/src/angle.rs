@@ -108,7 +108,7 @@ mod tests {
             -0.0,
             1e-300,
             -1e-300,
-            0.7853981633974483,
+            std::f64::consts::FRAC_PI_4,
             REDUCED,
             -REDUCED,
         ]);
