@@ -15,7 +15,8 @@ const REDUCED: Real = 1e5;
 /// standard library's to 2.3e-16): the chain walks take one per joint, and the standard
 /// library's general-purpose routine took a tenth of a closed-form solve. `x` is reduced
 /// by π/2 (Cody–Waite, three parts), then the Taylor series of sine and cosine to the
-/// 17th and 18th power on [−π/4, π/4], whose truncation error (< 1e-19) is below rounding.
+/// 17th and 18th power on [−π/4, π/4], whose truncation error (< 1e-19) is below rounding,
+/// evaluated by Estrin's scheme.
 #[inline]
 #[must_use]
 pub fn sin_cos(x: Real) -> (Real, Real) {
@@ -49,12 +50,15 @@ pub fn sin_cos(x: Real) -> (Real, Real) {
         1.0 / 20_922_789_888_000.0,
         -1.0 / 6_402_373_705_728_000.0,
     ];
-    let mut ps = S[7];
-    let mut pc = C[7];
-    for i in (0..7).rev() {
-        ps = ps * z + S[i];
-        pc = pc * z + C[i];
-    }
+    // Estrin's scheme: three levels of multiply-add instead of Horner's seven, since the
+    // walks wait on this latency rather than on the operation count
+    let (z2, z4) = (z * z, z * z * z * z);
+    let estrin = |c: &[Real; 8]| {
+        let (a, b) = (c[0] + c[1] * z, c[2] + c[3] * z);
+        let (e, f) = (c[4] + c[5] * z, c[6] + c[7] * z);
+        (a + b * z2) + (e + f * z2) * z4
+    };
+    let (ps, pc) = (estrin(&S), estrin(&C));
     let sin = r + r * z * ps;
     let cos = 1.0 + (z * z * pc - 0.5 * z);
     match (k as i64) & 3 {
