@@ -594,9 +594,12 @@ pub(crate) fn sort_by_rounded_joints(list: &mut [Solution]) {
         return;
     };
     debug_assert!(list.iter().all(|s| s.q.len() == n));
+    // the nearest integer by the 1.5·2⁵² shift (|v|·1e6 stays far below 2⁵¹: joint values
+    // are bounded by 1e6); `round` is a libm call on the baseline x86-64 target
+    const SHIFT: Real = 6_755_399_441_055_744.0;
     let mut keys = Vec::with_capacity(list.len() * n);
     for s in list.iter() {
-        keys.extend(s.q.iter().map(|v| (v * 1e6).round() as i64));
+        keys.extend(s.q.iter().map(|v| ((v * 1e6 + SHIFT) - SHIFT) as i64));
     }
     let mut order: Vec<usize> = (0..list.len()).collect();
     order.sort_by(|&a, &b| keys[a * n..(a + 1) * n].cmp(&keys[b * n..(b + 1) * n]));
