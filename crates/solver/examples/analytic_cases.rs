@@ -130,7 +130,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let at = |p: f64| us[((us.len() - 1) as f64 * p).round() as usize];
         let mean = us.iter().sum::<f64>() / us.len() as f64;
         println!(
-            "{name:<10} solves {:>5} solutions/pose {:>4.1} recall {} median {:>6.1} µs p95 {:>6.1} µs mean {mean:>6.1} µs first {first:>6.1} µs σ_min rel. err. ≤ {worst_sigma:.1e}",
+            "{name:<10} solves {:>5} solutions/pose {:>4.1} recall {} median {:>6.1} µs p95 {:>6.1} µs p99 {:>6.1} µs mean {mean:>6.1} µs first {first:>6.1} µs σ_min rel. err. ≤ {worst_sigma:.1e}",
             us.len(),
             solutions as f64 / subject.targets.len() as f64,
             if truth > 0 {
@@ -140,6 +140,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             },
             at(0.5),
             at(0.95),
+            at(0.99),
         );
     }
     Ok(())
