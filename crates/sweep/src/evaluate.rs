@@ -203,6 +203,11 @@ impl<'a> Evaluator<'a> {
         }
     }
 
+    /// Whether the static-torque stage runs.
+    pub(crate) fn torque_checked(&self) -> bool {
+        self.torque.is_some()
+    }
+
     /// The task's targets in the base frame.
     pub(crate) fn targets(&self) -> &[Target] {
         &self.targets
@@ -305,6 +310,21 @@ impl<'a> Evaluator<'a> {
 
     /// The rows of one KC.
     pub(crate) fn evaluate(&self, kc: u64, built: &Built) -> Result<(KcRow, Vec<PointRow>)> {
+        let never = |_: &[PointRow], _: &[bool]| false;
+        Ok(self
+            .evaluate_until(kc, built, &never)?
+            .expect("an evaluation that never stops returns its rows"))
+    }
+
+    /// [`Evaluator::evaluate`], point by point in order, that gives up (`None`) as soon as
+    /// `stop(rows so far, reach flags of every point)` says so: the top-K search stops a KC
+    /// once the points evaluated show it cannot enter.
+    pub(crate) fn evaluate_until(
+        &self,
+        kc: u64,
+        built: &Built,
+        stop: &dyn Fn(&[PointRow], &[bool]) -> bool,
+    ) -> Result<Option<(KcRow, Vec<PointRow>)>> {
         let chain = &built.chain;
         // a lock on the last joint is a value in this KC's own coordinates: no turned key
         let last = chain.joints().last().map(|j| j.name.as_str());
@@ -322,6 +342,11 @@ impl<'a> Evaluator<'a> {
         let reach = Reach::of(chain);
         let tol_p = self.solve.refine.position_tol;
         let tol_o = self.solve.refine.orientation_tol;
+        let admits: Vec<bool> = self
+            .targets
+            .iter()
+            .map(|t| reach.admits(t, tol_p, tol_o))
+            .collect();
         let mut checker: Option<CollisionChecker> = None;
         // the dynamics model (per KC: masses differ between kinematically equal KCs), built
         // when the first collision-free solution needs it
@@ -333,7 +358,7 @@ impl<'a> Evaluator<'a> {
             let mut row = PointRow {
                 kc,
                 point,
-                reach_ok: reach.admits(target, tol_p, tol_o),
+                reach_ok: admits[i],
                 solutions: 0,
                 collision_free: 0,
                 continuum: false,
@@ -431,6 +456,9 @@ impl<'a> Evaluator<'a> {
                 row.seconds = start.elapsed().as_secs_f64();
             }
             rows.push(row);
+            if rows.len() < self.targets.len() && stop(&rows, &admits) {
+                return Ok(None);
+            }
         }
         self.counters.kcs.fetch_add(1, Ordering::Relaxed);
         let kc_row = KcRow {
@@ -446,7 +474,7 @@ impl<'a> Evaluator<'a> {
             min_torque_ok: rows.iter().filter_map(|r| r.torque_ok).min(),
             rank: 0,
         };
-        Ok((kc_row, rows))
+        Ok(Some((kc_row, rows)))
     }
 }
 

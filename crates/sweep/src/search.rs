@@ -60,6 +60,10 @@ pub struct SearchStats {
     pub kc_pruned: u64,
     /// KCs evaluated through the whole filter chain.
     pub evaluated: u64,
+    /// KCs whose evaluation stopped at a task point, where the points evaluated showed that
+    /// the KC cannot enter (the rest not solved).
+    #[serde(default)]
+    pub stopped_early: u64,
 }
 
 /// One KC's rows, with what the ranking compares.
@@ -420,6 +424,38 @@ fn optimistic(reached_at_most: u32, points: u32, dof: usize, modules: usize, mas
     }
 }
 
+/// The best keys of a KC whose first points gave `rows` (the others' reach flags in
+/// `admits`) and whose KC-level bound is `kc` (its exact DOF, modules and mass): a point
+/// evaluated is reached or not, and its collision-free (and torque-holding, when checked)
+/// count is final; the points still to come may reach with any count.
+fn partial(rows: &[PointRow], admits: &[bool], torque: bool, kc: &Ranked) -> Ranked {
+    let points = admits.len() as u32;
+    let reached = rows.iter().filter(|r| r.collision_free > 0).count() as u32
+        + admits[rows.len()..].iter().filter(|&&a| a).count() as u32;
+    let all = reached >= points;
+    let min_free = rows
+        .iter()
+        .map(|r| r.collision_free)
+        .min()
+        .unwrap_or(u32::MAX);
+    let min_torque = rows
+        .iter()
+        .filter_map(|r| r.torque_ok)
+        .min()
+        .unwrap_or(u32::MAX);
+    Ranked {
+        total_free: if reached == 0 { 0 } else { u64::MAX },
+        points_reached: reached,
+        min_free: if all { min_free } else { 0 },
+        min_torque_ok: match (all, torque) {
+            (false, _) => 0,
+            (true, true) => min_torque,
+            (true, false) => u32::MAX,
+        },
+        ..*kc
+    }
+}
+
 /// The outcome of a search.
 pub(crate) struct Found {
     pub(crate) rows: Vec<(KcRow, Vec<PointRow>)>,
@@ -462,28 +498,39 @@ pub(crate) fn search(
      -> Result<()> {
         let results = batch
             .par_iter()
-            .map(|(kc, item)| -> Result<Option<Scored>> {
-                let wrap = |e: Error| Error::Candidate {
-                    kc: *kc,
-                    name: candidates::candidate_name(source, item),
-                    source: Box::new(e),
-                };
-                let built = candidates::build(source, *kc, item).map_err(wrap)?;
-                let reach = evaluator.points_within_reach(&built.chain);
-                let bound = optimistic(
-                    reach,
-                    n_points,
-                    built.chain.dof(),
-                    built.modules.split_whitespace().count(),
-                    built.mass,
-                );
-                progress.advance(1);
-                if !best.may_enter(&bound) {
-                    return Ok(None);
-                }
-                let (row, points) = evaluator.evaluate(*kc, &built).map_err(wrap)?;
-                Ok(Some((Ranked::of(&row), row, points)))
-            })
+            // `Some(Err(()))`: stopped early
+            .map(
+                |(kc, item)| -> Result<Option<std::result::Result<Scored, ()>>> {
+                    let wrap = |e: Error| Error::Candidate {
+                        kc: *kc,
+                        name: candidates::candidate_name(source, item),
+                        source: Box::new(e),
+                    };
+                    let built = candidates::build(source, *kc, item).map_err(wrap)?;
+                    let reach = evaluator.points_within_reach(&built.chain);
+                    let bound = optimistic(
+                        reach,
+                        n_points,
+                        built.chain.dof(),
+                        built.modules.split_whitespace().count(),
+                        built.mass,
+                    );
+                    progress.advance(1);
+                    if !best.may_enter(&bound) {
+                        return Ok(None);
+                    }
+                    // the points so far bound the KC's keys: stop once they cannot enter
+                    let stop = |rows: &[PointRow], admits: &[bool]| {
+                        !best.may_enter(&partial(rows, admits, evaluator.torque_checked(), &bound))
+                    };
+                    let evaluated = evaluator.evaluate_until(*kc, &built, &stop).map_err(wrap)?;
+                    Ok(Some(
+                        evaluated
+                            .map(|(row, points)| (Ranked::of(&row), row, points))
+                            .ok_or(()),
+                    ))
+                },
+            )
             .collect::<Result<Vec<_>>>()?;
         for ((kc, _), r) in batch.iter().zip(results) {
             match r {
@@ -493,7 +540,13 @@ pub(crate) fn search(
                         pruned.push((*kc, *kc));
                     }
                 }
-                Some(s) => {
+                Some(Err(())) => {
+                    stats.stopped_early += 1;
+                    if cfg!(test) {
+                        pruned.push((*kc, *kc));
+                    }
+                }
+                Some(Ok(s)) => {
                     stats.evaluated += 1;
                     counts.kcs += 1;
                     counts.kcs_reaching_all += u64::from(s.1.points_reached == n_points);
@@ -758,7 +811,7 @@ mod tests {
             let left_out: u64 = found.pruned.iter().map(|(a, b)| b - a + 1).sum();
             assert_eq!(
                 left_out,
-                found.stats.prefix_pruned_kcs + found.stats.kc_pruned,
+                found.stats.prefix_pruned_kcs + found.stats.kc_pruned + found.stats.stopped_early,
                 "K {k}"
             );
             for row in &all[..k] {

@@ -137,9 +137,9 @@ fn same_as_exhaustive(task: Task, source: CandidateSource, o: SweepOptions, ks: 
         let s = report.manifest.search.clone().unwrap();
         assert_eq!(report.manifest.candidates, all.len() as u64);
         assert_eq!(
-            s.prefix_pruned_kcs + s.kc_pruned + s.evaluated,
+            s.prefix_pruned_kcs + s.kc_pruned + s.stopped_early + s.evaluated,
             all.len() as u64,
-            "{what}, K {k}: every KC is pruned or evaluated once"
+            "{what}, K {k}: every KC is pruned, stopped or evaluated once"
         );
         assert_eq!(report.manifest.counts.kcs, s.evaluated);
         evaluated = evaluated.min(s.evaluated);

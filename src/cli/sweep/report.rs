@@ -192,7 +192,8 @@ fn print_summary(
             s,
             "search: the best {} of {} KCs × {} task points -> {}\n  \
              {} partial assemblies visited; pruned {} subtrees ({} KCs) by the prefix bound \
-             and {} KCs by their own reach bound; {} KCs evaluated ({} pairs):",
+             and {} KCs by their own reach bound; {} KCs stopped at a task point that showed \
+             they cannot enter; {} KCs evaluated ({} pairs):",
             st.k,
             m.candidates,
             m.task_points,
@@ -201,6 +202,7 @@ fn print_summary(
             st.prefix_pruned_subtrees,
             st.prefix_pruned_kcs,
             st.kc_pruned,
+            st.stopped_early,
             st.evaluated,
             c.pairs
         );
