@@ -437,10 +437,39 @@ fn vec3(v: &urdf_rs::Vec3) -> String {
 
 /// A number rounded to 12 significant digits, no negative zero: the value the URDF text
 /// holds (its shortest form reads back exactly).
+///
+/// The values of a catalog's assemblies repeat (a module's masses, inertias, limits and
+/// local origins are the same in every assembly it is in), and formatting and parsing took a
+/// fifth of a top-K search's time: each thread keeps the last value per slot of a small
+/// direct-mapped table.
 fn round(v: Real) -> Real {
     if v.abs() < 1e-12 {
         return 0.0;
     }
+    if v.is_nan() {
+        return round_by_text(v);
+    }
+    const SLOTS: usize = 1024;
+    thread_local! {
+        static ROUNDED: std::cell::RefCell<Vec<(u64, Real)>> =
+            std::cell::RefCell::new(vec![(u64::MAX, 0.0); SLOTS]);
+    }
+    let bits = v.to_bits();
+    // Fibonacci hashing of the bits onto a slot (u64::MAX, a NaN pattern, marks an empty one)
+    let slot = (bits.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 54) as usize;
+    if let Some(r) = ROUNDED.with(|t| {
+        let t = t.borrow();
+        (t[slot].0 == bits).then_some(t[slot].1)
+    }) {
+        return r;
+    }
+    let r = round_by_text(v);
+    ROUNDED.with(|t| t.borrow_mut()[slot] = (bits, r));
+    r
+}
+
+/// [`round`] without the table: the number formatted to 12 significant digits and read back.
+fn round_by_text(v: Real) -> Real {
     // `{:.11e}` of an f64 has at most 19 characters: format on the stack, not the heap
     let mut buf = [0u8; 32];
     let mut w = std::io::Cursor::new(&mut buf[..]);
@@ -468,6 +497,21 @@ fn xml_comment(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_rounding_table_gives_the_text_rounding() {
+        // many values, each several times, more than the table has slots (collisions)
+        let values: Vec<Real> = (0..5000)
+            .map(|i| (i as Real * 0.618_033_988_749_894_9).sin() * 10f64.powi(i % 7 - 3))
+            .collect();
+        for _ in 0..3 {
+            for &v in &values {
+                assert_eq!(round(v).to_bits(), round_by_text(v).to_bits(), "{v:e}");
+            }
+        }
+        assert_eq!(round(-1e-13), 0.0);
+        assert!(round(Real::NAN).is_nan());
+    }
 
     /// A number as the URDF text writes it.
     fn num(v: Real) -> String {
