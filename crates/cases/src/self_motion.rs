@@ -160,8 +160,9 @@ fn refine(
     out.extend(rm);
 }
 
-/// Max-norm distance, periodic joints modulo 2π.
-fn max_dist(per: &[bool], a: &[Real], b: &[Real]) -> Real {
+/// Max-norm distance of two joint vectors, the `per`iodic joints modulo 2π.
+#[must_use]
+pub fn max_dist(per: &[bool], a: &[Real], b: &[Real]) -> Real {
     a.iter()
         .zip(b)
         .zip(per)

@@ -65,6 +65,17 @@ fn dense_truth(
     out
 }
 
+/// The axis target through `q0` with the tool axis `tool`, and its answer.
+fn solve_through(
+    chain: &Chain,
+    q0: &[f64],
+    tool: Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>, SolutionSet) {
+    let (p, axis) = axis_at(chain, q0, &tool);
+    let problem = Problem::axis(chain, p, axis, tool).unwrap();
+    (p, axis, solve(&problem, &SolveOptions::default()).unwrap())
+}
+
 /// The checks every axis answer passes: samples in order, FK-exact, a max step apart.
 fn check_families(
     chain: &Chain,
@@ -120,12 +131,7 @@ fn a_tool_axis_on_the_last_joint_gives_one_loop_of_it_per_solution() {
     let chain = puma();
     let q0 = [0.4, -0.6, 0.9, 0.7, -1.1, 0.3];
     let z = Vector3::z();
-    let (p, axis) = axis_at(&chain, &q0, &z);
-    let set = solve(
-        &Problem::axis(&chain, p, axis, z).unwrap(),
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let (p, axis, set) = solve_through(&chain, &q0, z);
     check_families(&chain, &set, &p, &axis, &z);
     // the closed form of the pose through q0 has as many solutions as there are loops
     let full = solve(
@@ -269,12 +275,7 @@ fn a_seven_joint_arm_at_an_axis_target_has_a_two_dimensional_set_sampled_without
     let chain = chain("tests/data/robots/iiwa14.urdf");
     let q0 = [0.3, 0.5, -0.4, -1.2, 0.6, 0.9, 0.2];
     let z = Vector3::z();
-    let (p, axis) = axis_at(&chain, &q0, &z);
-    let set = solve(
-        &Problem::axis(&chain, p, axis, z).unwrap(),
-        &SolveOptions::default(),
-    )
-    .unwrap();
+    let (p, axis, set) = solve_through(&chain, &q0, z);
     assert!(set.continuum && set.families.is_empty() && !set.solutions.is_empty());
     assert!(
         set.notes[0].contains("more than one dimension"),

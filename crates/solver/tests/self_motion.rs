@@ -6,7 +6,6 @@ use modik_kinematics::Chain;
 use modik_kinematics::nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use modik_solver::{
     FamilyEnd, FamilyKind, LimitSide, Problem, SelfMotionFamily, SolutionSet, SolveOptions, solve,
-    wrap_pi,
 };
 use serde::Deserialize;
 
@@ -68,17 +67,7 @@ fn periodic(chain: &Chain) -> Vec<bool> {
 }
 
 fn dist_inf(per: &[bool], a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .zip(per)
-        .map(|((x, y), &p)| {
-            if p {
-                wrap_pi(x - y).abs()
-            } else {
-                (x - y).abs()
-            }
-        })
-        .fold(0.0, f64::max)
+    modik_cases::self_motion::max_dist(per, a, b)
 }
 
 fn solve_pose(chain: &Chain, p: &TruthPose, opts: &SolveOptions) -> SolutionSet {
