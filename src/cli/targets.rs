@@ -453,6 +453,24 @@ mod tests {
     }
 
     #[test]
+    fn positions_read_back_bit_for_bit() {
+        // the shortest text of a double must parse to that double, or a targets file and the
+        // same numbers on the command line (or from Python) give different answers
+        let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+        for _ in 0..20_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let v = ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 3.0;
+            let t = parse_targets(&format!(r#"{{"poses":[{{"position":[{v},0,0]}}]}}"#)).unwrap();
+            let Target::Position(p) = t[0].target else {
+                panic!("a position target")
+            };
+            assert_eq!(p.x.to_bits(), v.to_bits(), "{v} read back as {}", p.x);
+        }
+    }
+
+    #[test]
     fn an_axis_makes_an_axis_target_with_the_tip_z_as_default_tool_axis() {
         let t = parse_targets(r#"{"poses":[{"position":[1,2,3],"axis":[0,0,-1]}]}"#).unwrap();
         let expected = Target::Axis {
