@@ -2,9 +2,11 @@
 //! FK check, deduplication.
 
 use modik_kinematics::nalgebra::{Isometry3, Matrix6, Matrix6xX, Vector6};
-use modik_kinematics::{Chain, Frame, PoseError, free_columns, pose_error, sigma_min_of_columns};
+use modik_kinematics::{
+    Chain, Frame, PoseError, free_columns, pose_error, sigma_min_of_columns_into,
+};
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::sync::Arc;
 
 use crate::Real;
@@ -45,6 +47,23 @@ thread_local! {
     /// Recent classifications; `None`: the chain does not decompose.
     static CLASSIFIED: RefCell<Vec<(Key, Option<Arc<Classified>>)>> =
         const { RefCell::new(Vec::new()) };
+    /// The buffers of the last solve on this thread: a pose's answer takes a few
+    /// microseconds, of which fresh buffers would be a tenth.
+    static SCRATCH: Cell<Option<Scratch>> = const { Cell::new(None) };
+}
+
+/// Buffers one solve uses and returns ([`SCRATCH`]).
+#[derive(Default)]
+struct Scratch {
+    /// The closed form's candidates.
+    raw: Vec<Raw>,
+    /// Per solution, the free Jacobian its σ_min is read from.
+    columns: Vec<[[Real; 6]; 6]>,
+    /// Per solution: whether a certain root of an elimination gave it.
+    from_sure_root: Vec<bool>,
+    /// Per solution, σ_min.
+    sigma: Vec<Real>,
+    polish: Option<Polish>,
 }
 
 /// Acceptance and identity tolerances of [`Analytic::solve`].
@@ -290,9 +309,28 @@ impl<'a> Analytic<'a> {
     /// `"method": "analytic:<name>"`.
     #[must_use]
     pub fn name(&self) -> String {
+        let mut name = String::new();
+        self.name_into(&mut name);
+        name
+    }
+
+    /// `"analytic:<name>"` ([`Analytic::name`]): the solver's `method`, in one allocation.
+    #[must_use]
+    pub fn method(&self) -> String {
+        let mut method = String::with_capacity(48);
+        method.push_str("analytic:");
+        self.name_into(&mut method);
+        method
+    }
+
+    fn name_into(&self, out: &mut String) {
+        out.push_str(self.c.plan.family.name());
         match self.virtual_joints() {
-            0 => self.c.plan.family.name().to_string(),
-            n => format!("{}+{n}-virtual", self.c.plan.family.name()),
+            0 => {}
+            n => {
+                use std::fmt::Write;
+                let _ = write!(out, "+{n}-virtual");
+            }
         }
     }
 
@@ -366,17 +404,22 @@ impl<'a> Analytic<'a> {
         // (the general 6R's other numberings of the loop); if none can, the first answer
         let mut from = 0;
         let mut first: Option<AnalyticSet> = None;
+        // taken, not borrowed: a solve inside a solve (none today) gets fresh buffers
+        let mut scratch = SCRATCH.take().unwrap_or_default();
         loop {
+            let mut raw = std::mem::take(&mut scratch.raw);
+            raw.clear();
             let mut cands = Candidates {
-                // 8 for the 6R families, more only on a continuum
-                raw: Vec::with_capacity(8),
+                raw,
                 degeneracy: None,
                 incomplete: false,
                 why: None,
             };
             let used = family::solve(&self.c.plan, &self.c.screws, &g, from, &mut cands);
-            let set = self.accept(target, opts, &cands);
+            let set = self.accept(target, opts, &cands, &mut scratch);
+            scratch.raw = cands.raw;
             let Some(at) = used.filter(|_| set.incomplete) else {
+                SCRATCH.set(Some(scratch));
                 return Ok(match first {
                     Some(mut f) if set.incomplete => {
                         f.incomplete_reason = Some(format!(
@@ -397,7 +440,13 @@ impl<'a> Analytic<'a> {
 
     /// Polishes, FK-checks and deduplicates the candidates of one formulation, and decides
     /// whether the answer can be vouched for.
-    fn accept(&self, target: &Isometry3<Real>, opts: &Options, cands: &Candidates) -> AnalyticSet {
+    fn accept(
+        &self,
+        target: &Isometry3<Real>,
+        opts: &Options,
+        cands: &Candidates,
+        scratch: &mut Scratch,
+    ) -> AnalyticSet {
         let mut out = AnalyticSet {
             solutions: Vec::with_capacity(cands.raw.len()),
             candidates: cands.raw.len(),
@@ -406,11 +455,16 @@ impl<'a> Analytic<'a> {
             incomplete: cands.incomplete,
             incomplete_reason: cands.why.filter(|_| cands.incomplete).map(String::from),
         };
-        let mut polish = Polish::new(self.chain.dof());
+        let polish = scratch
+            .polish
+            .get_or_insert_with(|| Polish::new(self.chain.dof()));
+        polish.reset(self.chain.dof());
         // per solution, the free Jacobian its σ_min is read from (all at once, at the end)
-        let mut columns: Vec<[[Real; 6]; 6]> = Vec::with_capacity(cands.raw.len());
+        let columns = &mut scratch.columns;
+        columns.clear();
         // per solution: whether a certain root of an elimination gave it
-        let mut from_sure_root: Vec<bool> = Vec::with_capacity(cands.raw.len());
+        let from_sure_root = &mut scratch.from_sure_root;
+        from_sure_root.clear();
         // a certain root told apart as spurious (see `own_solution`)
         let mut spurious_twin = false;
         for raw in &cands.raw {
@@ -442,7 +496,7 @@ impl<'a> Analytic<'a> {
                 polish_steps: steps,
             };
             let (at, new) =
-                self.insert_distinct(&mut out.solutions, &mut columns, sol, cols, opts.same_angle);
+                self.insert_distinct(&mut out.solutions, columns, sol, cols, opts.same_angle);
             if new {
                 from_sure_root.push(raw.sure);
             } else if raw.sure && from_sure_root[at] {
@@ -450,12 +504,12 @@ impl<'a> Analytic<'a> {
                 // of them stood for a solution that is now missing, unless no solution has
                 // its eliminated angle at all (a spurious root near a true one, which close
                 // to a singular pose the deflation can leave)
-                match self.own_solution(raw, target, opts, &mut polish) {
+                match self.own_solution(raw, target, opts, polish) {
                     Some(Own::Spurious) => spurious_twin = true,
                     Some(Own::Solution(sol, cols)) => {
                         let (_, new) = self.insert_distinct(
                             &mut out.solutions,
-                            &mut columns,
+                            columns,
                             sol,
                             cols,
                             opts.same_angle,
@@ -472,8 +526,8 @@ impl<'a> Analytic<'a> {
                 from_sure_root[at] |= raw.sure;
             }
         }
-        let sigma = sigma_min_of_columns(&columns, 6, self.c.free.len());
-        for (s, v) in out.solutions.iter_mut().zip(sigma) {
+        sigma_min_of_columns_into(columns, 6, self.c.free.len(), &mut scratch.sigma);
+        for (s, &v) in out.solutions.iter_mut().zip(&scratch.sigma) {
             s.sigma_min = v;
         }
         // a full-turn 6R's map onto poses has even mod-2 degree: regular roots come in
@@ -641,6 +695,14 @@ impl Polish {
             jac: Matrix6xX::zeros(dof),
             current: false,
         }
+    }
+
+    /// Ready for a chain of `dof` joints, with no Jacobian current.
+    fn reset(&mut self, dof: usize) {
+        if self.jac.ncols() != dof {
+            self.jac = Matrix6xX::zeros(dof);
+        }
+        self.current = false;
     }
 
     /// The Jacobian of the `free` joints at `q`, the configuration the last `run` ended at

@@ -169,7 +169,12 @@ impl Chain {
     /// λ_KC of paper eq. 9: the sum of [`Chain::link_lengths`] (metres).
     #[must_use]
     pub fn lambda_kc(&self) -> Real {
-        self.link_lengths().iter().sum()
+        // the lengths in `link_lengths`' order, summed as it would be, without its vector
+        self.joints
+            .iter()
+            .map(|j| j.origin.translation.vector.norm())
+            .chain(std::iter::once(self.tip_offset.translation.vector.norm()))
+            .sum()
     }
 
     /// Mid-point of each joint's limits.

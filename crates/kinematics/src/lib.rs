@@ -42,7 +42,10 @@ pub use joint::{Joint, JointKind, LinkFrame, Windings};
 pub use parse::{MAX_XML_DEPTH, MAX_XML_ELEMENTS, parse_urdf};
 pub use pose_error::{Objective, PoseError, pose_error, rotation_angle};
 pub use rigid::{RIGID_TOL, isometry_from_matrix};
-pub use sigma::{free_columns, gram_matrix, sigma_min, sigma_min_of_columns, sigma_min_of_grams};
+pub use sigma::{
+    free_columns, gram_matrix, sigma_min, sigma_min_of_columns, sigma_min_of_columns_into,
+    sigma_min_of_grams,
+};
 
 /// The one scalar type of modik.
 pub type Real = f64;

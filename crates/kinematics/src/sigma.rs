@@ -120,8 +120,20 @@ pub fn free_columns(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> [[Rea
 /// divisions whose latency, not its instruction count, sets its time.
 #[must_use]
 pub fn sigma_min_of_columns(columns: &[[[Real; 6]; 6]], rows: usize, m: usize) -> Vec<Real> {
-    assert!(m <= rows && rows <= 6, "{m} columns of {rows} rows");
     let mut out = Vec::with_capacity(columns.len());
+    sigma_min_of_columns_into(columns, rows, m, &mut out);
+    out
+}
+
+/// [`sigma_min_of_columns`] into `out` (cleared first), for a caller that keeps the buffer.
+pub fn sigma_min_of_columns_into(
+    columns: &[[[Real; 6]; 6]],
+    rows: usize,
+    m: usize,
+    out: &mut Vec<Real>,
+) {
+    assert!(m <= rows && rows <= 6, "{m} columns of {rows} rows");
+    out.clear();
     for cols in columns.chunks(LANES) {
         let mut lanes = [[[0.0; 6]; 6]; LANES];
         for (g, c) in lanes.iter_mut().zip(cols) {
@@ -133,7 +145,6 @@ pub fn sigma_min_of_columns(columns: &[[[Real; 6]; 6]], rows: usize, m: usize) -
             out.push(fast.unwrap_or_else(|| svd_sigma(&DMatrix::from_fn(rows, m, |r, a| c[a][r]))));
         }
     }
-    out
 }
 
 /// Configurations whose σ_min iterations run interleaved.

@@ -76,7 +76,7 @@ pub(crate) fn run(
                 reason: e.to_string(),
             })?;
     Ok(Some(Answer {
-        method: ["analytic:", &analytic.name()].concat(),
+        method: analytic.method(),
         continuum: set.continuum.take(),
         set,
     }))
@@ -97,7 +97,7 @@ impl Answer {
     }
 
     /// Puts the solutions into the collector like refinement results.
-    pub(crate) fn collect(self, problem: &Problem<'_>, out: &mut Collector<'_, '_>) -> Outcome {
+    pub(crate) fn collect(mut self, problem: &Problem<'_>, out: &mut Collector<'_, '_>) -> Outcome {
         out.closed_form(self.set.solutions.len());
         // one buffer for the free values of every solution
         let mut r = Refined {
@@ -108,12 +108,12 @@ impl Answer {
             abandoned: false,
             fk_evals: 0,
         };
-        for s in &self.set.solutions {
+        for s in std::mem::take(&mut self.set.solutions) {
             r.x.clear();
             r.x.extend(problem.free_joints().iter().map(|&i| s.q[i]));
             r.error = s.error;
             r.fk_evals = 1 + s.polish_steps as u64;
-            out.add_closed_form(&r, s.sigma_min);
+            out.add_closed_form(&r, s.q, s.sigma_min);
         }
         // rejected least-squares candidates cost one FK check each
         out.stats.fk_evaluations += self.set.rejected as u64;

@@ -13,8 +13,8 @@ use crate::problem::Problem;
 use crate::refine::{Avoid, OPTIMUM_FLOOR, Refined, Refiner, STALL_FLOOR};
 use crate::singular_family::{self, FAMILY_SIGMA, Family};
 use crate::solution::{
-    RunStats, SINGULAR_SIGMA, Solution, SolutionKind, SolutionSet, map_into_limits,
-    same_configuration,
+    RunStats, SINGULAR_SIGMA, Solution, SolutionKind, SolutionSet, map_free_into_limits,
+    map_into_limits, same_configuration,
 };
 use crate::valley;
 
@@ -74,12 +74,8 @@ pub(crate) struct Collector<'a, 'o> {
     known_radius: Vec<Real>,
     /// Whether new solutions go into `known` (not when no refinement follows).
     basin_exit: bool,
-    /// How many starts reached each solution.
-    hits: Vec<usize>,
-    /// Per solution: two distinct polished roots fell within the identity tolerance.
-    merged_roots: Vec<bool>,
-    /// Per solution: σ_min measured when it was added.
-    sigma_at_add: Vec<Real>,
+    /// Per solution, what the search knows of it.
+    found: Vec<Found>,
     /// Stationary local optima with a small residual that starts reached (full vectors).
     optima: Vec<Vec<Real>>,
     pub(crate) stats: RunStats,
@@ -98,9 +94,35 @@ pub(crate) struct Collector<'a, 'o> {
     correction: (Real, usize),
     /// Objective of the best niche centre so far (its errors are E_GA).
     best_centre: Real,
+    /// Full joint-vector buffer (the locked values set), made on first use.
     full: Vec<Real>,
     /// Jacobian buffer for σ_min.
-    jac: Matrix6xX<Real>,
+    jac: JacobianBuffer,
+}
+
+/// What the search knows of one of its solutions.
+#[derive(Debug, Clone, Copy)]
+struct Found {
+    /// How many starts reached it.
+    hits: usize,
+    /// Two distinct polished roots fell within the identity tolerance.
+    merged_roots: bool,
+    /// σ_min measured when it was added.
+    sigma_at_add: Real,
+}
+
+/// A Jacobian buffer made on first use: a closed-form answer, whose checking walks are
+/// done, needs none.
+struct JacobianBuffer {
+    dof: usize,
+    jac: Option<Matrix6xX<Real>>,
+}
+
+impl JacobianBuffer {
+    fn get(&mut self) -> &mut Matrix6xX<Real> {
+        let dof = self.dof;
+        self.jac.get_or_insert_with(|| Matrix6xX::zeros(dof))
+    }
 }
 
 impl<'a, 'o> Collector<'a, 'o> {
@@ -120,9 +142,7 @@ impl<'a, 'o> Collector<'a, 'o> {
             known_index: Vec::new(),
             known_radius: Vec::new(),
             basin_exit: true,
-            hits: Vec::new(),
-            merged_roots: Vec::new(),
-            sigma_at_add: Vec::new(),
+            found: Vec::new(),
             optima: Vec::new(),
             stats: RunStats::default(),
             notes: Vec::new(),
@@ -130,11 +150,14 @@ impl<'a, 'o> Collector<'a, 'o> {
             worst_near_miss: 0.0,
             valley_roots: 0,
             valley_searches: 0,
-            polish_floor: UNPOLISHED * problem.chain().link_lengths().iter().sum::<Real>().max(1.0),
+            polish_floor: UNPOLISHED * problem.chain().lambda_kc().max(1.0),
             correction: (0.0, 0),
             best_centre: Real::INFINITY,
-            full: problem.full_buffer(),
-            jac: Matrix6xX::zeros(problem.chain().dof()),
+            full: Vec::new(),
+            jac: JacobianBuffer {
+                dof: problem.chain().dof(),
+                jac: None,
+            },
         }
     }
 
@@ -206,7 +229,7 @@ impl<'a, 'o> Collector<'a, 'o> {
     }
 
     pub(crate) fn unseen_mass(&self, starts: usize) -> Real {
-        let singletons = self.hits.iter().filter(|&&h| h == 1).count();
+        let singletons = self.found.iter().filter(|f| f.hits == 1).count();
         singletons as Real / starts.max(1) as Real
     }
 
@@ -220,11 +243,11 @@ impl<'a, 'o> Collector<'a, 'o> {
     pub(crate) fn parity(&self) -> Parity {
         let n = self.solutions.len();
         let lowest = self
-            .sigma_at_add
+            .found
             .iter()
-            .copied()
+            .map(|f| f.sigma_at_add)
             .fold(Real::INFINITY, Real::min);
-        if n == 0 || self.merged_roots.iter().any(|&m| m) {
+        if n == 0 || self.found.iter().any(|f| f.merged_roots) {
             Parity::Unknown
         } else if !n.is_multiple_of(2) && lowest > SINGULAR_SIGMA {
             Parity::Odd
@@ -274,6 +297,9 @@ impl<'a, 'o> Collector<'a, 'o> {
         for q in roots {
             let (found, evals) = valley::partners(self.problem, &self.problem.gather(&q));
             self.stats.fk_evaluations += evals;
+            if self.full.is_empty() {
+                self.full = self.problem.full_buffer();
+            }
             for x in found {
                 self.problem.scatter(&x, &mut self.full);
                 let pose = self.problem.chain().fk_unchecked(&self.full);
@@ -315,9 +341,7 @@ impl<'a, 'o> Collector<'a, 'o> {
     /// no known-basin bookkeeping (it only serves later refinement starts).
     pub(crate) fn closed_form(&mut self, n: usize) {
         self.solutions.reserve(n);
-        self.hits.reserve(n);
-        self.merged_roots.reserve(n);
-        self.sigma_at_add.reserve(n);
+        self.found.reserve(n);
         self.basin_exit = false;
     }
 
@@ -326,50 +350,63 @@ impl<'a, 'o> Collector<'a, 'o> {
         self.add_checked(r, None)
     }
 
-    /// Adds a closed-form solution whose error `r.error` and σ_min `sigma` were measured at
-    /// `r.x` by the walk that checked it: when the limits leave the configuration as it is,
-    /// no walk is repeated.
-    pub(crate) fn add_closed_form(&mut self, r: &Refined, sigma: Real) -> bool {
-        self.add_checked(r, Some(sigma))
+    /// Adds a closed-form solution `q` (full, locked joints at their values, free ones `r.x`)
+    /// whose error `r.error` and σ_min `sigma` were measured at `q` by the walk that checked
+    /// it: `q` is mapped into the limits in place, and when that leaves it as it is no walk
+    /// is repeated.
+    pub(crate) fn add_closed_form(&mut self, r: &Refined, q: Vec<Real>, sigma: Real) -> bool {
+        self.add_checked(r, Some((q, sigma)))
     }
 
-    /// [`Collector::add`], with σ_min at `r.x` when known.
-    fn add_checked(&mut self, r: &Refined, known_sigma: Option<Real>) -> bool {
+    /// [`Collector::add`], with the closed form's full vector and σ_min at it when known.
+    fn add_checked(&mut self, r: &Refined, closed: Option<(Vec<Real>, Real)>) -> bool {
         self.observer.on_refined(r);
         self.stats.refinements += 1;
         self.stats.fk_evaluations += r.fk_evals;
         if let Some(i) = r.duplicate_of {
-            self.hits[self.known_index[i]] += 1;
+            self.found[self.known_index[i]].hits += 1;
             return false;
         }
-        self.problem.scatter(&r.x, &mut self.full);
-        // a stationary local optimum with a small residual: later starts creeping into it
-        // stop early (refine.rs, OPTIMUM_RADIUS)
-        let cost = r.error.position.powi(2) + r.error.orientation.powi(2);
-        if !r.converged && !r.abandoned && cost < STALL_FLOOR && cost > OPTIMUM_FLOOR {
-            self.optima.push(self.full.clone());
-        }
-        let Some(mut q) = map_into_limits(self.problem, &self.full) else {
+        let mapped = match closed {
+            Some((mut q, sigma)) => map_free_into_limits(self.problem, &mut q)
+                // a closed-form solution the limits left alone was measured where it is
+                // reported
+                .map(|moved| (q, (!moved).then_some(sigma))),
+            None => {
+                if self.full.is_empty() {
+                    self.full = self.problem.full_buffer();
+                }
+                self.problem.scatter(&r.x, &mut self.full);
+                // a stationary local optimum with a small residual: later starts creeping
+                // into it stop early (refine.rs, OPTIMUM_RADIUS)
+                let cost = r.error.position.powi(2) + r.error.orientation.powi(2);
+                if !r.converged && !r.abandoned && cost < STALL_FLOOR && cost > OPTIMUM_FLOOR {
+                    self.optima.push(self.full.clone());
+                }
+                map_into_limits(self.problem, &self.full).map(|mut q| {
+                    // locked joints keep the value the user gave, not a wrapped equivalent
+                    for (i, v) in self.problem.locked() {
+                        q[i] = v;
+                    }
+                    (q, None)
+                })
+            }
+        };
+        let Some((mut q, mut sigma)) = mapped else {
             if r.converged {
                 self.stats.out_of_limits += 1;
             }
             return false;
         };
-        // locked joints keep the value the user gave, not a wrapped equivalent
-        for (i, v) in self.problem.locked() {
-            q[i] = v;
-        }
         // a converged point is likely a new solution, whose σ_min needs the Jacobian: the
         // same walk gives the pose (bit-identical to FK), and one walk is saved
         let chain = self.problem.chain();
-        // a closed-form solution the limits left alone was measured where it is reported
-        let mut sigma = known_sigma.filter(|_| q == self.full);
         let mut jac_at_q = r.converged && sigma.is_none();
         let mut error = if sigma.is_some() {
             r.error
         } else if jac_at_q {
             self.problem
-                .error_of_pose(&chain.jacobian_unchecked(&q, &mut self.jac))
+                .error_of_pose(&chain.jacobian_unchecked(&q, self.jac.get()))
         } else {
             self.problem.error_of_pose(&chain.fk_unchecked(&q))
         };
@@ -420,26 +457,28 @@ impl<'a, 'o> Collector<'a, 'o> {
                     s.sigma_min = if let Some(known) = sigma {
                         known
                     } else if jac_at_q {
-                        self.problem.sigma_min_of(&self.jac)
+                        self.problem.sigma_min_of(self.jac.get())
                     } else {
-                        self.problem.sigma_min_with(&s.q, &mut self.jac)
+                        self.problem.sigma_min_with(&s.q, self.jac.get())
                     };
                     if self.basin_exit && s.sigma_min > KNOWN_EXIT_SIGMA {
                         self.known_radius.push(basin_radius(s.sigma_min));
                         self.known.push(s.q.clone());
                         self.known_index.push(index);
                     }
-                    self.hits.push(1);
-                    self.merged_roots.push(false);
-                    self.sigma_at_add.push(self.solutions[index].sigma_min);
+                    self.found.push(Found {
+                        hits: 1,
+                        merged_roots: false,
+                        sigma_at_add: self.solutions[index].sigma_min,
+                    });
                     true
                 }
                 Some((i, other)) => {
-                    self.hits[i] += 1;
+                    self.found[i].hits += 1;
                     let joints = self.problem.chain().joints();
                     let noise = POLISH_NOISE;
                     if !same_configuration(joints, &other.q, &self.solutions[i].q, noise, noise) {
-                        self.merged_roots[i] = true;
+                        self.found[i].merged_roots = true;
                     }
                     false
                 }
@@ -472,7 +511,8 @@ impl<'a, 'o> Collector<'a, 'o> {
         families
     }
 
-    pub(crate) fn finish(mut self) -> SolutionSet {
+    /// The solution set, its method named `method` (`"numeric"`, `"analytic:<family>"`).
+    pub(crate) fn finish(mut self, method: String) -> SolutionSet {
         let objective = *self.problem.objective();
         let score = |s: &Solution| objective.eval(&s.error);
         if self.solutions.is_empty() {
@@ -499,26 +539,23 @@ impl<'a, 'o> Collector<'a, 'o> {
         }
         self.add_fold_partners();
         let problem = self.problem;
-        let mut flags = Vec::with_capacity(self.solutions.len());
-        for (s, &merged) in self.solutions.iter_mut().zip(&self.merged_roots) {
+        for (s, found) in self.solutions.iter_mut().zip(&self.found) {
             // NaN: replaced by a more accurate equal after `add` measured it
             if s.sigma_min.is_nan() {
                 s.sigma_min = problem.sigma_min(&s.q);
             }
-            s.singular = s.sigma_min <= SINGULAR_SIGMA || merged;
-            flags.push(merged);
+            s.singular = s.sigma_min <= SINGULAR_SIGMA || found.merged_roots;
         }
         // the points found on a singular family give way to spread samples of it
         let families = self.singular_families();
+        let mut found = self.found.iter();
         let mut twins = 0usize;
-        let mut kept = Vec::with_capacity(self.solutions.len());
-        for (s, merged) in std::mem::take(&mut self.solutions).into_iter().zip(flags) {
-            if !families.iter().any(|f| f.contains(problem, &s.q)) {
-                twins += usize::from(merged);
-                kept.push(s);
-            }
-        }
-        self.solutions = kept;
+        self.solutions.retain(|s| {
+            let merged = found.next().is_some_and(|f| f.merged_roots);
+            let keep = !families.iter().any(|f| f.contains(problem, &s.q));
+            twins += usize::from(keep && merged);
+            keep
+        });
         for f in &families {
             let samples = f.samples(singular_family::SAMPLES);
             self.notes.push(format!(
@@ -576,7 +613,7 @@ impl<'a, 'o> Collector<'a, 'o> {
         }
         SolutionSet {
             continuum: self.problem.is_redundant() || !families.is_empty(),
-            method: "numeric".to_string(),
+            method,
             incomplete: false,
             families: Vec::new(),
             solutions: self.solutions,
@@ -597,9 +634,16 @@ pub(crate) fn sort_by_rounded_joints(list: &mut [Solution]) {
     // the nearest integer by the 1.5·2⁵² shift (|v|·1e6 stays far below 2⁵¹: joint values
     // are bounded by 1e6); `round` is a libm call on the baseline x86-64 target
     const SHIFT: Real = 6_755_399_441_055_744.0;
+    let key = |v: &Real| ((v * 1e6 + SHIFT) - SHIFT) as i64;
+    if list.len() <= SMALL_SORT {
+        // a closed-form answer's few solutions: keys made per comparison cost less than
+        // the two buffers (the standard library sorts this few without allocating)
+        list.sort_by(|a, b| a.q.iter().map(key).cmp(b.q.iter().map(key)));
+        return;
+    }
     let mut keys = Vec::with_capacity(list.len() * n);
     for s in list.iter() {
-        keys.extend(s.q.iter().map(|v| ((v * 1e6 + SHIFT) - SHIFT) as i64));
+        keys.extend(s.q.iter().map(key));
     }
     let mut order: Vec<usize> = (0..list.len()).collect();
     order.sort_by(|&a, &b| keys[a * n..(a + 1) * n].cmp(&keys[b * n..(b + 1) * n]));
@@ -612,6 +656,9 @@ pub(crate) fn sort_by_rounded_joints(list: &mut [Solution]) {
         list.swap(k, from);
     }
 }
+
+/// Lists up to this long are sorted without key buffers.
+const SMALL_SORT: usize = 16;
 
 /// Basin radii are this times σ_min …
 const BASIN_KAPPA: Real = 1.0;
@@ -664,7 +711,8 @@ mod tests {
     #[test]
     fn sorting_by_rounded_joints_matches_a_stable_sort_by_the_key_vectors() {
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        for len in 0..12 {
+        // both sides of SMALL_SORT
+        for len in 0..40 {
             for _ in 0..50 {
                 // few distinct values, so equal keys (stability) and ties on the first joints
                 let list: Vec<Solution> = (0..len)

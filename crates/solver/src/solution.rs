@@ -135,32 +135,48 @@ const LIMIT_SLACK: Real = 1e-9;
 /// prismatic values as they are. `None` when some joint has no in-limit value.
 #[must_use]
 pub fn map_into_limits(problem: &Problem<'_>, q: &[Real]) -> Option<Vec<Real>> {
-    use std::f64::consts::TAU;
     // one allocation of the right size (collecting into `Option<Vec>` grows from empty)
     let mut out = Vec::with_capacity(q.len());
-    let mapped = q.iter().zip(problem.chain().joints()).map(|(&v, j)| {
-        let (lo, hi) = (j.lower - LIMIT_SLACK, j.upper + LIMIT_SLACK);
-        match j.kind {
-            JointKind::Continuous => Some(wrap_pi(v)),
-            JointKind::Prismatic => (lo..=hi).contains(&v).then(|| v.clamp(j.lower, j.upper)),
-            JointKind::Revolute => {
-                let w = wrap_pi(v);
-                if (lo..=hi).contains(&w) {
-                    return Some(w.clamp(j.lower, j.upper));
-                }
-                let k_min = ((lo - w) / TAU).ceil() as i64;
-                let k_max = ((hi - w) / TAU).floor() as i64;
-                (k_min..=k_max)
-                    .map(|k| w + k as Real * TAU)
-                    .min_by(|a, b| a.abs().total_cmp(&b.abs()))
-                    .map(|v| v.clamp(j.lower, j.upper))
-            }
-        }
-    });
-    for v in mapped {
-        out.push(v?);
+    for (&v, j) in q.iter().zip(problem.chain().joints()) {
+        out.push(joint_into_limits(j, v)?);
     }
     Some(out)
+}
+
+/// [`map_into_limits`] in place for a full vector whose locked joints hold their values:
+/// only the free joints are mapped (a lock is within its joint's limits). Returns whether
+/// any value changed; `None` (and `q` partly mapped) when some joint has no in-limit value.
+pub(crate) fn map_free_into_limits(problem: &Problem<'_>, q: &mut [Real]) -> Option<bool> {
+    let joints = problem.chain().joints();
+    let mut moved = false;
+    for &i in problem.free_joints() {
+        let v = joint_into_limits(&joints[i], q[i])?;
+        moved |= v != q[i];
+        q[i] = v;
+    }
+    Some(moved)
+}
+
+/// The in-limit representative of joint `j`'s value `v` ([`map_into_limits`]).
+fn joint_into_limits(j: &Joint, v: Real) -> Option<Real> {
+    use std::f64::consts::TAU;
+    let (lo, hi) = (j.lower - LIMIT_SLACK, j.upper + LIMIT_SLACK);
+    match j.kind {
+        JointKind::Continuous => Some(wrap_pi(v)),
+        JointKind::Prismatic => (lo..=hi).contains(&v).then(|| v.clamp(j.lower, j.upper)),
+        JointKind::Revolute => {
+            let w = wrap_pi(v);
+            if (lo..=hi).contains(&w) {
+                return Some(w.clamp(j.lower, j.upper));
+            }
+            let k_min = ((lo - w) / TAU).ceil() as i64;
+            let k_max = ((hi - w) / TAU).floor() as i64;
+            (k_min..=k_max)
+                .map(|k| w + k as Real * TAU)
+                .min_by(|a, b| a.abs().total_cmp(&b.abs()))
+                .map(|v| v.clamp(j.lower, j.upper))
+        }
+    }
 }
 
 /// The seed of pose `index` in a run of many poses with seed `seed` (`modik solve --targets`,

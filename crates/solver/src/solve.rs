@@ -122,13 +122,15 @@ fn solve_regular<O: Observe>(
                 crate::analytic::run(problem, opts, true)?.map(|a| a.collect(problem, &mut out));
         }
     }
-    let mut set = out.finish();
-    if let Some(a) = analytic {
-        set.method = a.method;
-        set.continuum |= a.continuum;
-        set.incomplete |= a.incomplete;
-    }
-    Ok(set)
+    Ok(match analytic {
+        Some(a) => {
+            let mut set = out.finish(a.method);
+            set.continuum |= a.continuum;
+            set.incomplete |= a.incomplete;
+            set
+        }
+        None => out.finish("numeric".to_string()),
+    })
 }
 
 fn run_paper(
