@@ -45,8 +45,24 @@ need_deb npm npm
 if [ ! -f "$NPM/node_modules/gltf-validator/package.json" ]; then
   echo "installing npm package gltf-validator into target/npm"
   mkdir -p "$NPM"
-  timeout 300 npm install --prefix "$NPM" --no-audit --no-fund --loglevel=error gltf-validator@2.0.0-dev.3.10 ||
-    not_run "npm install gltf-validator failed: the npm registry cannot be reached"
+  npm_log=$(mktemp)
+  if ! timeout 300 npm install --prefix "$NPM" --no-audit --no-fund --loglevel=error \
+    gltf-validator@2.0.0-dev.3.10 >"$npm_log" 2>&1; then
+    cat "$npm_log" >&2
+    # say what npm said: an unreachable registry is "not run", anything else a failure
+    if grep -qE 'ENOTFOUND|EAI_AGAIN|ECONNREFUSED|ECONNRESET|ETIMEDOUT|network' "$npm_log"; then
+      rm -f "$npm_log"
+      not_run "npm install gltf-validator failed: the npm registry cannot be reached"
+    fi
+    if grep -q 'ENOSPC' "$npm_log"; then
+      echo "browser suite: npm install gltf-validator failed: no space left on the disk of $NPM" >&2
+    else
+      echo "browser suite: npm install gltf-validator failed (npm's message is above)" >&2
+    fi
+    rm -f "$npm_log"
+    exit 1
+  fi
+  rm -f "$npm_log"
 fi
 
 # built as the Rust suite builds it (same features), so after that suite this is a no-op
