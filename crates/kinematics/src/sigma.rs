@@ -108,16 +108,22 @@ fn eigenvalues_of_lanes(lanes: &[[[Real; 6]; 6]; LANES], k: usize) -> [Option<Re
 #[must_use]
 pub fn free_columns(jac: &Matrix6xX<Real>, rows: usize, cols: &[usize]) -> [[Real; 6]; 6] {
     let mut col = [[0.0; 6]; 6];
+    let all = jac.as_slice();
     for (a, &c) in cols.iter().enumerate() {
-        col[a][..rows].copy_from_slice(&jac.column(c).as_slice()[..rows]);
+        // a whole column as one fixed-size copy (a copy of `rows` entries is a memmove
+        // call), then the rows beyond `rows` back to zero
+        let column: &[Real; 6] = all[6 * c..6 * c + 6].try_into().expect("6 rows");
+        col[a] = *column;
+        col[a][rows..].fill(0.0);
     }
     col
 }
 
 /// [`sigma_min`] of many Jacobians at once, each given by its first `m ≤ rows` columns
 /// ([`free_columns`]), bit for bit the value `sigma_min` gives each: the eigenvalue
-/// iterations of four run interleaved, since each alone is a chain of square roots and
-/// divisions whose latency, not its instruction count, sets its time.
+/// iterations of eight (a closed-form answer's solutions at once) run interleaved, since each
+/// alone is a chain of square roots and divisions whose latency, not its instruction count,
+/// sets its time.
 #[must_use]
 pub fn sigma_min_of_columns(columns: &[[[Real; 6]; 6]], rows: usize, m: usize) -> Vec<Real> {
     let mut out = Vec::with_capacity(columns.len());
@@ -148,7 +154,7 @@ pub fn sigma_min_of_columns_into(
 }
 
 /// Configurations whose σ_min iterations run interleaved.
-const LANES: usize = 4;
+const LANES: usize = 8;
 
 /// JᵀJ of the first `m` columns.
 fn gram(col: &[[Real; 6]; 6], m: usize) -> [[Real; 6]; 6] {
