@@ -9,13 +9,14 @@ use crate::Real;
 /// `(β, 0)` (LAPACK's `dlarfg`): returns `(β, τ)` and overwrites `x` with `v`.
 #[inline]
 pub(crate) fn reflector(alpha: Real, x: &mut [Real]) -> (Real, Real) {
-    let xnorm = x.iter().map(|v| v * v).sum::<Real>().sqrt();
-    if xnorm == 0.0 {
+    let xnorm2 = x.iter().map(|v| v * v).sum::<Real>();
+    if xnorm2 == 0.0 {
         return (alpha, 0.0);
     }
     // squares of these entries (scaled chain; companion entries ≲ 1/LEADING_RCOND) are far
-    // from overflow, so no hypot
-    let beta = -(alpha * alpha + xnorm * xnorm).sqrt().copysign(alpha);
+    // from overflow, so no hypot; and one square root, not ‖x‖'s and then β's: the QR
+    // iteration's bulge steps wait on this chain
+    let beta = -(alpha * alpha + xnorm2).sqrt().copysign(alpha);
     let scale = 1.0 / (alpha - beta);
     for v in x.iter_mut() {
         *v *= scale;
