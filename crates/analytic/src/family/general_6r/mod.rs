@@ -47,7 +47,7 @@ use nalgebra::{Matrix3, SVector, Vector3};
 use super::{Candidates, Raw};
 use crate::Real;
 use crate::axes::{perpendicular, special_pair};
-use crate::linalg::{FullLu, hessenberg, hessenberg_eigenvalues};
+use crate::linalg::{FullLu, hessenberg, hessenberg_eigenvalues, max_abs};
 use modik_kinematics::Frame;
 
 use crate::poe::Screw;
@@ -264,43 +264,48 @@ fn reduce(setup: &Setup) -> Option<Reduced> {
     })
 }
 
-/// The companion matrix `[0 I; −A2⁻¹·A0 −A2⁻¹·A1]` of the quadratic eigenproblem; `None`
-/// when not finite.
-fn companion(r: &Reduced) -> Option<[[Real; 24]; 24]> {
-    let mut c = [[0.0; 24]; 24];
+/// The companion matrix `[0 I; −A2⁻¹·A0 −A2⁻¹·A1]` of the quadratic eigenproblem, into
+/// `c` (made in place: it is 4.6 kB); returns its largest magnitude, `None` when not finite.
+fn companion(r: &Reduced, c: &mut [[Real; 24]; 24]) -> Option<Real> {
+    *c = [[0.0; 24]; 24];
     for (i, row) in c.iter_mut().take(12).enumerate() {
         row[12 + i] = 1.0;
     }
+    // the identity block's 1, and the largest of the rest, checked as it is written
+    let mut largest: Real = 1.0;
     for (k, a) in r.a[..2].iter().enumerate() {
         for j in 0..12 {
             let x = r.lu2.solve(&a.column(j).into_owned());
             for i in 0..12 {
                 c[12 + i][12 * k + j] = -x[i];
+                largest = max_abs(largest, x[i]);
             }
         }
     }
-    c.iter().flatten().all(|v| v.is_finite()).then_some(c)
+    largest.is_finite().then_some(largest)
 }
 
-/// The companion matrix's eigenvalues other than the spurious ±i, or all 24 when
-/// splitting those off cannot be vouched for, and their count; `None` when the QR
-/// iteration fails.
-fn roots(r: &Reduced, mut c: [[Real; 24]; 24]) -> Option<([(Real, Real); 24], usize)> {
+/// The eigenvalues of the companion matrix `c` (largest magnitude `scale`, overwritten)
+/// other than the spurious ±i, or all 24 when splitting those off cannot be vouched for,
+/// into `eig`, and their count; `None` when the QR iteration fails.
+fn roots(
+    r: &Reduced,
+    c: &mut [[Real; 24]; 24],
+    scale: Real,
+    eig: &mut [(Real, Real); 24],
+) -> Option<usize> {
     let [a0, a1, a2] = &r.a;
-    let mut eig = [(0.0, 0.0); 24];
     let found = spurious_null_space(a0, a1, a2).and_then(|null| match null.len() {
-        4 => split_off::<8, 16>(&c, &null, &mut eig),
-        5 => split_off::<10, 14>(&c, &null, &mut eig),
-        6 => split_off::<12, 12>(&c, &null, &mut eig),
+        4 => split_off::<8, 16>(c, scale, &null, eig),
+        5 => split_off::<10, 14>(c, scale, &null, eig),
+        6 => split_off::<12, 12>(c, scale, &null, eig),
         _ => None,
     });
-    match found {
-        Some(n) => Some((eig, n)),
-        None => {
-            hessenberg(&mut c);
-            hessenberg_eigenvalues(&mut c).map(|e| (e, 24))
-        }
-    }
+    found.or_else(|| {
+        hessenberg(c);
+        *eig = hessenberg_eigenvalues(c)?;
+        Some(24)
+    })
 }
 
 /// The elimination on one numbering of the loop: `incomplete` when it cannot carry it.
@@ -312,7 +317,11 @@ fn solve_numbering(s: &[Screw], g: &Frame, out: &mut Candidates) {
         );
         return;
     };
-    let Some((eig, found)) = companion(&reduced).and_then(|c| roots(&reduced, c)) else {
+    let mut c = [[0.0; 24]; 24];
+    let mut eig = [(0.0, 0.0); 24];
+    let found =
+        companion(&reduced, &mut c).and_then(|scale| roots(&reduced, &mut c, scale, &mut eig));
+    let Some(found) = found else {
         out.fail("the eigenvalue iteration did not converge");
         return;
     };

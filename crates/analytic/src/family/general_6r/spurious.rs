@@ -26,13 +26,15 @@ pub(super) const SPURIOUS_PIVOT: Real = 1e-6;
 /// up to 1e-12 on the module-kit KCs, whose poses then take the 24×24 path).
 pub(super) const DEFLATED: Real = 1e-12;
 
-/// The `R` eigenvalues left once the spurious ones are split off, into `out[..R]`.
+/// The `R` eigenvalues left once the spurious ones are split off, into `out[..R]` (`scale`:
+/// the largest magnitude in `c`).
 pub(super) fn split_off<const W: usize, const R: usize>(
     c: &[[Real; 24]; 24],
+    scale: Real,
     null: &[[C64; 12]],
     out: &mut [(Real, Real); 24],
 ) -> Option<usize> {
-    let mut t = deflate::<W, R>(c, null)?;
+    let mut t = deflate::<W, R>(c, scale, null)?;
     hessenberg(&mut t);
     let e = hessenberg_eigenvalues(&mut t)?;
     out[..R].copy_from_slice(&e);
@@ -121,6 +123,7 @@ pub(super) fn spurious_null_space(a0: &M12, a1: &M12, a2: &M12) -> Option<ArrayV
 /// block is not negligible or `V1` is ill-conditioned.
 pub(super) fn deflate<const W: usize, const R: usize>(
     c: &[[Real; 24]; 24],
+    scale_c: Real,
     null: &[[C64; 12]],
 ) -> Option<[[Real; R]; R]> {
     debug_assert!(W + R == 24 && null.len() * 2 == W);
@@ -134,7 +137,6 @@ pub(super) fn deflate<const W: usize, const R: usize>(
             v[12 + i][2 * f + 1] = z.re;
         }
     }
-    let scale_c = c.iter().flatten().copied().fold(0.0, max_abs);
     let scale_v = v.iter().flatten().copied().fold(0.0, max_abs);
     // C·V: the top half is V's bottom half (C = [0 I; X0 X1])
     let mut cv = [[0.0; W]; 24];
@@ -224,7 +226,8 @@ mod tests {
         let (_, p) = gen6r();
         for (_, g) in random_motions(&p, 9, 30) {
             let reduced = reduce(&Setup::new(&p.screws, &g)).expect("a regular pose");
-            let c = companion(&reduced).expect("a finite companion matrix");
+            let mut c = [[0.0; 24]; 24];
+            let scale = companion(&reduced, &mut c).expect("a finite companion matrix");
             let mut full = c;
             hessenberg(&mut full);
             let full = hessenberg_eigenvalues(&mut full).expect("the iteration converges");
@@ -232,7 +235,7 @@ mod tests {
             let null = spurious_null_space(a0, a1, a2).expect("M(i) of rank 8");
             assert_eq!(null.len(), 4);
             let mut split = [(0.0, 0.0); 24];
-            assert_eq!(split_off::<8, 16>(&c, &null, &mut split), Some(16));
+            assert_eq!(split_off::<8, 16>(&c, scale, &null, &mut split), Some(16));
             let split = &split[..16];
             // the 16 kept are the full problem's, and what they leave of it is ±i
             for z in split {
