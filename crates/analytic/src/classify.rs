@@ -4,6 +4,7 @@
 //! triple, an intersecting pair): joint motions between them move them together, so the
 //! relations hold in every configuration, not only at home.
 
+use arrayvec::ArrayVec;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::Real;
@@ -186,28 +187,57 @@ pub(crate) struct Completion {
     pub(crate) layout: Vec<Option<usize>>,
 }
 
-/// The ways to complete a 5R (one virtual joint) or a 4R (two) to a 6R, most structured
-/// first; empty for other chains.
+/// The first way to complete a 5R (one virtual joint) or a 4R (two) to a 6R, most
+/// structured first, for which `f` gives a value; `None` for other chains or when none does.
 ///
 /// A 6R solution with the virtual angles at 0 is a solution of the chain, and every
 /// solution of the chain is one, so the 6R's complete solution set gives the chain's —
 /// provided the 6R keeps all six degrees of freedom there. That fails when a virtual
 /// twist lies in the span of the chain's own (e.g. a virtual axis through a PUMA's wrist
 /// centre, already spanned by its three wrist axes), so a completion whose Jacobian is
-/// rank-deficient at generic configurations is left out.
+/// rank-deficient at generic configurations is skipped; that check (three determinants)
+/// is made only for the completions tried, since a sweep classifies every 4- and 5-joint
+/// KC once.
 ///
 /// Tip placements go first: on the common normal of the last two axes (through their
 /// meeting point when they meet, which makes a spherical wrist), then at the base on the
 /// common normal of the first two; a 4R gets two perpendicular axes through a point of its
 /// last (or first) axis, a spherical wrist (or shoulder).
-pub(crate) fn completions(s: &[Screw], tol: &Tolerance) -> Vec<Completion> {
+pub(crate) fn first_completion<T>(
+    s: &[Screw],
+    tol: &Tolerance,
+    mut f: impl FnMut(Completion) -> Option<T>,
+) -> Option<T> {
     if s.iter().any(|x| x.prismatic) || !(s.len() == 4 || s.len() == 5) {
-        return Vec::new();
+        return None;
     }
     let n = s.len();
-    let mut out = Vec::new();
-    // virtual screws inserted before chain position `at` (n: at the tip)
-    let mut add = |inserts: &[(usize, Screw)]| {
+    // virtual screws inserted before chain position `at` (n: at the tip), in the order
+    // they are tried
+    let mut candidates: ArrayVec<ArrayVec<(usize, Screw), 2>, 6> = ArrayVec::new();
+    let one = |at: usize, x: Screw| [(at, x)].into_iter().collect();
+    if n == 5 {
+        candidates.push(one(5, common_normal(&s[3], &s[4], tol)));
+        candidates.push(one(0, common_normal(&s[1], &s[0], tol)));
+        // between joints k − 1 and k, on their common normal
+        for k in [4, 1, 3, 2] {
+            candidates.push(one(k, common_normal(&s[k - 1], &s[k], tol)));
+        }
+    } else {
+        let [a, b] = crossed_pair(&s[3]);
+        candidates.push([(4, a), (4, b)].into_iter().collect());
+        let [a, b] = crossed_pair(&s[0]);
+        candidates.push([(0, b), (0, a)].into_iter().collect());
+        candidates.push(
+            [
+                (0, common_normal(&s[1], &s[0], tol)),
+                (4, common_normal(&s[2], &s[3], tol)),
+            ]
+            .into_iter()
+            .collect(),
+        );
+    }
+    for inserts in &candidates {
         let mut screws = Vec::with_capacity(6);
         let mut layout = Vec::with_capacity(6);
         let virtual_at = |k: usize| inserts.iter().filter(move |(at, _)| *at == k);
@@ -223,28 +253,13 @@ pub(crate) fn completions(s: &[Screw], tol: &Tolerance) -> Vec<Completion> {
             screws.push(*v);
             layout.push(None);
         }
-        if keeps_every_degree_of_freedom(&screws) {
-            out.push(Completion { screws, layout });
+        if keeps_every_degree_of_freedom(&screws)
+            && let Some(t) = f(Completion { screws, layout })
+        {
+            return Some(t);
         }
-    };
-    if n == 5 {
-        add(&[(5, common_normal(&s[3], &s[4], tol))]);
-        add(&[(0, common_normal(&s[1], &s[0], tol))]);
-        // between joints k − 1 and k, on their common normal
-        for k in [4, 1, 3, 2] {
-            add(&[(k, common_normal(&s[k - 1], &s[k], tol))]);
-        }
-    } else {
-        let [a, b] = crossed_pair(&s[3]);
-        add(&[(4, a), (4, b)]);
-        let [a, b] = crossed_pair(&s[0]);
-        add(&[(0, b), (0, a)]);
-        add(&[
-            (0, common_normal(&s[1], &s[0], tol)),
-            (4, common_normal(&s[2], &s[3], tol)),
-        ]);
     }
-    out
+    None
 }
 
 fn revolute(axis: Vector3<Real>, point: Vector3<Real>) -> Screw {

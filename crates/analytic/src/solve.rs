@@ -256,9 +256,9 @@ impl<'a> Analytic<'a> {
         let direct = classify::classify(&poe.screws, tol)
             .map(|p| (p, poe.screws.clone(), (0..free.len()).map(Some).collect()));
         let completed = || {
-            classify::completions(&poe.screws, tol)
-                .into_iter()
-                .find_map(|c| classify::classify(&c.screws, tol).map(|p| (p, c.screws, c.layout)))
+            classify::first_completion(&poe.screws, tol, |c| {
+                classify::classify(&c.screws, tol).map(|p| (p, c.screws, c.layout))
+            })
         };
         let Some((mut plan, mut screws, layout)) = direct.or_else(completed) else {
             return Err(Error::NotDecomposable {
