@@ -314,14 +314,54 @@ pub(crate) fn candidate_name(source: &CandidateSource, item: &Item) -> String {
 
 /// A KC ready for the filter chain.
 #[derive(Debug)]
-pub(crate) struct Built {
-    pub(crate) modules: String,
-    pub(crate) clockings: String,
-    pub(crate) class: String,
+pub(crate) struct Built<'s> {
+    /// What the labels are made from ([`Built::labels`]).
+    source: &'s CandidateSource,
+    item: &'s Item,
+    kc: u64,
+    /// Modules in the assembly (a bound of the `modules` key).
+    pub(crate) module_count: usize,
     pub(crate) mass: Real,
     pub(crate) urdf: urdf_rs::Robot,
     pub(crate) urdf_dir: PathBuf,
     pub(crate) chain: Chain,
+}
+
+/// A KC's labels in its row: module names, clockings and kinematic class.
+#[derive(Debug)]
+pub(crate) struct Labels {
+    pub(crate) modules: String,
+    pub(crate) clockings: String,
+    pub(crate) class: String,
+}
+
+impl Built<'_> {
+    /// The KC's labels, made when its row is: a top-K search builds most KCs only to drop
+    /// them at a bound, and the kinematic class (a search over the axes' sign choices) was
+    /// a tenth of its time.
+    pub(crate) fn labels(&self) -> Result<Labels> {
+        match (self.source, self.item) {
+            (CandidateSource::Catalog { catalog, .. }, Item::Catalog(c)) => {
+                let robot = c.assemble(catalog, &catalog_robot_name(catalog, self.kc));
+                Ok(Labels {
+                    modules: c.module_names(catalog).join(" "),
+                    clockings: c
+                        .clockings()
+                        .iter()
+                        .map(u32::to_string)
+                        .collect::<Vec<_>>()
+                        .join(" "),
+                    class: KinematicSignature::of(&robot, SIGNATURE_TOLERANCE)?.class_id(),
+                })
+            }
+            (CandidateSource::Robots(r), Item::Robot(i)) => Ok(Labels {
+                modules: r[*i].modules.clone(),
+                clockings: r[*i].clockings.clone(),
+                class: r[*i].class.clone(),
+            }),
+            _ => unreachable!("items come from the stream of the same source"),
+        }
+    }
 }
 
 /// The URDF name of catalog KC `kc` (as `modik enumerate --out` names it).
@@ -329,7 +369,7 @@ pub(crate) fn catalog_robot_name(catalog: &Catalog, kc: u64) -> String {
     format!("{}_a{kc:06}", catalog.name())
 }
 
-pub(crate) fn build(source: &CandidateSource, kc: u64, item: &Item) -> Result<Built> {
+pub(crate) fn build<'s>(source: &'s CandidateSource, kc: u64, item: &'s Item) -> Result<Built<'s>> {
     match (source, item) {
         (
             CandidateSource::Catalog {
@@ -344,16 +384,11 @@ pub(crate) fn build(source: &CandidateSource, kc: u64, item: &Item) -> Result<Bu
             // (most of a candidate's time when no task point is within its reach)
             let urdf = robot.to_urdf_model();
             let chain = Chain::from_urdf(&urdf, None, None)?;
-            let class = KinematicSignature::of(&robot, SIGNATURE_TOLERANCE)?.class_id();
             Ok(Built {
-                modules: c.module_names(catalog).join(" "),
-                clockings: c
-                    .clockings()
-                    .iter()
-                    .map(u32::to_string)
-                    .collect::<Vec<_>>()
-                    .join(" "),
-                class,
+                source,
+                item,
+                kc,
+                module_count: c.module_names(catalog).len(),
                 mass: urdf_mass(&urdf),
                 urdf,
                 urdf_dir: catalog_dir.clone(),
@@ -363,9 +398,10 @@ pub(crate) fn build(source: &CandidateSource, kc: u64, item: &Item) -> Result<Bu
         (CandidateSource::Robots(r), Item::Robot(i)) => {
             let r = &r[*i];
             Ok(Built {
-                modules: r.modules.clone(),
-                clockings: r.clockings.clone(),
-                class: r.class.clone(),
+                source,
+                item,
+                kc,
+                module_count: r.modules.split_whitespace().count(),
                 mass: urdf_mass(&r.urdf),
                 urdf: r.urdf.clone(),
                 urdf_dir: r

@@ -461,12 +461,13 @@ impl<'a> Evaluator<'a> {
             }
         }
         self.counters.kcs.fetch_add(1, Ordering::Relaxed);
+        let labels = built.labels()?;
         let kc_row = KcRow {
             kc,
-            modules: built.modules.clone(),
-            clockings: built.clockings.clone(),
+            modules: labels.modules,
+            clockings: labels.clockings,
             dof: u8::try_from(chain.dof()).unwrap_or(u8::MAX),
-            class: built.class.clone(),
+            class: labels.class,
             points_reached: rows.iter().filter(|r| r.collision_free > 0).count() as u32,
             min_collision_free: rows.iter().map(|r| r.collision_free).min().unwrap_or(0),
             total_collision_free: rows.iter().map(|r| u64::from(r.collision_free)).sum(),

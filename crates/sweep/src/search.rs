@@ -512,7 +512,7 @@ pub(crate) fn search(
                         reach,
                         n_points,
                         built.chain.dof(),
-                        built.modules.split_whitespace().count(),
+                        built.module_count,
                         built.mass,
                     );
                     progress.advance(1);
