@@ -91,6 +91,18 @@ impl AssembledRobot<'_> {
     /// candidate's time when the candidate never reaches IK.
     #[must_use]
     pub fn to_urdf_model(&self) -> urdf_rs::Robot {
+        self.urdf_model(true)
+    }
+
+    /// [`AssembledRobot::to_urdf_model`] without the links' visual and collision elements:
+    /// the same chain, masses and inertias, for a caller that draws and checks nothing (a
+    /// sweep's KC before any of its task points has an IK solution).
+    #[must_use]
+    pub fn to_urdf_model_without_geometry(&self) -> urdf_rs::Robot {
+        self.urdf_model(false)
+    }
+
+    fn urdf_model(&self, with_geometry: bool) -> urdf_rs::Robot {
         let links = self.urdf_links();
         let link_of = |part: usize, body: usize| {
             links
@@ -130,6 +142,7 @@ impl AssembledRobot<'_> {
                     visual: body
                         .visual
                         .iter()
+                        .filter(|_| with_geometry)
                         .map(|g| urdf_rs::Visual {
                             name: None,
                             origin: pose(&(inv * g.origin.isometry())),
@@ -140,6 +153,7 @@ impl AssembledRobot<'_> {
                     collision: body
                         .collision_shapes()
                         .iter()
+                        .filter(|_| with_geometry)
                         .map(|g| urdf_rs::Collision {
                             name: None,
                             origin: pose(&(inv * g.origin.isometry())),

@@ -125,6 +125,24 @@ fn the_direct_urdf_model_equals_the_parsed_export() {
     }
 }
 
+#[test]
+fn the_model_without_geometry_is_the_model_with_its_geometry_dropped() {
+    for (name, _) in SHIPPED {
+        with_assembly(name, |robot| {
+            let mut full = robot.to_urdf_model();
+            for link in &mut full.links {
+                link.visual.clear();
+                link.collision.clear();
+            }
+            assert_eq!(
+                format!("{:?}", robot.to_urdf_model_without_geometry()),
+                format!("{full:?}"),
+                "{name}"
+            );
+        });
+    }
+}
+
 /// FK through urdf-rs and the kinematics crate equals FK computed from the modules.
 #[test]
 fn urdf_fk_equals_assembly_fk() {

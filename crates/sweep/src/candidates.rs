@@ -1,6 +1,7 @@
 //! Where the KCs come from: the catalog enumerator (streamed) or a list of robot files.
 
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use modik_catalog::{
     Catalog, Enumeration, Inventory, KinematicSignature, Rules, SIGNATURE_TOLERANCE,
@@ -322,7 +323,9 @@ pub(crate) struct Built<'s> {
     /// Modules in the assembly (a bound of the `modules` key).
     pub(crate) module_count: usize,
     pub(crate) mass: Real,
-    pub(crate) urdf: urdf_rs::Robot,
+    /// A catalog KC's URDF model with its geometry, made when collision checking or
+    /// dynamics first needs it ([`Built::urdf`]).
+    urdf: OnceLock<urdf_rs::Robot>,
     pub(crate) urdf_dir: PathBuf,
     pub(crate) chain: Chain,
 }
@@ -336,6 +339,23 @@ pub(crate) struct Labels {
 }
 
 impl Built<'_> {
+    /// The KC's URDF model, geometry included. A catalog KC's chain and mass come from the
+    /// model without geometry (the same links, joints and inertials); the visual and
+    /// collision elements, most of a model's making, are added only for a KC with an IK
+    /// solution to check.
+    pub(crate) fn urdf(&self) -> &urdf_rs::Robot {
+        match (self.source, self.item) {
+            (CandidateSource::Robots(r), Item::Robot(i)) => &r[*i].urdf,
+            (CandidateSource::Catalog { catalog, .. }, Item::Catalog(c)) => {
+                self.urdf.get_or_init(|| {
+                    c.assemble(catalog, &catalog_robot_name(catalog, self.kc))
+                        .to_urdf_model()
+                })
+            }
+            _ => unreachable!("items come from the stream of the same source"),
+        }
+    }
+
     /// The KC's labels, made when its row is: a top-K search builds most KCs only to drop
     /// them at a bound, and the kinematic class (a search over the axes' sign choices) was
     /// a tenth of its time.
@@ -381,8 +401,9 @@ pub(crate) fn build<'s>(source: &'s CandidateSource, kc: u64, item: &'s Item) ->
         ) => {
             let robot = c.assemble(catalog, &catalog_robot_name(catalog, kc));
             // the model the exported URDF parses to, without writing and parsing the XML
-            // (most of a candidate's time when no task point is within its reach)
-            let urdf = robot.to_urdf_model();
+            // (most of a candidate's time when no task point is within its reach), and
+            // without the geometry until a check needs it
+            let urdf = robot.to_urdf_model_without_geometry();
             let chain = Chain::from_urdf(&urdf, None, None)?;
             Ok(Built {
                 source,
@@ -390,7 +411,7 @@ pub(crate) fn build<'s>(source: &'s CandidateSource, kc: u64, item: &'s Item) ->
                 kc,
                 module_count: c.module_names(catalog).len(),
                 mass: urdf_mass(&urdf),
-                urdf,
+                urdf: OnceLock::new(),
                 urdf_dir: catalog_dir.clone(),
                 chain,
             })
@@ -403,7 +424,7 @@ pub(crate) fn build<'s>(source: &'s CandidateSource, kc: u64, item: &'s Item) ->
                 kc,
                 module_count: r.modules.split_whitespace().count(),
                 mass: urdf_mass(&r.urdf),
-                urdf: r.urdf.clone(),
+                urdf: OnceLock::new(),
                 urdf_dir: r
                     .path
                     .parent()
@@ -551,7 +572,7 @@ mod tests {
                 );
                 // urdf-rs' types have no PartialEq; Debug prints every field, f64s exactly
                 assert_eq!(
-                    format!("{:?}", built.urdf),
+                    format!("{:?}", built.urdf()),
                     format!("{parsed:?}"),
                     "kc {kc}"
                 );

@@ -286,7 +286,7 @@ impl<'a> Evaluator<'a> {
             obstacles: self.obstacles.clone(),
         };
         Ok(CollisionChecker::new_for_checking(
-            &built.urdf,
+            built.urdf(),
             &built.chain,
             &options,
         )?)
@@ -430,7 +430,7 @@ impl<'a> Evaluator<'a> {
                             if let Some(model_options) = &self.torque {
                                 if dynamics.is_none() {
                                     let model =
-                                        Dynamics::from_urdf(&built.urdf, chain, model_options)?;
+                                        Dynamics::from_urdf(built.urdf(), chain, model_options)?;
                                     let data = model.data();
                                     let tau = vec![0.0; model.dof()];
                                     dynamics = Some((model, data, tau));
