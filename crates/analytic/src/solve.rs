@@ -404,7 +404,7 @@ impl<'a> Analytic<'a> {
         // (the general 6R's other numberings of the loop); if none can, the first answer
         let mut from = 0;
         let mut first: Option<AnalyticSet> = None;
-        // taken, not borrowed: a solve inside a solve (none today) gets fresh buffers
+        // taken, not borrowed, so that a solve nested in this one would get fresh buffers
         let mut scratch = SCRATCH.take().unwrap_or_default();
         loop {
             let mut raw = std::mem::take(&mut scratch.raw);
