@@ -80,7 +80,9 @@ impl<const N: usize> FullLu<N> {
         if max > 0.0 { min / max } else { 0.0 }
     }
 
-    /// `m⁻¹·b` (`m` regular).
+    /// `m⁻¹·b` (`m` regular), one column: the reference [`FullLu::solve_columns`] is tested
+    /// against.
+    #[cfg(test)]
     pub(crate) fn solve(&self, b: &SVector<Real, N>) -> SVector<Real, N> {
         let mut y: [Real; N] = std::array::from_fn(|k| b[self.rows[k]]);
         for i in 1..N {
@@ -98,6 +100,43 @@ impl<const N: usize> FullLu<N> {
             y[i] = acc / self.lu[i][i];
         }
         let mut x = SVector::<Real, N>::zeros();
+        for k in 0..N {
+            x[self.cols[k]] = y[k];
+        }
+        x
+    }
+
+    /// [`FullLu::solve`] of `M` right-hand sides at once, given by rows (`b[i][c]`: entry `i`
+    /// of column `c`), bit for bit its value for each (the same operations per column, in
+    /// the same order); the columns' substitutions run interleaved, since each alone is a
+    /// chain of dependent multiply-adds and divisions.
+    pub(crate) fn solve_columns<const M: usize>(&self, b: &[[Real; M]; N]) -> [[Real; M]; N] {
+        let mut y: [[Real; M]; N] = std::array::from_fn(|k| b[self.rows[k]]);
+        for i in 1..N {
+            let (done, rest) = y.split_at_mut(i);
+            let yi = &mut rest[0];
+            for (j, yj) in done.iter().enumerate() {
+                let l = self.lu[i][j];
+                for (a, &v) in yi.iter_mut().zip(yj) {
+                    *a -= l * v;
+                }
+            }
+        }
+        for i in (0..N).rev() {
+            let (head, solved) = y.split_at_mut(i + 1);
+            let yi = &mut head[i];
+            for (j, yj) in solved.iter().enumerate() {
+                let u = self.lu[i][i + 1 + j];
+                for (a, &v) in yi.iter_mut().zip(yj) {
+                    *a -= u * v;
+                }
+            }
+            let d = self.lu[i][i];
+            for a in yi.iter_mut() {
+                *a /= d;
+            }
+        }
+        let mut x = [[0.0; M]; N];
         for k in 0..N {
             x[self.cols[k]] = y[k];
         }
@@ -148,6 +187,25 @@ mod tests {
             "{}",
             (found - x).norm()
         );
+    }
+
+    #[test]
+    fn many_right_hand_sides_are_solved_as_each_alone_bit_for_bit() {
+        let mut r = rng(13);
+        let m = SMatrix::<Real, 12, 12>::from_fn(|_, _| angle(&mut r));
+        let lu = FullLu::new(&m);
+        let b: [[Real; 5]; 12] = std::array::from_fn(|_| std::array::from_fn(|_| angle(&mut r)));
+        let x = lu.solve_columns(&b);
+        for c in 0..5 {
+            let single = lu.solve(&SVector::<Real, 12>::from_fn(|i, _| b[i][c]));
+            for i in 0..12 {
+                assert_eq!(
+                    x[i][c].to_bits(),
+                    single[i].to_bits(),
+                    "column {c}, row {i}"
+                );
+            }
+        }
     }
 
     #[test]

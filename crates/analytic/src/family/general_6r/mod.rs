@@ -271,15 +271,16 @@ fn companion(r: &Reduced, c: &mut [[Real; 24]; 24]) -> Option<Real> {
     for (i, row) in c.iter_mut().take(12).enumerate() {
         row[12 + i] = 1.0;
     }
+    // A2⁻¹·[A0 A1], its 24 columns solved at once
+    let b: [[Real; 24]; 12] =
+        std::array::from_fn(|i| std::array::from_fn(|j| r.a[j / 12][(i, j % 12)]));
+    let x = r.lu2.solve_columns(&b);
     // the identity block's 1, and the largest of the rest, checked as it is written
     let mut largest: Real = 1.0;
-    for (k, a) in r.a[..2].iter().enumerate() {
-        for j in 0..12 {
-            let x = r.lu2.solve(&a.column(j).into_owned());
-            for i in 0..12 {
-                c[12 + i][12 * k + j] = -x[i];
-                largest = max_abs(largest, x[i]);
-            }
+    for (row, xr) in c[12..].iter_mut().zip(&x) {
+        for (e, &v) in row.iter_mut().zip(xr) {
+            *e = -v;
+            largest = max_abs(largest, v);
         }
     }
     largest.is_finite().then_some(largest)
