@@ -262,6 +262,13 @@ pub(crate) fn first_completion<T>(
     None
 }
 
+/// A 5R's screws (chain order) with a virtual revolute joint second, on the common
+/// normal of its first two axes.
+pub(crate) fn virtual_second(s: &[Screw], tol: &Tolerance) -> [Screw; 6] {
+    let v = common_normal(&s[0], &s[1], tol);
+    [s[0], v, s[1], s[2], s[3], s[4]]
+}
+
 fn revolute(axis: Vector3<Real>, point: Vector3<Real>) -> Screw {
     Screw {
         axis,

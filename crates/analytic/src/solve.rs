@@ -30,6 +30,11 @@ const MAX_POLISH: usize = 12;
 /// chain's: exactly 0 at a pose the chain reaches, small for a target within the
 /// tolerances of its reachable set; the polish on the real joints decides.
 const VIRTUAL_ZERO: Real = 1e-3;
+/// How far (rad) from 0 a 5R's virtual joint is proved to have no solution before a pose
+/// is called out of reach without the elimination: a quarter more than [`VIRTUAL_ZERO`],
+/// so that no candidate the elimination would have kept is lost to the rounding of its
+/// angles (≤ 1e-6 rad even at near-double roots).
+const CERTIFIED_VIRTUAL: Real = 1.25 * VIRTUAL_ZERO;
 /// Classifications each thread keeps (the oldest gives way): a solve of many poses, a
 /// sweep's KC after KC, classify each chain once.
 const CACHED: usize = 8;
@@ -155,6 +160,9 @@ struct Classified {
     /// one of the chain).
     layout: Vec<Option<usize>>,
     home_inv: Frame,
+    /// For a 5R solved as a general 6R: the 5R completed with its virtual joint second, in
+    /// chain order ([`Analytic::out_of_reach`]).
+    reach_proof: Option<[Screw; 6]>,
 }
 
 impl<'a> Analytic<'a> {
@@ -281,6 +289,9 @@ impl<'a> Analytic<'a> {
         if plan.reversed {
             screws.reverse();
         }
+        let virtual_joints = layout.iter().filter(|x| x.is_none()).count();
+        let reach_proof = (plan.family == Family::General6R && virtual_joints == 1)
+            .then(|| classify::virtual_second(&poe.screws, tol));
         Ok(Classified {
             free,
             template,
@@ -288,6 +299,7 @@ impl<'a> Analytic<'a> {
             screws,
             layout,
             home_inv: poe.home.inverse(),
+            reach_proof,
         })
     }
 
@@ -399,7 +411,42 @@ impl<'a> Analytic<'a> {
             return Err(Error::NonFiniteTarget);
         }
         let g = Frame::from_isometry(target).mul(&self.c.home_inv);
+        if self.out_of_reach(&g) {
+            return Ok(AnalyticSet {
+                solutions: Vec::new(),
+                candidates: 0,
+                continuum: None,
+                rejected: 0,
+                incomplete: false,
+                incomplete_reason: None,
+            });
+        }
         let g = if self.c.plan.reversed { g.inverse() } else { g };
+        self.eliminate(target, &g, opts)
+    }
+
+    /// Whether a 5R solved as a general 6R provably has no solution at `g` (the motion
+    /// `e1⋯e5` asked for, in chain order): no solution of its completion with the virtual
+    /// joint second has that joint within [`CERTIFIED_VIRTUAL`] of 0. Most poses are out
+    /// of a 5R's reach, and this proof costs one 12×12 LU where the elimination's
+    /// eigenproblem costs ten times as much. The virtual joint goes second whatever
+    /// completion the solve uses: numbered with it third, the elimination starts with the
+    /// 5R's last and first joints, a pair the target moves apart, never a module kit's
+    /// parallel or intersecting neighbours that defeat it.
+    fn out_of_reach(&self, g: &Frame) -> bool {
+        self.c
+            .reach_proof
+            .as_ref()
+            .is_some_and(|s| family::general_6r::no_solution_near_zero(s, g, 1, CERTIFIED_VIRTUAL))
+    }
+
+    /// [`Analytic::solve`] by the family's formulations (`g`: the target in solve order).
+    fn eliminate(
+        &self,
+        target: &Isometry3<Real>,
+        g: &Frame,
+        opts: &Options,
+    ) -> Result<AnalyticSet> {
         // a formulation whose answer the checks below cannot vouch for gives way to the next
         // (the general 6R's other numberings of the loop); if none can, the first answer
         let mut from = 0;
@@ -415,7 +462,7 @@ impl<'a> Analytic<'a> {
                 incomplete: false,
                 why: None,
             };
-            let used = family::solve(&self.c.plan, &self.c.screws, &g, from, &mut cands);
+            let used = family::solve(&self.c.plan, &self.c.screws, g, from, &mut cands);
             let set = self.accept(target, opts, &cands, &mut scratch);
             scratch.raw = cands.raw;
             let Some(at) = used.filter(|_| set.incomplete) else {
@@ -791,4 +838,65 @@ fn residual(target: &Isometry3<Real>, pose: &Isometry3<Real>) -> Vector6<Real> {
     let dp = target.translation.vector - pose.translation.vector;
     let w = (target.rotation * pose.rotation.inverse()).scaled_axis();
     Vector6::new(dp.x, dp.y, dp.z, w.x, w.y, w.z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_chains::load;
+
+    /// A 5R solved as a general 6R, at poses of the 6R it comes from (out of the 5R's
+    /// reach but for a 5-dimensional set) and at its own FK poses: where the proof says
+    /// "out of reach", the elimination finds no solution either, and at the 5R's own poses
+    /// it never says so. It must also say so for most poses, or it saves nothing.
+    #[test]
+    fn a_pose_proved_out_of_a_5r_s_reach_has_no_solution_by_the_elimination() {
+        use rand::{RngExt, SeedableRng};
+        let mut tried = 0;
+        for rel in [
+            "tests/data/cases/gen6r/robot.urdf",
+            "tests/data/robots/wmrr_kc144000013.urdf",
+            "tests/data/robots/wmrr_kc608000001.urdf",
+        ] {
+            let chain = load(rel);
+            for lock in 0..6 {
+                let locks = [(lock, 0.7)];
+                let a = Analytic::new(&chain, &locks).unwrap();
+                if a.c.reach_proof.is_none() {
+                    continue;
+                }
+                tried += 1;
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(lock as u64);
+                let mut proved = 0;
+                for n in 0..60 {
+                    let mut q: Vec<Real> = (0..6)
+                        .map(|_| rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
+                        .collect();
+                    let own = n % 4 == 0;
+                    if own {
+                        q[lock] = 0.7;
+                    }
+                    let target = chain.fk(&q).unwrap();
+                    let g = Frame::from_isometry(&target).mul(&a.c.home_inv);
+                    let out = a.out_of_reach(&g);
+                    let g_solve = if a.c.plan.reversed { g.inverse() } else { g };
+                    let set = a.eliminate(&target, &g_solve, &Options::default()).unwrap();
+                    if own {
+                        assert!(!out, "{rel} lock {lock}, pose {n}: its own FK pose");
+                        assert!(!set.solutions.is_empty() || set.incomplete);
+                    } else if out {
+                        proved += 1;
+                        assert!(
+                            set.solutions.is_empty(),
+                            "{rel} lock {lock}, pose {n}: proved out of reach, yet {:?}",
+                            set.solutions
+                        );
+                    }
+                }
+                eprintln!("{rel} lock {lock}: {proved} of 45 proved out of reach");
+                assert!(proved >= 30, "{rel} lock {lock}: {proved} of 45 proved");
+            }
+        }
+        assert!(tried >= 6, "{tried} locked chains solved as a general 6R");
+    }
 }

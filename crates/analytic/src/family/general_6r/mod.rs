@@ -60,25 +60,42 @@ use spurious::{split_off, spurious_null_space};
 /// Numberings of the loop the elimination may use (6 cyclic shifts, both directions).
 pub(crate) const NUMBERINGS: usize = 12;
 
+/// The loop read backwards: `e6⁻¹⋯e1⁻¹ = g⁻¹`, each joint turning about its reversed axis
+/// by the same angle.
+fn backwards(s: &[Screw]) -> [Screw; 6] {
+    std::array::from_fn(|i| Screw {
+        axis: -s[5 - i].axis,
+        ..s[5 - i]
+    })
+}
+
+/// The loop `e1⋯e6 = g` numbered from joint `k` (0-based): `e(k+1)⋯e6·e1'⋯ek' = g` with
+/// `ej' = g⁻¹·ej·g`, the rotation about axis j moved by g⁻¹, by the same angle.
+fn shifted(chain: &[Screw], g: &Frame, k: usize) -> [Screw; 6] {
+    let g_inv = g.inverse();
+    std::array::from_fn(|i| {
+        let j = (i + k) % 6;
+        if j >= k {
+            chain[j]
+        } else {
+            Screw {
+                axis: g_inv.r * chain[j].axis,
+                point: g_inv.apply(&chain[j].point),
+                prismatic: false,
+            }
+        }
+    })
+}
+
 /// The general-6R elimination on the first numbering of the loop, from position `from` of
 /// the order they are tried in, that it can carry out; returns the position used (`None`:
 /// none from `from` on, `out` incomplete). It needs the products of the first two joints
 /// independent and a regular leading coefficient in the third; a module kit's
 /// perpendicular and intersecting axes defeat that for some numberings but not others, and
 /// a numbering may lose accuracy at a pose another one solves cleanly (the caller then
-/// asks for the next). `e1⋯e6 = g` is `e(k+1)⋯e6·e1'⋯ek' = g` with `ej' = g⁻¹·ej·g`: the
-/// rotation about axis j moved by g⁻¹, by the same angle.
+/// asks for the next); see [`shifted`] and [`backwards`].
 pub(super) fn solve(s: &[Screw], g: &Frame, from: usize, out: &mut Candidates) -> Option<usize> {
-    // the loop read backwards too: e6⁻¹⋯e1⁻¹ = g⁻¹, each joint turning about its reversed
-    // axis by the same angle
-    let backwards: Vec<Screw> = s
-        .iter()
-        .rev()
-        .map(|x| Screw {
-            axis: -x.axis,
-            ..*x
-        })
-        .collect();
+    let backwards = backwards(s);
     let g_back = g.inverse();
     // numberings whose first two joints are a parallel or intersecting pair (module kits:
     // most neighbours) cannot work, so they go last; the pair closing the loop through the
@@ -99,21 +116,7 @@ pub(super) fn solve(s: &[Screw], g: &Frame, from: usize, out: &mut Candidates) -
         } else {
             (s, g)
         };
-        let g_inv = g.inverse();
-        let shifted: Vec<Screw> = (0..6)
-            .map(|i| {
-                let j = (i + k) % 6;
-                if j >= k {
-                    chain[j]
-                } else {
-                    Screw {
-                        axis: g_inv.r * chain[j].axis,
-                        point: g_inv.apply(&chain[j].point),
-                        prismatic: false,
-                    }
-                }
-            })
-            .collect();
+        let shifted = shifted(chain, g, k);
         let mut c = Candidates::default();
         solve_numbering(&shifted, g, &mut c);
         if c.incomplete {
@@ -262,6 +265,90 @@ fn reduce(setup: &Setup) -> Option<Reduced> {
             lu2,
         })
     })
+}
+
+/// Whether no solution of the 6R `s` at `g` has joint `at`'s angle within `half_width`
+/// of 0 — proved without the eigenproblem; `false` when it cannot be proved (a solution
+/// there, or a formulation too ill-conditioned to say).
+///
+/// A 5R completed to a 6R by one virtual joint reaches a pose only where that joint's
+/// angle is 0, and a generic pose is out of its reach (its reachable poses are a
+/// 5-dimensional set). Numbered from joint `at − 2`, so that joint `at` is the eliminated
+/// third one, its `x3` lies in a known interval `I`, and every solution makes `M(x3)`
+/// singular there. With `x* ∈ I`, `M(x* + t) = M(x*)·(1 + M(x*)⁻¹·(t·M'(x*) + t²·A2))`,
+/// so `M` is regular on all of `I` when `r·‖M(x*)⁻¹·M'(x*)‖ + r²·‖M(x*)⁻¹·A2‖ < 1` for
+/// the half-width `r` of `I` (Frobenius norms bound the spectral ones; asked below ½,
+/// which leaves room for the rounding of the solve).
+pub(crate) fn no_solution_near_zero(s: &[Screw], g: &Frame, at: usize, half_width: Real) -> bool {
+    regular_near_zero(&shifted(s, g, (at + 4) % 6), g, half_width)
+}
+
+/// Pivot ratio of `M(x*)` below which [`no_solution_near_zero`] does not trust its solve.
+const CERTIFY_RCOND: Real = 1e-10;
+
+/// Whether `M(x3)` of the loop `s` at `g` is provably regular wherever q3 is within
+/// `half_width` of 0 ([`no_solution_near_zero`]). An interval whose bound falls short by
+/// less than 4× is split into pieces, each proved on its own.
+fn regular_near_zero(s: &[Screw; 6], g: &Frame, half_width: Real) -> bool {
+    let Some(r) = reduce(&Setup::new(s, g)) else {
+        return false;
+    };
+    // q3 = δ + 2·atan(x3)
+    let lo = ((-half_width - r.delta) / 2.0).tan();
+    let hi = ((half_width - r.delta) / 2.0).tan();
+    let whole = regularity_bound(&r, (lo + hi) / 2.0, (hi - lo) / 2.0);
+    if whole < 0.5 {
+        return true;
+    }
+    if whole >= 2.0 {
+        return false;
+    }
+    let pieces = (2.0 * whole).ceil() + 1.0;
+    let width = (hi - lo) / pieces;
+    (0..pieces as usize).all(|i| {
+        let x = lo + width * (i as Real + 0.5);
+        regularity_bound(&r, x, width / 2.0) < 0.5
+    })
+}
+
+/// `r·‖M(x)⁻¹·M'(x)‖_F + r²·‖M(x)⁻¹·A2‖_F` ([`no_solution_near_zero`]): below 1, `M` is
+/// regular within `r` of `x`; infinite where `M(x)` is too near singular to trust.
+fn regularity_bound(r: &Reduced, x: Real, radius: Real) -> Real {
+    let [a0, a1, a2] = &r.a;
+    let m = a2 * (x * x) + a1 * x + a0;
+    let slope = a1 + a2 * (2.0 * x);
+    let lu = FullLu::new(&m);
+    // also false for a ratio that is not a number
+    let trusted = lu.pivot_ratio() >= CERTIFY_RCOND;
+    if !trusted {
+        return Real::INFINITY;
+    }
+    let rhs: [[Real; 24]; 12] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            if j < 12 {
+                slope[(i, j)]
+            } else {
+                a2[(i, j - 12)]
+            }
+        })
+    });
+    let y = lu.solve_columns(&rhs);
+    let (mut slope_sq, mut a2_sq) = (0.0, 0.0);
+    for row in &y {
+        for (j, &v) in row.iter().enumerate() {
+            if j < 12 {
+                slope_sq += v * v;
+            } else {
+                a2_sq += v * v;
+            }
+        }
+    }
+    let bound = radius * slope_sq.sqrt() + radius * radius * a2_sq.sqrt();
+    if bound.is_nan() {
+        Real::INFINITY
+    } else {
+        bound
+    }
 }
 
 /// The companion matrix `[0 I; −A2⁻¹·A0 −A2⁻¹·A1]` of the quadratic eigenproblem, into
@@ -537,6 +624,44 @@ mod tests {
                 (q, motion(p, &q))
             })
             .collect()
+    }
+
+    /// The certificate that no solution has joint `at` near 0 holds only where none has,
+    /// and is given for most poses where none has (else it would save nothing).
+    #[test]
+    fn no_solution_near_zero_is_claimed_only_where_there_is_none() {
+        let (_, p) = gen6r();
+        let h = 2e-3;
+        for at in 0..6 {
+            let mut certified = 0;
+            let poses = random_motions(&p, 11 + at as u64, 60);
+            for (n, (mut q, g)) in poses.into_iter().enumerate() {
+                // every third pose one the joint reaches at 0 (or just inside the band)
+                let g = if n % 3 == 0 {
+                    q[at] = [0.0, 0.9 * h, -0.5 * h][n % 9 / 3];
+                    motion(&p, &q)
+                } else {
+                    g
+                };
+                let claimed = no_solution_near_zero(&p.screws, &g, at, h);
+                let mut all = Candidates::default();
+                assert!(solve(&p.screws, &g, 0, &mut all).is_some());
+                let near = all
+                    .raw
+                    .iter()
+                    .any(|c| modik_kinematics::wrap_pi(c.q[at]).abs() <= h);
+                assert!(
+                    !(claimed && near),
+                    "joint {at}, pose {n}: a solution near 0"
+                );
+                certified += usize::from(claimed);
+                if n % 3 == 0 {
+                    assert!(!claimed, "joint {at}, pose {n}: q = {q:?} reaches it");
+                }
+            }
+            // 40 poses with the joint at a random angle
+            assert!(certified >= 24, "joint {at}: {certified} of 40 certified");
+        }
     }
 
     #[test]
