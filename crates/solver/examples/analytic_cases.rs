@@ -8,8 +8,9 @@
 //! valgrind --tool=callgrind --toggle-collect='modik_solver::solve::solve_with*' \
 //!     target/release/examples/analytic_cases puma560 1
 //! ```
-//! (subjects comma-separated: `puma560`, `ur5`, `arm4`, `gen6r`, `iiwa14`, `puma_like`, `spatial4`;
-//! then the rounds over the poses). Every solution is FK-checked here again and its σ_min
+//! (subjects comma-separated: `puma560`, `ur5`, `arm4`, `gen6r`, `iiwa14`, `puma_like`, `spatial4`,
+//! `gen6r_5r` — gen6r with joint 3 locked, a 5R, at its own FK poses — and `gen6r_5r_out`,
+//! the same 5R at FK poses of gen6r; then the rounds over the poses). Every solution is FK-checked here again and its σ_min
 //! compared with the SVD's; `first` is the time of the chain's first solve.
 
 use std::time::Instant;
@@ -38,6 +39,19 @@ fn load(name: &str) -> Result<Subject, Box<dyn std::error::Error>> {
                 truth: poses.iter().map(|p| Some(p.solutions.clone())).collect(),
                 chain,
                 lock: None,
+            });
+        }
+        "gen6r_5r" | "gen6r_5r_out" => {
+            // a 5R (joint 3 locked), at its own FK poses or at the 6R's (out of its reach
+            // but for a 5-dimensional set)
+            let (_, chain) = CaseSet::load(&root.join("tests/data/cases/gen6r"))?;
+            let lock = Some(("joint3", 0.4));
+            let own = if name == "gen6r_5r" { lock } else { None };
+            return Ok(Subject {
+                targets: modik_cases::fk_targets(&chain, own, 30, 11),
+                truth: vec![None; 30],
+                chain,
+                lock,
             });
         }
         "iiwa14" => ("tests/data/robots/iiwa14.urdf", Some(("iiwa_joint_3", 0.4))),

@@ -244,16 +244,7 @@ struct Reduced {
 /// `None` for a pose the elimination cannot carry (8 products dependent, `A2` singular at
 /// every offset).
 fn reduce(setup: &Setup) -> Option<Reduced> {
-    let mut right = right_coefficients(setup);
-    let factor = RightFactor::new(&right)?;
-    let mut left = left_coefficients(setup);
-    // the right side's constant joins the left side's
-    let constant = right.column(0).into_owned();
-    let mut c0 = left[0].column_mut(0);
-    c0 -= &constant;
-    right.column_mut(0).fill(0.0);
-    let null = factor.complement();
-    let sigma: [B69; 3] = std::array::from_fn(|m| null * left[m]);
+    let (factor, constant, sigma) = right_eliminated(setup)?;
     OFFSETS.iter().find_map(|&delta| {
         let a = quadratic(&sigma, delta).map(|b| stacked(&b));
         let lu2 = FullLu::new(&a[2]);
@@ -265,6 +256,22 @@ fn reduce(setup: &Setup) -> Option<Reduced> {
             lu2,
         })
     })
+}
+
+/// The right side's products eliminated: its factor, its constant (moved to the left) and
+/// the 6 equations left in the q3–q5 products; `None` when the products are dependent.
+fn right_eliminated(setup: &Setup) -> Option<(RightFactor, Eq14, [B69; 3])> {
+    let mut right = right_coefficients(setup);
+    let factor = RightFactor::new(&right)?;
+    let mut left = left_coefficients(setup);
+    // the right side's constant joins the left side's
+    let constant = right.column(0).into_owned();
+    let mut c0 = left[0].column_mut(0);
+    c0 -= &constant;
+    right.column_mut(0).fill(0.0);
+    let null = factor.complement();
+    let sigma: [B69; 3] = std::array::from_fn(|m| null * left[m]);
+    Some((factor, constant, sigma))
 }
 
 /// Whether no solution of the 6R `s` at `g` has joint `at`'s angle within `half_width`
@@ -290,13 +297,14 @@ const CERTIFY_RCOND: Real = 1e-10;
 /// `half_width` of 0 ([`no_solution_near_zero`]). An interval whose bound falls short by
 /// less than 4× is split into pieces, each proved on its own.
 fn regular_near_zero(s: &[Screw; 6], g: &Frame, half_width: Real) -> bool {
-    let Some(r) = reduce(&Setup::new(s, g)) else {
+    let Some((_, _, sigma)) = right_eliminated(&Setup::new(s, g)) else {
         return false;
     };
-    // q3 = δ + 2·atan(x3)
-    let lo = ((-half_width - r.delta) / 2.0).tan();
-    let hi = ((half_width - r.delta) / 2.0).tan();
-    let whole = regularity_bound(&r, (lo + hi) / 2.0, (hi - lo) / 2.0);
+    // x3 = tan(q3/2): no offset, since x3 = ±∞ (q3 = π) is far from the band, and no
+    // regular leading coefficient is needed
+    let a = quadratic(&sigma, 0.0).map(|b| stacked(&b));
+    let hi = (half_width / 2.0).tan();
+    let whole = regularity_bound(&a, 0.0, hi);
     if whole < 0.5 {
         return true;
     }
@@ -304,17 +312,17 @@ fn regular_near_zero(s: &[Screw; 6], g: &Frame, half_width: Real) -> bool {
         return false;
     }
     let pieces = (2.0 * whole).ceil() + 1.0;
-    let width = (hi - lo) / pieces;
+    let width = 2.0 * hi / pieces;
     (0..pieces as usize).all(|i| {
-        let x = lo + width * (i as Real + 0.5);
-        regularity_bound(&r, x, width / 2.0) < 0.5
+        let x = -hi + width * (i as Real + 0.5);
+        regularity_bound(&a, x, width / 2.0) < 0.5
     })
 }
 
 /// `r·‖M(x)⁻¹·M'(x)‖_F + r²·‖M(x)⁻¹·A2‖_F` ([`no_solution_near_zero`]): below 1, `M` is
 /// regular within `r` of `x`; infinite where `M(x)` is too near singular to trust.
-fn regularity_bound(r: &Reduced, x: Real, radius: Real) -> Real {
-    let [a0, a1, a2] = &r.a;
+fn regularity_bound(a: &[M12; 3], x: Real, radius: Real) -> Real {
+    let [a0, a1, a2] = a;
     let m = a2 * (x * x) + a1 * x + a0;
     let slope = a1 + a2 * (2.0 * x);
     let lu = FullLu::new(&m);
