@@ -102,14 +102,38 @@ impl AssembledRobot<'_> {
         self.urdf_model(false)
     }
 
+    /// The exported URDF's joints, in the order the export writes them (each part's mount,
+    /// then its joint; the tool joints last): with [`AssembledRobot::urdf_link_count`], what
+    /// a serial chain is built from without the links.
+    #[must_use]
+    pub fn urdf_joints(&self) -> Vec<urdf_rs::Joint> {
+        self.joints_for(&self.urdf_links())
+    }
+
+    /// How many links the exported URDF has: one per body of every part, and the tools'.
+    #[must_use]
+    pub fn urdf_link_count(&self) -> usize {
+        let bodies: usize = self
+            .parts()
+            .iter()
+            .map(|p| self.catalog().modules()[p.module].bodies.len())
+            .sum();
+        bodies + self.tool_frames().len()
+    }
+
+    /// The sum of the exported URDF's link masses (kg), in link order, as the model's.
+    #[must_use]
+    pub fn urdf_mass(&self) -> Real {
+        self.parts()
+            .iter()
+            .flat_map(|p| &self.catalog().modules()[p.module].bodies)
+            .map(|b| round(b.mass))
+            .chain(self.tool_frames().iter().map(|_| 0.0))
+            .sum()
+    }
+
     fn urdf_model(&self, with_geometry: bool) -> urdf_rs::Robot {
         let links = self.urdf_links();
-        let link_of = |part: usize, body: usize| {
-            links
-                .iter()
-                .find(|l| l.part == part && l.body == body)
-                .expect("every body has a link")
-        };
         let catalog = self.catalog();
         let mut urdf_links: Vec<urdf_rs::Link> = links
             .iter()
@@ -163,6 +187,34 @@ impl AssembledRobot<'_> {
                 }
             })
             .collect();
+        let joints = self.joints_for(&links);
+        for name in self.tool_link_names() {
+            urdf_links.push(urdf_rs::Link {
+                name,
+                inertial: urdf_rs::Inertial::default(),
+                visual: Vec::new(),
+                collision: Vec::new(),
+            });
+        }
+        urdf_rs::Robot {
+            name: self.name().to_string(),
+            version: None,
+            links: urdf_links,
+            joints,
+            materials: Vec::new(),
+        }
+    }
+
+    /// [`AssembledRobot::urdf_joints`] for the links `links` (from
+    /// [`AssembledRobot::urdf_links`]).
+    fn joints_for(&self, links: &[UrdfLink]) -> Vec<urdf_rs::Joint> {
+        let link_of = |part: usize, body: usize| {
+            links
+                .iter()
+                .find(|l| l.part == part && l.body == body)
+                .expect("every body has a link")
+        };
+        let catalog = self.catalog();
         let mut joints = Vec::new();
         for (pi, p) in self.parts().iter().enumerate() {
             let d = catalog.data(p.module);
@@ -241,20 +293,8 @@ impl AssembledRobot<'_> {
                 &name,
                 &(parent.offset.inverse() * t),
             ));
-            urdf_links.push(urdf_rs::Link {
-                name,
-                inertial: urdf_rs::Inertial::default(),
-                visual: Vec::new(),
-                collision: Vec::new(),
-            });
         }
-        urdf_rs::Robot {
-            name: self.name().to_string(),
-            version: None,
-            links: urdf_links,
-            joints,
-            materials: Vec::new(),
-        }
+        joints
     }
 
     /// The URDF text of the robot: [`AssembledRobot::to_urdf_model`] written out, the body

@@ -105,44 +105,11 @@ impl Chain {
             tip: tip_name.to_string(),
         })?;
 
-        let mut joints = Vec::new();
-        let mut links = vec![LinkFrame {
-            name: base_name.to_string(),
-            segment: None,
-            offset: Isometry3::identity(),
-        }];
-        let mut pending = Isometry3::identity();
-        for &ji in path.iter().rev() {
-            let uj = &robot.joints[ji];
-            let origin = checked_origin(uj)?;
-            let kind = match uj.joint_type {
-                urdf_rs::JointType::Fixed => None,
-                urdf_rs::JointType::Revolute => Some(JointKind::Revolute),
-                urdf_rs::JointType::Continuous => Some(JointKind::Continuous),
-                urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
-                urdf_rs::JointType::Floating => return Err(unsupported(uj, "floating")),
-                urdf_rs::JointType::Planar => return Err(unsupported(uj, "planar")),
-                urdf_rs::JointType::Spherical => return Err(unsupported(uj, "spherical")),
-            };
-            match kind {
-                None => pending *= origin,
-                Some(kind) => {
-                    joints.push(checked_joint(uj, kind, pending * origin)?);
-                    pending = Isometry3::identity();
-                }
-            }
-            links.push(LinkFrame {
-                name: uj.child.link.clone(),
-                segment: joints.len().checked_sub(1),
-                offset: pending,
-            });
-        }
-        if joints.is_empty() {
-            return Err(Error::NoJoints {
-                base: base_name.to_string(),
-                tip: tip_name.to_string(),
-            });
-        }
+        let (joints, mut links, pending) = fold_path(
+            base_name,
+            tip_name,
+            path.iter().rev().map(|&ji| &robot.joints[ji]),
+        )?;
         tree.attach_fixed_descendants(&mut links)?;
 
         Ok(Chain::from_parts(
@@ -154,6 +121,84 @@ impl Chain {
             links,
         ))
     }
+}
+
+impl Chain {
+    /// [`Chain::from_urdf`] of a URDF whose links are exactly the ends of `joints`, a path
+    /// in order from the root link (each joint's parent is the previous one's child), built
+    /// without indexing the links by name: for a model made in memory, such as a sweep's
+    /// KC, that indexing is most of the time. `None` when `joints` is no such path (or
+    /// repeats a name), for the caller to build the model and call `from_urdf`; otherwise
+    /// the chain, or the error, `from_urdf` gives.
+    #[must_use]
+    pub fn from_urdf_path(name: &str, joints: &[urdf_rs::Joint]) -> Option<Result<Chain>> {
+        let (first, last) = (joints.first()?, joints.last()?);
+        let continuous = joints
+            .windows(2)
+            .all(|w| w[0].child.link == w[1].parent.link);
+        let mut names = HashSet::with_capacity(2 * joints.len() + 1);
+        let distinct = names.insert(("link", first.parent.link.as_str()))
+            && joints.iter().all(|j| {
+                names.insert(("link", j.child.link.as_str()))
+                    && names.insert(("joint", j.name.as_str()))
+            });
+        if !(continuous && distinct) {
+            return None;
+        }
+        let (base, tip) = (first.parent.link.as_str(), last.child.link.as_str());
+        Some(
+            fold_path(base, tip, joints.iter()).map(|(joints, links, tip_offset)| {
+                Chain::from_parts(name, base, tip, joints, tip_offset, links)
+            }),
+        )
+    }
+}
+
+/// The joints and link frames of the path `path` from `base` to `tip` (joints in order),
+/// fixed joints folded into their neighbours, and the tip's offset from the last joint.
+fn fold_path<'j>(
+    base: &str,
+    tip: &str,
+    path: impl Iterator<Item = &'j urdf_rs::Joint>,
+) -> Result<(Vec<Joint>, Vec<LinkFrame>, Isometry3<Real>)> {
+    let mut joints = Vec::new();
+    let mut links = vec![LinkFrame {
+        name: base.to_string(),
+        segment: None,
+        offset: Isometry3::identity(),
+    }];
+    let mut pending = Isometry3::identity();
+    for uj in path {
+        let origin = checked_origin(uj)?;
+        let kind = match uj.joint_type {
+            urdf_rs::JointType::Fixed => None,
+            urdf_rs::JointType::Revolute => Some(JointKind::Revolute),
+            urdf_rs::JointType::Continuous => Some(JointKind::Continuous),
+            urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
+            urdf_rs::JointType::Floating => return Err(unsupported(uj, "floating")),
+            urdf_rs::JointType::Planar => return Err(unsupported(uj, "planar")),
+            urdf_rs::JointType::Spherical => return Err(unsupported(uj, "spherical")),
+        };
+        match kind {
+            None => pending *= origin,
+            Some(kind) => {
+                joints.push(checked_joint(uj, kind, pending * origin)?);
+                pending = Isometry3::identity();
+            }
+        }
+        links.push(LinkFrame {
+            name: uj.child.link.clone(),
+            segment: joints.len().checked_sub(1),
+            offset: pending,
+        });
+    }
+    if joints.is_empty() {
+        return Err(Error::NoJoints {
+            base: base.to_string(),
+            tip: tip.to_string(),
+        });
+    }
+    Ok((joints, links, pending))
 }
 
 /// The link tree of a URDF, indexed once: links by name, each link's parent joint and child

@@ -277,3 +277,38 @@ fn orientation_error_resolves_tiny_and_half_turn_angles() {
         assert!((e - angle).abs() <= 1e-6 * angle, "{angle}: {e}");
     }
 }
+
+/// A serial URDF's joints in path order give, without the links, the chain `from_urdf`
+/// gives; joints that are no path, or repeat a name, give `None`.
+#[test]
+fn the_chain_of_a_serial_path_of_joints_is_the_urdf_s() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/cases");
+    for robot in ["puma560", "ur5", "gen6r", "arm4"] {
+        let text = std::fs::read_to_string(format!("{root}/{robot}/robot.urdf")).unwrap();
+        let model = modik_kinematics::parse_urdf(&text).unwrap();
+        let chain = Chain::from_urdf(&model, None, None).unwrap();
+        // the joints in path order: from the root link down
+        let mut path: Vec<urdf_rs::Joint> = Vec::new();
+        let mut link = chain.base_link().to_string();
+        while let Some(j) = model.joints.iter().find(|j| j.parent.link == link) {
+            link = j.child.link.clone();
+            path.push(j.clone());
+        }
+        assert_eq!(model.links.len(), path.len() + 1, "{robot} is serial");
+        let direct = Chain::from_urdf_path(&model.name, &path).unwrap().unwrap();
+        assert_eq!(direct, chain, "{robot}");
+        let mut broken = path.clone();
+        broken.swap(0, 1);
+        assert!(
+            Chain::from_urdf_path(&model.name, &broken).is_none(),
+            "{robot}"
+        );
+        let mut repeated = path.clone();
+        repeated[2].name = repeated[1].name.clone();
+        assert!(
+            Chain::from_urdf_path(&model.name, &repeated).is_none(),
+            "{robot}"
+        );
+        assert!(Chain::from_urdf_path(&model.name, &[]).is_none());
+    }
+}

@@ -400,17 +400,25 @@ pub(crate) fn build<'s>(source: &'s CandidateSource, kc: u64, item: &'s Item) ->
             Item::Catalog(c),
         ) => {
             let robot = c.assemble(catalog, &catalog_robot_name(catalog, kc));
-            // the model the exported URDF parses to, without writing and parsing the XML
+            // the chain the exported URDF parses to, without writing and parsing the XML
             // (most of a candidate's time when no task point is within its reach), and
-            // without the geometry until a check needs it
-            let urdf = robot.to_urdf_model_without_geometry();
-            let chain = Chain::from_urdf(&urdf, None, None)?;
+            // from the joints alone when they are the whole serial path; the model with
+            // its geometry only when a check needs it
+            let joints = robot.urdf_joints();
+            let serial = robot.urdf_link_count() == joints.len() + 1;
+            let chain = match serial
+                .then(|| Chain::from_urdf_path(robot.name(), &joints))
+                .flatten()
+            {
+                Some(chain) => chain?,
+                None => Chain::from_urdf(&robot.to_urdf_model_without_geometry(), None, None)?,
+            };
             Ok(Built {
                 source,
                 item,
                 kc,
                 module_count: c.module_names(catalog).len(),
-                mass: urdf_mass(&urdf),
+                mass: robot.urdf_mass(),
                 urdf: OnceLock::new(),
                 urdf_dir: catalog_dir.clone(),
                 chain,
@@ -564,6 +572,10 @@ mod tests {
                 let parsed = robot.to_urdf().unwrap();
                 let chain = Chain::from_urdf(&parsed, None, None).unwrap();
                 assert_eq!(built.chain, chain, "kc {kc}");
+                // built from the joints alone, not through the model
+                assert_eq!(robot.urdf_link_count(), parsed.links.len(), "kc {kc}");
+                let direct = Chain::from_urdf_path(robot.name(), &robot.urdf_joints());
+                assert_eq!(direct.expect("a serial KC").unwrap(), chain, "kc {kc}");
                 assert_eq!(ChainKey::of(&built.chain), ChainKey::of(&chain), "kc {kc}");
                 assert_eq!(
                     built.mass.to_bits(),
