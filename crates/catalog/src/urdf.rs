@@ -33,7 +33,7 @@ impl AssembledRobot<'_> {
     /// The URDF links the export writes, one per body of every part, in part order.
     #[must_use]
     pub fn urdf_links(&self) -> Vec<UrdfLink> {
-        let mut out = Vec::new();
+        let mut out = Vec::with_capacity(self.urdf_link_count());
         for (pi, p) in self.parts().iter().enumerate() {
             let module = &self.catalog().modules()[p.module];
             let d = self.catalog().data(p.module);
@@ -208,14 +208,23 @@ impl AssembledRobot<'_> {
     /// [`AssembledRobot::urdf_joints`] for the links `links` (from
     /// [`AssembledRobot::urdf_links`]).
     fn joints_for(&self, links: &[UrdfLink]) -> Vec<urdf_rs::Joint> {
+        // the links come part by part, body by body: each part's first link
+        let first_link: Vec<usize> = self
+            .parts()
+            .iter()
+            .scan(0, |next, p| {
+                let first = *next;
+                *next += self.catalog().modules()[p.module].bodies.len();
+                Some(first)
+            })
+            .collect();
         let link_of = |part: usize, body: usize| {
-            links
-                .iter()
-                .find(|l| l.part == part && l.body == body)
-                .expect("every body has a link")
+            let l = &links[first_link[part] + body];
+            debug_assert!(l.part == part && l.body == body);
+            l
         };
         let catalog = self.catalog();
-        let mut joints = Vec::new();
+        let mut joints = Vec::with_capacity(2 * self.parts().len() + self.tool_frames().len());
         for (pi, p) in self.parts().iter().enumerate() {
             let d = catalog.data(p.module);
             if let Some(m) = p.mount {

@@ -128,8 +128,14 @@ impl Merged {
                 .find(|o| o.is_ne())
                 .unwrap_or(std::cmp::Ordering::Equal)
         });
-        let local_optima = set.local_optima.iter().flat_map(|s| expand(s, 1)).collect();
-        let mut notes = vec![self.cause(problem, SAMPLES)];
+        let local_optima: Vec<Solution> =
+            set.local_optima.iter().flat_map(|s| expand(s, 1)).collect();
+        // the sentence only where there is something it is about (a sweep asks most poses
+        // of such KCs in vain)
+        let mut notes = Vec::with_capacity(set.notes.len() + 1);
+        if !(solutions.is_empty() && local_optima.is_empty()) {
+            notes.push(self.cause(problem, SAMPLES));
+        }
         notes.extend(set.notes);
         Ok(SolutionSet {
             families: Vec::new(),
