@@ -428,8 +428,8 @@ impl<'a> Analytic<'a> {
     /// Whether a 5R solved as a general 6R provably has no solution at `g` (the motion
     /// `e1⋯e5` asked for, in chain order): no solution of its completion with the virtual
     /// joint second has that joint within [`CERTIFIED_VIRTUAL`] of 0. Most poses are out
-    /// of a 5R's reach, and this proof costs one 12×12 LU where the elimination's
-    /// eigenproblem costs ten times as much. The virtual joint goes second whatever
+    /// of a 5R's reach, and this proof (its coefficients and one 12×12 LU, ~4 µs) costs a
+    /// seventh of the elimination's eigenproblem. The virtual joint goes second whatever
     /// completion the solve uses: numbered with it third, the elimination starts with the
     /// 5R's last and first joints, a pair the target moves apart, never a module kit's
     /// parallel or intersecting neighbours that defeat it.
