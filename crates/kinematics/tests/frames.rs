@@ -310,5 +310,20 @@ fn the_chain_of_a_serial_path_of_joints_is_the_urdf_s() {
             "{robot}"
         );
         assert!(Chain::from_urdf_path(&model.name, &[]).is_none());
+        // bad numbers: the error `from_urdf` gives
+        let mut bad = model.clone();
+        bad.joints[1].origin.xyz.0[0] = f64::NAN;
+        let path_of = |m: &urdf_rs::Robot| -> Vec<urdf_rs::Joint> {
+            path.iter()
+                .map(|p| m.joints.iter().find(|j| j.name == p.name).unwrap().clone())
+                .collect()
+        };
+        let direct = Chain::from_urdf_path(&bad.name, &path_of(&bad)).unwrap();
+        let parsed = Chain::from_urdf(&bad, None, None);
+        assert_eq!(
+            direct.unwrap_err().to_string(),
+            parsed.unwrap_err().to_string(),
+            "{robot}"
+        );
     }
 }
