@@ -269,6 +269,13 @@ pub(crate) fn virtual_second(s: &[Screw], tol: &Tolerance) -> [Screw; 6] {
     [s[0], v, s[1], s[2], s[3], s[4]]
 }
 
+/// A 5R's screws (chain order) with a virtual revolute joint fifth, on the common normal of
+/// its last two axes.
+pub(crate) fn virtual_fifth(s: &[Screw], tol: &Tolerance) -> [Screw; 6] {
+    let v = common_normal(&s[3], &s[4], tol);
+    [s[0], s[1], s[2], s[3], v, s[4]]
+}
+
 fn revolute(axis: Vector3<Real>, point: Vector3<Real>) -> Screw {
     Screw {
         axis,

@@ -13,6 +13,7 @@ use crate::Real;
 use crate::axes::Tolerance;
 use crate::classify;
 use crate::error::{Error, Result};
+use crate::family::general_6r::Band;
 use crate::family::{self, Candidates, Degeneracy, Raw, SAMPLES};
 use crate::plan::{Family, Plan};
 use crate::poe::{self, Screw};
@@ -161,8 +162,9 @@ struct Classified {
     layout: Vec<Option<usize>>,
     home_inv: Frame,
     /// For a 5R solved as a general 6R: the 5R completed with its virtual joint second, in
-    /// chain order ([`Analytic::out_of_reach`]).
-    reach_proof: Option<[Screw; 6]>,
+    /// chain order, and completed with it fifth, read backwards (second again); each to be
+    /// solved for `g` or for `g⁻¹` ([`Analytic::out_of_reach`]).
+    reach_proof: Vec<([Screw; 6], bool)>,
 }
 
 impl<'a> Analytic<'a> {
@@ -290,8 +292,15 @@ impl<'a> Analytic<'a> {
             screws.reverse();
         }
         let virtual_joints = layout.iter().filter(|x| x.is_none()).count();
-        let reach_proof = (plan.family == Family::General6R && virtual_joints == 1)
-            .then(|| classify::virtual_second(&poe.screws, tol));
+        let reach_proof = if plan.family == Family::General6R && virtual_joints == 1 {
+            let fifth = classify::virtual_fifth(&poe.screws, tol);
+            vec![
+                (classify::virtual_second(&poe.screws, tol), false),
+                (family::general_6r::backwards(&fifth), true),
+            ]
+        } else {
+            Vec::new()
+        };
         Ok(Classified {
             free,
             template,
@@ -432,12 +441,21 @@ impl<'a> Analytic<'a> {
     /// seventh of the elimination's eigenproblem. The virtual joint goes second whatever
     /// completion the solve uses: numbered with it third, the elimination starts with the
     /// 5R's last and first joints, a pair the target moves apart, never a module kit's
-    /// parallel or intersecting neighbours that defeat it.
+    /// parallel or intersecting neighbours that defeat it. Where its bound is too loose, the
+    /// completion with the virtual joint fifth, read backwards, tries the same (it starts
+    /// with the first and last joints); where `M` is singular in the band, a solution is
+    /// likely there and neither is tried further.
     fn out_of_reach(&self, g: &Frame) -> bool {
-        self.c
-            .reach_proof
-            .as_ref()
-            .is_some_and(|s| family::general_6r::no_solution_near_zero(s, g, 1, CERTIFIED_VIRTUAL))
+        for (s, inverse) in &self.c.reach_proof {
+            let g = if *inverse { g.inverse() } else { *g };
+            match family::general_6r::no_solution_near_zero(s, &g, 1, CERTIFIED_VIRTUAL) {
+                Band::Empty => return true,
+                // a solution is likely there, which no other completion can rule out
+                Band::Singular => return false,
+                Band::Unknown => {}
+            }
+        }
+        false
     }
 
     /// [`Analytic::solve`] by the family's formulations (`g`: the target in solve order).
@@ -862,7 +880,7 @@ mod tests {
             for lock in 0..6 {
                 let locks = [(lock, 0.7)];
                 let a = Analytic::new(&chain, &locks).unwrap();
-                if a.c.reach_proof.is_none() {
+                if a.c.reach_proof.is_empty() {
                     continue;
                 }
                 tried += 1;

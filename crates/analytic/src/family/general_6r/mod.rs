@@ -62,7 +62,7 @@ pub(crate) const NUMBERINGS: usize = 12;
 
 /// The loop read backwards: `e6⁻¹⋯e1⁻¹ = g⁻¹`, each joint turning about its reversed axis
 /// by the same angle.
-fn backwards(s: &[Screw]) -> [Screw; 6] {
+pub(crate) fn backwards(s: &[Screw]) -> [Screw; 6] {
     std::array::from_fn(|i| Screw {
         axis: -s[5 - i].axis,
         ..s[5 - i]
@@ -275,8 +275,8 @@ fn right_eliminated(setup: &Setup) -> Option<(RightFactor, Eq14, [B69; 3])> {
 }
 
 /// Whether no solution of the 6R `s` at `g` has joint `at`'s angle within `half_width`
-/// of 0 — proved without the eigenproblem; `false` when it cannot be proved (a solution
-/// there, or a formulation too ill-conditioned to say).
+/// of 0, proved without the eigenproblem ([`Band::Empty`]); else whether a solution is
+/// likely there ([`Band::Singular`]) or the formulation cannot say ([`Band::Unknown`]).
 ///
 /// A 5R completed to a 6R by one virtual joint reaches a pose only where that joint's
 /// angle is 0, and a generic pose is out of its reach (its reachable poses are a
@@ -286,8 +286,19 @@ fn right_eliminated(setup: &Setup) -> Option<(RightFactor, Eq14, [B69; 3])> {
 /// so `M` is regular on all of `I` when `r·‖M(x*)⁻¹·M'(x*)‖ + r²·‖M(x*)⁻¹·A2‖ < 1` for
 /// the half-width `r` of `I` (Frobenius norms bound the spectral ones; asked below ½,
 /// which leaves room for the rounding of the solve).
-pub(crate) fn no_solution_near_zero(s: &[Screw], g: &Frame, at: usize, half_width: Real) -> bool {
+pub(crate) fn no_solution_near_zero(s: &[Screw], g: &Frame, at: usize, half_width: Real) -> Band {
     regular_near_zero(&shifted(s, g, (at + 4) % 6), g, half_width)
+}
+
+/// What [`no_solution_near_zero`] can say about a band of a joint's angles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Band {
+    /// No solution has the joint's angle in the band.
+    Empty,
+    /// `M` is singular, or nearly, somewhere in the band: a solution is likely there.
+    Singular,
+    /// Neither: the bound is too loose, or the formulation cannot be carried out.
+    Unknown,
 }
 
 /// Pivot ratio of `M(x*)` below which [`no_solution_near_zero`] does not trust its solve.
@@ -296,32 +307,40 @@ const CERTIFY_RCOND: Real = 1e-10;
 /// Whether `M(x3)` of the loop `s` at `g` is provably regular wherever q3 is within
 /// `half_width` of 0 ([`no_solution_near_zero`]). An interval whose bound falls short by
 /// less than 4× is split into pieces, each proved on its own.
-fn regular_near_zero(s: &[Screw; 6], g: &Frame, half_width: Real) -> bool {
+fn regular_near_zero(s: &[Screw; 6], g: &Frame, half_width: Real) -> Band {
     let Some((_, _, sigma)) = right_eliminated(&Setup::new(s, g)) else {
-        return false;
+        return Band::Unknown;
     };
     // x3 = tan(q3/2): no offset, since x3 = ±∞ (q3 = π) is far from the band, and no
     // regular leading coefficient is needed
     let a = quadratic(&sigma, 0.0).map(|b| stacked(&b));
     let hi = (half_width / 2.0).tan();
-    let whole = regularity_bound(&a, 0.0, hi);
+    let Some(whole) = regularity_bound(&a, 0.0, hi) else {
+        return Band::Singular;
+    };
     if whole < 0.5 {
-        return true;
+        return Band::Empty;
     }
     if whole >= 2.0 {
-        return false;
+        return Band::Unknown;
     }
     let pieces = (2.0 * whole).ceil() + 1.0;
     let width = 2.0 * hi / pieces;
-    (0..pieces as usize).all(|i| {
+    let mut band = Band::Empty;
+    for i in 0..pieces as usize {
         let x = -hi + width * (i as Real + 0.5);
-        regularity_bound(&a, x, width / 2.0) < 0.5
-    })
+        match regularity_bound(&a, x, width / 2.0) {
+            None => return Band::Singular,
+            Some(b) if b >= 0.5 => band = Band::Unknown,
+            Some(_) => {}
+        }
+    }
+    band
 }
 
 /// `r·‖M(x)⁻¹·M'(x)‖_F + r²·‖M(x)⁻¹·A2‖_F` ([`no_solution_near_zero`]): below 1, `M` is
-/// regular within `r` of `x`; infinite where `M(x)` is too near singular to trust.
-fn regularity_bound(a: &[M12; 3], x: Real, radius: Real) -> Real {
+/// regular within `r` of `x`; `None` where `M(x)` is too near singular to trust.
+fn regularity_bound(a: &[M12; 3], x: Real, radius: Real) -> Option<Real> {
     let [a0, a1, a2] = a;
     let m = a2 * (x * x) + a1 * x + a0;
     let slope = a1 + a2 * (2.0 * x);
@@ -329,7 +348,7 @@ fn regularity_bound(a: &[M12; 3], x: Real, radius: Real) -> Real {
     // also false for a ratio that is not a number
     let trusted = lu.pivot_ratio() >= CERTIFY_RCOND;
     if !trusted {
-        return Real::INFINITY;
+        return None;
     }
     let rhs: [[Real; 24]; 12] = std::array::from_fn(|i| {
         std::array::from_fn(|j| {
@@ -352,11 +371,7 @@ fn regularity_bound(a: &[M12; 3], x: Real, radius: Real) -> Real {
         }
     }
     let bound = radius * slope_sq.sqrt() + radius * radius * a2_sq.sqrt();
-    if bound.is_nan() {
-        Real::INFINITY
-    } else {
-        bound
-    }
+    (!bound.is_nan()).then_some(bound)
 }
 
 /// The companion matrix `[0 I; −A2⁻¹·A0 −A2⁻¹·A1]` of the quadratic eigenproblem, into
@@ -651,7 +666,7 @@ mod tests {
                 } else {
                     g
                 };
-                let claimed = no_solution_near_zero(&p.screws, &g, at, h);
+                let claimed = no_solution_near_zero(&p.screws, &g, at, h) == Band::Empty;
                 let mut all = Candidates::default();
                 assert!(solve(&p.screws, &g, 0, &mut all).is_some());
                 let near = all
