@@ -5,6 +5,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use super::max_abs;
 use crate::Real;
 
 /// Full-pivoting LU `P·m·Q = L·U` of an N×N (L unit lower, stored below U's diagonal).
@@ -46,6 +47,63 @@ pub(crate) fn full_pivot<const N: usize>(
         }
     }
     (pi, pj, best)
+}
+
+/// Smallest ratio of each of the first `N − 1` pivots of [`null_vector_row_pivoted`] to the
+/// largest entry of the matrix.
+const ROW_PIVOT_RCOND: Real = 1e-3;
+/// Largest residual `‖m·v‖∞` of [`null_vector_row_pivoted`]'s unit vector, relative to the
+/// largest entry of `m`.
+const ROW_PIVOT_RESIDUAL: Real = 1e-9;
+
+/// The null vector of `m` (of rank `N − 1` up to rounding) by an LU with row pivoting only:
+/// a search of one column per step where [`FullLu`] searches the whole trailing block,
+/// which is most of its cost. `None` unless every pivot but the last is at least
+/// [`ROW_PIVOT_RCOND`] times the largest entry of `m` and the vector's residual is within
+/// [`ROW_PIVOT_RESIDUAL`]: then the first `N − 1` columns are clearly independent and the
+/// vector is the one [`FullLu::null_vector`] would give up to rounding; otherwise ask
+/// that one.
+pub(crate) fn null_vector_row_pivoted<const N: usize>(
+    m: &SMatrix<Real, N, N>,
+) -> Option<SVector<Real, N>> {
+    let mut lu: [[Real; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
+    // a NaN entry makes the residual NaN, which fails below
+    let scale = m.as_slice().iter().fold(0.0, |a: Real, &b| a.max(b.abs()));
+    let floor = ROW_PIVOT_RCOND * scale;
+    for k in 0..N - 1 {
+        let (mut pi, mut best) = (k, 0.0);
+        for (i, row) in lu.iter().enumerate().skip(k) {
+            if row[k].abs() > best {
+                (pi, best) = (i, row[k].abs());
+            }
+        }
+        // also false for a scale that is not a number
+        if !(best >= floor && best > 0.0) {
+            return None;
+        }
+        lu.swap(k, pi);
+        eliminate_below(&mut lu, k);
+    }
+    let mut z = [0.0; N];
+    z[N - 1] = 1.0;
+    for i in (0..N - 1).rev() {
+        let mut acc = 0.0;
+        for j in i + 1..N {
+            acc += lu[i][j] * z[j];
+        }
+        z[i] = -acc / lu[i][i];
+    }
+    let norm = z.iter().map(|x| x * x).sum::<Real>().sqrt();
+    let v = z.map(|x| x / norm);
+    // m·v column by column (m is stored by columns)
+    let mut residual = [0.0; N];
+    for (column, &x) in m.as_slice().chunks_exact(N).zip(&v) {
+        for (r, &c) in residual.iter_mut().zip(column) {
+            *r += c * x;
+        }
+    }
+    let residual = residual.iter().fold(0.0, |a: Real, &b| max_abs(a, b));
+    (residual <= ROW_PIVOT_RESIDUAL * scale).then(|| SVector::from(v))
 }
 
 impl<const N: usize> FullLu<N> {
@@ -220,6 +278,35 @@ mod tests {
         let v = lu.null_vector().expect("a null vector");
         assert!((v.norm() - 1.0).abs() < 1e-12);
         assert!((m * v).norm() < 1e-12, "{}", (m * v).norm());
+    }
+
+    #[test]
+    fn the_row_pivoted_null_vector_is_the_full_pivoted_one_or_none() {
+        let mut r = rng(14);
+        for _ in 0..50 {
+            let a = SMatrix::<Real, 12, 11>::from_fn(|_, _| angle(&mut r));
+            let b = SMatrix::<Real, 11, 12>::from_fn(|_, _| angle(&mut r));
+            let m = a * b;
+            let full = FullLu::new(&m).null_vector().expect("a null vector");
+            let row = null_vector_row_pivoted(&m).expect("11 independent columns");
+            // the same line, either sign
+            assert!(row.dot(&full).abs() > 1.0 - 1e-12, "{}", row.dot(&full));
+            assert!((m * row).amax() < 1e-12);
+        }
+        // the first two columns equal: the first 11 are dependent, so the row-pivoted LU
+        // has no pivot for the second and declines (the null vector is e1 − e2)
+        let mut m = SMatrix::<Real, 12, 12>::from_fn(|_, _| angle(&mut r));
+        let first = m.column(0).into_owned();
+        m.set_column(1, &first);
+        assert!(null_vector_row_pivoted(&m).is_none());
+        let v = FullLu::new(&m).null_vector().expect("a null vector");
+        assert!((v[0] + v[1]).abs() < 1e-12 && (v[0].abs() - 0.5f64.sqrt()).abs() < 1e-12);
+        // a regular matrix has no null vector: the residual check refuses
+        let m = SMatrix::<Real, 12, 12>::from_fn(|_, _| angle(&mut r));
+        assert!(null_vector_row_pivoted(&m).is_none());
+        let mut nan = m;
+        nan[(3, 4)] = Real::NAN;
+        assert!(null_vector_row_pivoted(&nan).is_none());
     }
 
     #[test]

@@ -12,7 +12,7 @@ pub(crate) use eigen::hessenberg_eigenvalues;
 #[cfg(test)]
 pub(crate) use eigen::nearest;
 pub(crate) use householder::{hessenberg, reflect, reflector};
-pub(crate) use lu::{FullLu, eliminate_below, full_pivot};
+pub(crate) use lu::{FullLu, eliminate_below, full_pivot, null_vector_row_pivoted};
 
 use crate::Real;
 
@@ -21,3 +21,4 @@ pub(crate) fn max_abs(m: Real, v: Real) -> Real {
     let a = v.abs();
     if a > m || a.is_nan() { a } else { m }
 }
+

@@ -47,7 +47,7 @@ use nalgebra::{Matrix3, SVector, Vector3};
 use super::{Candidates, Raw};
 use crate::Real;
 use crate::axes::{perpendicular, special_pair};
-use crate::linalg::{FullLu, hessenberg, hessenberg_eigenvalues, max_abs};
+use crate::linalg::{FullLu, hessenberg, hessenberg_eigenvalues, max_abs, null_vector_row_pivoted};
 use modik_kinematics::Frame;
 
 use crate::poe::Screw;
@@ -467,7 +467,7 @@ fn solve_numbering(s: &[Screw], g: &Frame, out: &mut Candidates) {
                 out.fail(why);
             }
         };
-        let Some(v) = FullLu::new(&m).null_vector() else {
+        let Some(v) = null_vector_row_pivoted(&m).or_else(|| FullLu::new(&m).null_vector()) else {
             fail(out, "no null vector at a root");
             continue;
         };
