@@ -15,6 +15,10 @@ macro_rules! stderr_line {
 
 mod cli;
 
+/// The allocator of the whole process (see the manifest for why).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[cfg(test)]
 mod tests {
     use super::*;
