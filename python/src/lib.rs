@@ -32,6 +32,10 @@ mod sweep;
 
 use pyo3::prelude::*;
 
+/// The allocator of the extension's own allocations (see the manifest for why).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The compiled part of the `modik` package; import `modik`, which re-exports it.
 #[pymodule]
 fn _modik(m: &Bound<'_, PyModule>) -> PyResult<()> {
