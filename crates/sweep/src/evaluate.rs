@@ -231,15 +231,15 @@ impl<'a> Evaluator<'a> {
             .count() as u32
     }
 
+    /// The IK of a key's canonical chain `chain` (key identity `key_id`) at a task point.
     fn solve_key(
         &self,
-        key: &ChainKey,
+        (chain, key_id): &(Chain, u64),
         point: u32,
         locks: &[(usize, Real)],
         target: &Target,
     ) -> Result<Solved> {
-        let chain = key.canonical_chain();
-        let mut problem = target.problem(&chain)?;
+        let mut problem = target.problem(chain)?;
         for &(i, v) in locks {
             problem = match problem.with_lock(&format!("q{}", i + 1), v) {
                 Ok(p) => p,
@@ -255,7 +255,7 @@ impl<'a> Evaluator<'a> {
             };
         }
         let options = SolveOptions {
-            seed: point_seed(self.seed, key.id(), point),
+            seed: point_seed(self.seed, *key_id, point),
             ..self.solve.clone()
         };
         let set = solve(&problem, &options)?;
@@ -351,6 +351,7 @@ impl<'a> Evaluator<'a> {
         // the dynamics model (per KC: masses differ between kinematically equal KCs), built
         // when the first collision-free solution needs it
         let mut dynamics: Option<(Dynamics, DynamicsData, Vec<Real>)> = None;
+        let canonical = std::cell::OnceCell::new();
         let mut rows = Vec::with_capacity(self.targets.len());
         for (i, target) in self.targets.iter().enumerate() {
             let start = Instant::now();
@@ -385,7 +386,10 @@ impl<'a> Evaluator<'a> {
                 self.counters.lookups.fetch_add(1, Ordering::Relaxed);
                 let solved = self.cache.get_or_insert_with(&skey, || {
                     self.counters.misses.fetch_add(1, Ordering::Relaxed);
-                    self.solve_key(&key, point, &locks, target).map(Arc::new)
+                    // one canonical chain for all of this KC's points: a chain built anew
+                    // would be classified anew (the classification is cached by chain)
+                    let canonical = canonical.get_or_init(|| (key.canonical_chain(), key.id()));
+                    self.solve_key(canonical, point, &locks, target).map(Arc::new)
                 })?;
                 row.continuum = solved.continuum;
                 // the cache solved the canonical chain: check every solution on this KC
