@@ -11,6 +11,7 @@ use crate::catalog::Catalog;
 use crate::error::{Error, MatingMismatch, Result};
 use crate::geometry::mating_transform;
 use crate::module::{Clocking, JointType};
+use crate::names::numbered;
 
 /// The clocking turn at a connection: a step of a discrete pattern or an angle.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -160,7 +161,7 @@ impl Assembly {
             let name = p
                 .name
                 .clone()
-                .unwrap_or_else(|| format!("p{i}_{}", p.module));
+                .unwrap_or_else(|| numbered("p", i, &["_", &p.module]));
             if parts.iter().any(|q| q.name == name) {
                 return Err(Error::DuplicatePart {
                     assembly: self.name.clone(),
@@ -391,7 +392,7 @@ impl<'c> AssembledRobot<'c> {
                     .is_some_and(|m| catalog.data(p.module).connector_body[m.via] == 1);
                 joint_of_part[i] = Some(joints.len());
                 joints.push(AssembledJoint {
-                    name: format!("j{}", joints.len() + 1),
+                    name: numbered("j", joints.len() + 1, &[]),
                     part: i,
                     reversed,
                 });

@@ -53,6 +53,7 @@ use crate::assembly::{AssembledRobot, Assembly, Mount, Part, PlacedPart, Turn};
 use crate::catalog::Catalog;
 use crate::error::{Error, Result};
 use crate::module::{Clocking, MAX_CLOCKING_STEPS, Role};
+use crate::names::numbered;
 
 /// The most parts an enumerated assembly may have (root included), counted from the
 /// inventory and the maximum DOF before the walk starts.
@@ -230,7 +231,7 @@ impl Candidate {
             .iter()
             .enumerate()
             .map(|(i, p)| PlacedPart {
-                name: format!("p{i}_{}", catalog.modules()[p.module].name),
+                name: numbered("p", i, &["_", &catalog.modules()[p.module].name]),
                 module: p.module,
                 mount: match (p.at, p.via) {
                     (Some(at), Some(via)) => Some(Mount {

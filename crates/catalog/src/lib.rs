@@ -31,6 +31,7 @@ mod error;
 mod geometry;
 mod module;
 mod module_data;
+mod names;
 mod signature;
 mod urdf;
 

@@ -14,6 +14,7 @@ use crate::Real;
 use crate::assembly::AssembledRobot;
 use crate::error::{Error, Result};
 use crate::geometry::{Shape, mating_transform};
+use crate::names::joined;
 
 /// A URDF link of an exported robot: which body it carries and where its frame sits.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,7 +45,7 @@ impl AssembledRobot<'_> {
                 let name = if module.bodies.len() == 1 {
                     p.name.clone()
                 } else {
-                    format!("{}_{}", p.name, b.name)
+                    joined(&[&p.name, "_", &b.name])
                 };
                 let offset = match (&d.joint, reversed, bi) {
                     (Some(j), true, 0) => j.origin,
@@ -237,7 +238,7 @@ impl AssembledRobot<'_> {
                     * d.connector_frame[m.via].inverse()
                     * child.offset;
                 joints.push(fixed_joint(
-                    format!("{}_mount", p.name),
+                    joined(&[&p.name, "_mount"]),
                     &parent.name,
                     &child.name,
                     &origin,
@@ -297,7 +298,7 @@ impl AssembledRobot<'_> {
         for ((part, body, t), name) in self.tool_frames().into_iter().zip(self.tool_link_names()) {
             let parent = link_of(part, body);
             joints.push(fixed_joint(
-                format!("{name}_fixed"),
+                joined(&[&name, "_fixed"]),
                 &parent.name,
                 &name,
                 &(parent.offset.inverse() * t),

@@ -136,12 +136,15 @@ impl Chain {
         let continuous = joints
             .windows(2)
             .all(|w| w[0].child.link == w[1].parent.link);
-        let mut names = HashSet::with_capacity(2 * joints.len() + 1);
-        let distinct = names.insert(("link", first.parent.link.as_str()))
-            && joints.iter().all(|j| {
-                names.insert(("link", j.child.link.as_str()))
-                    && names.insert(("joint", j.name.as_str()))
-            });
+        // sorted, a repeat is next to its twin: cheaper than hashing for a few dozen names
+        let mut links: Vec<&str> = std::iter::once(first.parent.link.as_str())
+            .chain(joints.iter().map(|j| j.child.link.as_str()))
+            .collect();
+        let mut joint_names: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+        links.sort_unstable();
+        joint_names.sort_unstable();
+        let distinct =
+            links.windows(2).all(|w| w[0] != w[1]) && joint_names.windows(2).all(|w| w[0] != w[1]);
         if !(continuous && distinct) {
             return None;
         }

@@ -386,10 +386,11 @@ impl<'a> Evaluator<'a> {
                 self.counters.lookups.fetch_add(1, Ordering::Relaxed);
                 let solved = self.cache.get_or_insert_with(&skey, || {
                     self.counters.misses.fetch_add(1, Ordering::Relaxed);
-                    // one canonical chain for all of this KC's points: a chain built anew
-                    // would be classified anew (the classification is cached by chain)
+                    // one canonical chain and key identity (a SHA-256) for all of this KC's
+                    // points, made at the first point solved
                     let canonical = canonical.get_or_init(|| (key.canonical_chain(), key.id()));
-                    self.solve_key(canonical, point, &locks, target).map(Arc::new)
+                    self.solve_key(canonical, point, &locks, target)
+                        .map(Arc::new)
                 })?;
                 row.continuum = solved.continuum;
                 // the cache solved the canonical chain: check every solution on this KC

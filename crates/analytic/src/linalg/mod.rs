@@ -21,4 +21,3 @@ pub(crate) fn max_abs(m: Real, v: Real) -> Real {
     let a = v.abs();
     if a > m || a.is_nan() { a } else { m }
 }
-
