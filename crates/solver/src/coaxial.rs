@@ -9,7 +9,9 @@
 //! solved instead, and each of its solutions stands for a continuum of the original chain,
 //! reported as [`SAMPLES`] spread samples, `continuum: true` and a note naming the joints.
 
+use std::cell::RefCell;
 use std::f64::consts::{PI, TAU};
+use std::rc::Rc;
 
 use modik_kinematics::nalgebra::Isometry3;
 use modik_kinematics::{Chain, Joint, JointKind};
@@ -40,22 +42,65 @@ pub(crate) struct Merged {
     groups: Vec<Group>,
 }
 
+/// How many merged chains each thread keeps ([`Merged::cached`]).
+const CACHED: usize = 8;
+
+/// The key of a merged chain: the chain's identity and its free joints.
+type MergedKey = (u64, Vec<usize>);
+
+thread_local! {
+    /// The merged chains of the last [`CACHED`] chains this thread solved.
+    static MERGED: RefCell<Vec<(MergedKey, Rc<Merged>)>> = const { RefCell::new(Vec::new()) };
+}
+
 impl Merged {
+    /// [`Merged::of`], kept per thread for the last [`CACHED`] chains (a chain is immutable,
+    /// so its identity and free joints fix the answer): a sweep solves one KC's chain at
+    /// several task points, and a merged chain built anew is a new chain, which the closed
+    /// form would classify anew.
+    pub(crate) fn cached(problem: &Problem<'_>) -> Option<Rc<Merged>> {
+        if !Merged::any(problem) {
+            return None;
+        }
+        let key = (problem.chain().id(), problem.free_joints().to_vec());
+        if let Some(m) = MERGED.with_borrow(|cache| {
+            cache
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, m)| Rc::clone(m))
+        }) {
+            return Some(m);
+        }
+        let m = Rc::new(Merged::of(problem)?);
+        MERGED.with_borrow_mut(|cache| {
+            if cache.len() == CACHED {
+                cache.remove(0);
+            }
+            cache.push((key, Rc::clone(&m)));
+        });
+        Some(m)
+    }
+
+    /// Whether two neighbouring free joints of `problem` are coaxial: the common case
+    /// (no), checked without building the groups, since every solve asks.
+    fn any(problem: &Problem<'_>) -> bool {
+        let joints = problem.chain().joints();
+        let free = problem.free_joints();
+        (1..joints.len()).any(|j| {
+            free.contains(&j)
+                && free.contains(&(j - 1))
+                && coaxial(&joints[j - 1], &joints[j]).is_some()
+        })
+    }
+
     /// `None` when no two neighbouring free joints of `problem` are coaxial.
     pub(crate) fn of(problem: &Problem<'_>) -> Option<Merged> {
+        if !Merged::any(problem) {
+            return None;
+        }
         let chain = problem.chain();
         let joints = chain.joints();
         let free = problem.free_joints();
-        let joins = |j: usize| {
-            j > 0
-                && free.contains(&j)
-                && free.contains(&(j - 1))
-                && coaxial(&joints[j - 1], &joints[j]).is_some()
-        };
-        // the common case, checked without building the groups: every solve asks
-        if !(1..joints.len()).any(joins) {
-            return None;
-        }
         let mut groups: Vec<Group> = Vec::new();
         let mut sign_to_first = 1.0;
         for j in 0..joints.len() {
@@ -362,6 +407,35 @@ mod tests {
         ];
         let tip = Isometry3::translation(0.02, 0.0, 0.08);
         Chain::from_parts("c", "base", "tip", joints, tip, Vec::new())
+    }
+
+    #[test]
+    fn a_chain_s_merged_chain_is_kept_per_chain_and_free_joints() {
+        let chain = chain();
+        let problem = Problem::new(&chain, Isometry3::identity()).unwrap();
+        let other_pose = Problem::new(&chain, Isometry3::translation(0.1, 0.0, 0.3)).unwrap();
+        let a = Merged::cached(&problem).expect("coaxial runs");
+        // another pose of the same chain: the same merged chain, so the same classification
+        let b = Merged::cached(&other_pose).expect("coaxial runs");
+        assert!(Rc::ptr_eq(&a, &b));
+        assert_eq!(a.chain().id(), b.chain().id());
+        // other free joints or another chain (an equal one built again): a merged chain of
+        // their own
+        let locked = problem.clone().with_lock("j5", 0.2).unwrap();
+        let c = Merged::cached(&locked).expect("j1, j2 still coaxial");
+        assert!(!Rc::ptr_eq(&a, &c));
+        // j1–j2 merged; the locked j5 stays a joint of its own
+        assert_eq!(c.chain().dof(), 5);
+        let again = super::tests::chain();
+        let d = Merged::cached(&Problem::new(&again, Isometry3::identity()).unwrap()).unwrap();
+        assert!(!Rc::ptr_eq(&a, &d));
+        // a chain without coaxial neighbours has none, cached or not
+        let fully = problem
+            .with_lock("j2", 0.0)
+            .unwrap()
+            .with_lock("j5", 0.0)
+            .unwrap();
+        assert!(Merged::cached(&fully).is_none() && Merged::of(&fully).is_none());
     }
 
     #[test]

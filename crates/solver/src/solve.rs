@@ -76,7 +76,7 @@ fn solve_classes<O: Observe>(
     if families_apply && let Some(set) = crate::self_motion::solve_families(problem, opts)? {
         return Ok(set);
     }
-    if let Some(merged) = crate::coaxial::Merged::of(problem) {
+    if let Some(merged) = crate::coaxial::Merged::cached(problem) {
         return merged.solve(problem, |p| solve_regular(p, opts, observer));
     }
     solve_regular(problem, opts, observer)
