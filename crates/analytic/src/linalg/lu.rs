@@ -169,30 +169,32 @@ impl<const N: usize> FullLu<N> {
     /// the same order); the columns' substitutions run interleaved, since each alone is a
     /// chain of dependent multiply-adds and divisions.
     pub(crate) fn solve_columns<const M: usize>(&self, b: &[[Real; M]; N]) -> [[Real; M]; N] {
+        // each row is accumulated in a local array: rows borrowed from `y` by a split are
+        // not known to the optimiser not to overlap, and their loop stayed scalar
         let mut y: [[Real; M]; N] = std::array::from_fn(|k| b[self.rows[k]]);
         for i in 1..N {
-            let (done, rest) = y.split_at_mut(i);
-            let yi = &mut rest[0];
-            for (j, yj) in done.iter().enumerate() {
+            let mut acc = y[i];
+            for (j, yj) in y[..i].iter().enumerate() {
                 let l = self.lu[i][j];
-                for (a, &v) in yi.iter_mut().zip(yj) {
+                for (a, &v) in acc.iter_mut().zip(yj) {
                     *a -= l * v;
                 }
             }
+            y[i] = acc;
         }
         for i in (0..N).rev() {
-            let (head, solved) = y.split_at_mut(i + 1);
-            let yi = &mut head[i];
-            for (j, yj) in solved.iter().enumerate() {
+            let mut acc = y[i];
+            for (j, yj) in y[i + 1..].iter().enumerate() {
                 let u = self.lu[i][i + 1 + j];
-                for (a, &v) in yi.iter_mut().zip(yj) {
+                for (a, &v) in acc.iter_mut().zip(yj) {
                     *a -= u * v;
                 }
             }
             let d = self.lu[i][i];
-            for a in yi.iter_mut() {
+            for a in &mut acc {
                 *a /= d;
             }
+            y[i] = acc;
         }
         let mut x = [[0.0; M]; N];
         for k in 0..N {
