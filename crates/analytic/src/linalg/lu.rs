@@ -49,6 +49,26 @@ pub(crate) fn full_pivot<const N: usize>(
     (pi, pj, best)
 }
 
+/// The solution of `U·z = 0` with `z_N = 1` by back substitution, `U` the upper triangle of
+/// `lu` whose last pivot is taken for zero (a singular matrix's LU); `None` when another
+/// pivot is zero.
+fn null_of_upper<const N: usize>(lu: &[[Real; N]; N]) -> Option<[Real; N]> {
+    let mut z = [0.0; N];
+    z[N - 1] = 1.0;
+    for i in (0..N - 1).rev() {
+        let mut acc = 0.0;
+        for j in i + 1..N {
+            acc += lu[i][j] * z[j];
+        }
+        let d = lu[i][i];
+        if d == 0.0 {
+            return None;
+        }
+        z[i] = -acc / d;
+    }
+    Some(z)
+}
+
 /// Smallest ratio of each of the first `N − 1` pivots of [`null_vector_row_pivoted`] to the
 /// largest entry of the matrix.
 const ROW_PIVOT_RCOND: Real = 1e-3;
@@ -84,15 +104,8 @@ pub(crate) fn null_vector_row_pivoted<const N: usize>(
         lu.swap(k, pi);
         eliminate_below(&mut lu, k);
     }
-    let mut z = [0.0; N];
-    z[N - 1] = 1.0;
-    for i in (0..N - 1).rev() {
-        let mut acc = 0.0;
-        for j in i + 1..N {
-            acc += lu[i][j] * z[j];
-        }
-        z[i] = -acc / lu[i][i];
-    }
+    // every pivot but the last is at least `floor`, so none is zero
+    let z = null_of_upper(&lu)?;
     let norm = z.iter().map(|x| x * x).sum::<Real>().sqrt();
     let v = z.map(|x| x / norm);
     // m·v column by column (m is stored by columns)
@@ -206,20 +219,7 @@ impl<const N: usize> FullLu<N> {
     /// The null vector of `m` (singular up to rounding): the smallest pivot is last, so
     /// `U·z = 0` with `z_N = 1` by back substitution, and `Q·z` is the null vector.
     pub(crate) fn null_vector(&self) -> Option<SVector<Real, N>> {
-        let u = &self.lu;
-        let mut z = [0.0; N];
-        z[N - 1] = 1.0;
-        for i in (0..N - 1).rev() {
-            let mut acc = 0.0;
-            for j in i + 1..N {
-                acc += u[i][j] * z[j];
-            }
-            let d = u[i][i];
-            if d == 0.0 {
-                return None;
-            }
-            z[i] = -acc / d;
-        }
+        let z = null_of_upper(&self.lu)?;
         let mut x = SVector::<Real, N>::zeros();
         for k in 0..N {
             x[self.cols[k]] = z[k];
