@@ -55,22 +55,24 @@ pub(crate) fn hessenberg<const N: usize>(a: &mut [[Real; N]; N]) {
         }
         u[0] = 1.0;
         let u = &u[..len];
-        a[k + 1][k] = beta;
-        for row in &mut a[k + 2..] {
-            row[k] = 0.0;
-        }
-        // from the left on rows k+1.., columns k+1.., a row at a time (contiguous)
+        // from the left on rows k+1.., a whole row at a time: columns before k are zero in
+        // these rows and stay so, column k is set below, and the columns after get the same
+        // operations as over the rows' tails (a loop of known length, packed into vectors)
         let mut w = [0.0; N];
         for (row, &ui) in a[k + 1..].iter().zip(u) {
-            for (x, &y) in w[k + 1..].iter_mut().zip(&row[k + 1..]) {
+            for (x, &y) in w.iter_mut().zip(row) {
                 *x += ui * y;
             }
         }
         for (row, &ui) in a[k + 1..].iter_mut().zip(u) {
             let f = tau * ui;
-            for (y, &x) in row[k + 1..].iter_mut().zip(&w[k + 1..]) {
+            for (y, &x) in row.iter_mut().zip(&w) {
                 *y -= f * x;
             }
+        }
+        a[k + 1][k] = beta;
+        for row in &mut a[k + 2..] {
+            row[k] = 0.0;
         }
         // from the right on all rows, columns k+1..
         for row in a.iter_mut() {

@@ -32,8 +32,10 @@ pub(crate) fn eliminate_below<const C: usize>(lu: &mut [[Real; C]], k: usize) {
 }
 
 /// Position and magnitude of the largest entry of the trailing block from (k, k) of an
-/// N×N matrix, by `magnitude(i, j)`: the full-pivoting step of both LUs.
-pub(crate) fn full_pivot<const N: usize>(
+/// N×N matrix, by `magnitude(i, j)`: the full-pivoting step in its plain form, which the
+/// tests hold the whole-row searches to.
+#[cfg(test)]
+fn full_pivot<const N: usize>(
     k: usize,
     magnitude: impl Fn(usize, usize) -> Real,
 ) -> (usize, usize, Real) {
@@ -46,6 +48,34 @@ pub(crate) fn full_pivot<const N: usize>(
             }
         }
     }
+    (pi, pj, best)
+}
+
+/// The full-pivot search by magnitude over rows `k..` of `a`, whose columns before `k` hold
+/// zeros (the layout of [`eliminate_whole_rows`]): the same position (the first of the
+/// largest magnitude in row-major order, NaNs never chosen, `(k, k, 0)` when all are zero).
+/// Each row's largest is taken over the whole row in two interleaved maxima, a loop of
+/// known length the optimiser packs into vector instructions, then the entry is found in
+/// the first row that holds the largest; the scalar search compared every entry with the
+/// best so far, a chain of dependent branches.
+fn full_pivot_whole_rows<const N: usize>(a: &[[Real; N]; N], k: usize) -> (usize, usize, Real) {
+    // `if v > m { v } else { m }`: a NaN `v` leaves `m`, as the scalar `>` search does
+    let keep = |m: Real, v: Real| if v > m { v } else { m };
+    let (mut pi, mut best) = (k, 0.0);
+    for (i, row) in a.iter().enumerate().skip(k) {
+        let mut m = [0.0; 2];
+        for (j, &v) in row.iter().enumerate() {
+            m[j % 2] = keep(m[j % 2], v.abs());
+        }
+        let largest = keep(m[0], m[1]);
+        if largest > best {
+            (pi, best) = (i, largest);
+        }
+    }
+    if best == 0.0 {
+        return (k, k, 0.0);
+    }
+    let pj = a[pi].iter().position(|v| v.abs() == best).unwrap_or(k);
     (pi, pj, best)
 }
 
@@ -101,8 +131,11 @@ pub(crate) fn null_vector_row_pivoted<const N: usize>(
         if !(best >= floor && best > 0.0) {
             return None;
         }
-        lu.swap(k, pi);
-        eliminate_below(&mut lu, k);
+        if pi != k {
+            lu.swap(k, pi);
+        }
+        // U alone is needed: the multipliers are dropped
+        eliminate_whole_rows(&mut lu, k);
     }
     // every pivot but the last is at least `floor`, so none is zero
     let z = null_of_upper(&lu)?;
@@ -119,28 +152,66 @@ pub(crate) fn null_vector_row_pivoted<const N: usize>(
     (residual <= ROW_PIVOT_RESIDUAL * scale).then(|| SVector::from(v))
 }
 
+/// [`eliminate_below`] on a matrix whose eliminated columns hold zeros (the multipliers kept
+/// elsewhere, or not at all): each row below `k` minus `l` times the pivot row over all `N`
+/// columns, `l` returned per row. The columns before `k` are zero in both rows, so they stay
+/// zero (`|l| ≤ 1` under full pivoting; with row pivoting a NaN there meets a NaN check
+/// later), and column `k` is set to zero: the other entries get the same operations as in
+/// [`eliminate_below`], bit for bit. A loop of known length over whole rows is a few vector
+/// instructions; one over the row's varying tail was scalar set-up around them.
+fn eliminate_whole_rows<const N: usize>(a: &mut [[Real; N]; N], k: usize) -> [Real; N] {
+    let mut l = [0.0; N];
+    let (top, below) = a.split_at_mut(k + 1);
+    let pivot_row = &top[k];
+    let inv = 1.0 / pivot_row[k];
+    for (row, li) in below.iter_mut().zip(&mut l[k + 1..]) {
+        let f = row[k] * inv;
+        *li = f;
+        for (x, &p) in row.iter_mut().zip(pivot_row) {
+            *x -= f * p;
+        }
+        row[k] = 0.0;
+    }
+    l
+}
+
 impl<const N: usize> FullLu<N> {
     pub(crate) fn new(m: &SMatrix<Real, N, N>) -> FullLu<N> {
-        let mut lu: [[Real; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
+        FullLu::of_rows(std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)])))
+    }
+
+    /// The LU of the matrix whose rows are `a`.
+    pub(crate) fn of_rows(mut a: [[Real; N]; N]) -> FullLu<N> {
+        // U in `a` with zeros below it, the multipliers in `l` (moved with their rows)
+        let mut l = [[0.0; N]; N];
         let mut rows: [usize; N] = std::array::from_fn(|i| i);
         let mut cols = rows;
         for k in 0..N {
-            let (pi, pj, best) = full_pivot::<N>(k, |i, j| lu[i][j].abs());
+            let (pi, pj, best) = full_pivot_whole_rows(&a, k);
             if best == 0.0 {
                 // the rest is zero: U's remaining diagonal stays 0
                 break;
             }
-            lu.swap(k, pi);
-            rows.swap(k, pi);
+            if pi != k {
+                a.swap(k, pi);
+                l.swap(k, pi);
+                rows.swap(k, pi);
+            }
             if pj != k {
-                for row in &mut lu {
+                for row in &mut a {
                     row.swap(k, pj);
                 }
                 cols.swap(k, pj);
             }
-            eliminate_below(&mut lu, k);
+            let step = eliminate_whole_rows(&mut a, k);
+            for i in k + 1..N {
+                l[i][k] = step[i];
+            }
         }
-        FullLu { lu, rows, cols }
+        for i in 1..N {
+            a[i][..i].copy_from_slice(&l[i][..i]);
+        }
+        FullLu { lu: a, rows, cols }
     }
 
     /// Ratio of the smallest to the largest pivot: a cheap condition estimate.
@@ -309,6 +380,79 @@ mod tests {
         let mut nan = m;
         nan[(3, 4)] = Real::NAN;
         assert!(null_vector_row_pivoted(&nan).is_none());
+    }
+
+    #[test]
+    fn the_whole_row_pivot_is_the_scalar_search_s() {
+        let mut r = rng(15);
+        for trial in 0..400 {
+            // ties (values from a small set), zeros, NaNs and both signs
+            let mut m: [[Real; 9]; 9] = std::array::from_fn(|_| {
+                std::array::from_fn(|_| ((angle(&mut r) * 2.0).round() * 0.5).clamp(-1.5, 1.5))
+            });
+            if trial % 5 == 0 {
+                m[trial % 9][(trial / 9) % 9] = Real::NAN;
+            }
+            if trial % 7 == 0 {
+                m = [[0.0; 9]; 9];
+            }
+            for k in 0..9 {
+                // the layout the search assumes: zeros before column k in rows k..
+                for row in &mut m[k..] {
+                    row[..k].fill(0.0);
+                }
+                let scalar = full_pivot::<9>(k, |i, j| m[i][j].abs());
+                let fast = full_pivot_whole_rows(&m, k);
+                assert_eq!(
+                    (scalar.0, scalar.1, scalar.2.to_bits()),
+                    (fast.0, fast.1, fast.2.to_bits()),
+                    "trial {trial}, k {k}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_lu_of_whole_rows_is_the_lu_of_row_tails_bit_for_bit() {
+        // the LU as it was made before, with the multipliers in place
+        fn reference<const N: usize>(m: &SMatrix<Real, N, N>) -> [[Real; N]; N] {
+            let mut lu: [[Real; N]; N] =
+                std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
+            for k in 0..N {
+                let (pi, pj, best) = full_pivot::<N>(k, |i, j| lu[i][j].abs());
+                if best == 0.0 {
+                    break;
+                }
+                lu.swap(k, pi);
+                if pj != k {
+                    for row in &mut lu {
+                        row.swap(k, pj);
+                    }
+                }
+                eliminate_below(&mut lu, k);
+            }
+            lu
+        }
+        let mut r = rng(16);
+        for trial in 0..50 {
+            let mut m = SMatrix::<Real, 12, 12>::from_fn(|_, _| angle(&mut r));
+            if trial % 3 == 0 {
+                // rank 10
+                let a = SMatrix::<Real, 12, 10>::from_fn(|_, _| angle(&mut r));
+                m = a * SMatrix::<Real, 10, 12>::from_fn(|_, _| angle(&mut r));
+            }
+            let fast = FullLu::new(&m);
+            let slow = reference(&m);
+            for i in 0..12 {
+                for j in 0..12 {
+                    assert_eq!(
+                        fast.lu[i][j].to_bits(),
+                        slow[i][j].to_bits(),
+                        "{trial}: ({i}, {j})"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

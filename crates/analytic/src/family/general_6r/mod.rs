@@ -342,23 +342,24 @@ fn regular_near_zero(s: &[Screw; 6], g: &Frame, half_width: Real) -> Band {
 /// regular within `r` of `x`; `None` where `M(x)` is too near singular to trust.
 fn regularity_bound(a: &[M12; 3], x: Real, radius: Real) -> Option<Real> {
     let [a0, a1, a2] = a;
-    let m = a2 * (x * x) + a1 * x + a0;
-    let slope = a1 + a2 * (2.0 * x);
-    let lu = FullLu::new(&m);
+    // M(x), and the right-hand sides M'(x) = A1 + 2x·A2 and A2, in one pass by rows
+    let (xx, x2) = (x * x, 2.0 * x);
+    let mut m = [[0.0; 12]; 12];
+    let mut rhs = [[0.0; 24]; 12];
+    for i in 0..12 {
+        for j in 0..12 {
+            let (c0, c1, c2) = (a0[(i, j)], a1[(i, j)], a2[(i, j)]);
+            m[i][j] = c2 * xx + c1 * x + c0;
+            rhs[i][j] = c1 + c2 * x2;
+            rhs[i][12 + j] = c2;
+        }
+    }
+    let lu = FullLu::of_rows(m);
     // also false for a ratio that is not a number
     let trusted = lu.pivot_ratio() >= CERTIFY_RCOND;
     if !trusted {
         return None;
     }
-    let rhs: [[Real; 24]; 12] = std::array::from_fn(|i| {
-        std::array::from_fn(|j| {
-            if j < 12 {
-                slope[(i, j)]
-            } else {
-                a2[(i, j - 12)]
-            }
-        })
-    });
     let y = lu.solve_columns(&rhs);
     let (mut slope_sq, mut a2_sq) = (0.0, 0.0);
     for row in &y {
@@ -440,7 +441,7 @@ fn solve_numbering(s: &[Screw], g: &Frame, out: &mut Candidates) {
         factor,
         constant,
         delta,
-        a: [a0, a1, a2],
+        ref a,
         ..
     } = reduced;
     let y = perpendicular(&s[5].axis);
@@ -456,7 +457,7 @@ fn solve_numbering(s: &[Screw], g: &Frame, out: &mut Candidates) {
             continue;
         }
         let x3 = re;
-        let m = a2 * (x3 * x3) + a1 * x3 + a0;
+        let m = at(a, x3);
         let sure = im.abs() <= SURELY_REAL * (1.0 + re.abs());
         // a root that may be a real one (a double root rounding split off the axis) must
         // give its solutions; one farther off is a complex pair, and no solution read from
@@ -531,6 +532,14 @@ fn solve_numbering(s: &[Screw], g: &Frame, out: &mut Candidates) {
             }
         }
     }
+}
+
+/// `M(x) = A2·x² + A1·x + A0`, entry by entry in one pass (the same operations as the
+/// matrix expression, without its three temporaries).
+fn at(a: &[M12; 3], x: Real) -> M12 {
+    let [a0, a1, a2] = a;
+    let xx = x * x;
+    M12::from_fn(|i, j| a2[(i, j)] * xx + a1[(i, j)] * x + a0[(i, j)])
 }
 
 /// Marks the root nearest to root `n` (not yet consumed) as consumed: its solution came

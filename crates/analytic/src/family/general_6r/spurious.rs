@@ -9,7 +9,7 @@ use arrayvec::ArrayVec;
 
 use super::coefficients::M12;
 use crate::Real;
-use crate::linalg::{eliminate_below, full_pivot, hessenberg, hessenberg_eigenvalues, max_abs};
+use crate::linalg::{eliminate_below, hessenberg, hessenberg_eigenvalues, max_abs};
 
 /// A complex entry of `M(i)`.
 pub(super) type C64 = nalgebra::Complex<Real>;
@@ -25,6 +25,25 @@ pub(super) const SPURIOUS_PIVOT: Real = 1e-6;
 /// the companion matrix's and the basis' largest entries (observed: median 1e-15, rarely
 /// up to 1e-12 on the module-kit KCs, whose poses then take the 24×24 path).
 pub(super) const DEFLATED: Real = 1e-12;
+
+/// The full-pivot search by `norm_sqr` over rows `k..` of `m`, whose columns before `k` hold
+/// zeros: the same position (the first of the largest in row-major order, NaNs never
+/// chosen), each row's largest found first (a loop of known length), then its entry.
+fn full_pivot_whole_rows(m: &[[C64; 12]; 12], k: usize) -> (usize, usize, Real) {
+    let keep = |a: Real, v: Real| if v > a { v } else { a };
+    let (mut pi, mut best) = (k, 0.0);
+    for (i, row) in m.iter().enumerate().skip(k) {
+        let largest = row.iter().fold(0.0, |a, z| keep(a, z.norm_sqr()));
+        if largest > best {
+            (pi, best) = (i, largest);
+        }
+    }
+    if best == 0.0 {
+        return (k, k, 0.0);
+    }
+    let pj = m[pi].iter().position(|z| z.norm_sqr() == best).unwrap_or(k);
+    (pi, pj, best)
+}
 
 /// The `R` eigenvalues left once the spurious ones are split off, into `out[..R]` (`scale`:
 /// the largest magnitude in `c`).
@@ -56,7 +75,9 @@ pub(super) fn spurious_null_space(a0: &M12, a1: &M12, a2: &M12) -> Option<ArrayV
     let mut first = 0.0;
     let mut rank = 12;
     for k in 0..12 {
-        let (pi, pj, best) = full_pivot::<12>(k, |i, j| m[i][j].norm_sqr());
+        // the eliminated columns hold zeros (the multipliers are not needed), so the
+        // search and the elimination run over whole rows: loops of known length
+        let (pi, pj, best) = full_pivot_whole_rows(&m, k);
         if k == 0 {
             first = best;
         }
@@ -80,10 +101,10 @@ pub(super) fn spurious_null_space(a0: &M12, a1: &M12, a2: &M12) -> Option<ArrayV
         let inv = pivot_row[k].inv();
         for row in below {
             let l = row[k] * inv;
-            row[k] = l;
-            for (x, &p) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+            for (x, &p) in row.iter_mut().zip(pivot_row) {
                 *x -= l * p;
             }
+            row[k] = C64::new(0.0, 0.0);
         }
     }
     if !(6..=8).contains(&rank) {
