@@ -101,6 +101,12 @@ impl<T, const N: usize> Solutions<T, N> {
 #[must_use]
 pub fn rot(k: &Vector3<Real>, theta: Real) -> Matrix3<Real> {
     let (s, c) = modik_kinematics::sin_cos(theta);
+    rot_sin_cos(k, s, c)
+}
+
+/// [`rot`] by the angle whose sine and cosine are `s` and `c`.
+#[inline]
+pub(crate) fn rot_sin_cos(k: &Vector3<Real>, s: Real, c: Real) -> Matrix3<Real> {
     // Rodrigues with [k]×² = k·kᵀ − I for a unit k: c·I + s·[k]× + (1 − c)·k·kᵀ
     let t = 1.0 - c;
     let (x, y, z) = (k.x, k.y, k.z);

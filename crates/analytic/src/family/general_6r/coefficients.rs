@@ -12,17 +12,28 @@ use crate::linalg::{reflect, reflector};
 use modik_kinematics::Frame;
 
 use crate::poe::Screw;
-use crate::subproblem::rot;
+use crate::subproblem::rot_sin_cos;
 
 pub(super) type Eq14 = SVector<Real, 14>;
 pub(super) type M12 = SMatrix<Real, 12, 12>;
 pub(super) type B69 = SMatrix<Real, 6, 9>;
 
-/// The sample angles 0, 2π/3, 4π/3.
-pub(super) const SAMPLE_ANGLE: [Real; 3] = [
+/// The sample angles 0, 2π/3, 4π/3, used through their sines and cosines
+/// ([`SAMPLE_SIN_COS`]).
+#[cfg(test)]
+const SAMPLE_ANGLE: [Real; 3] = [
     0.0,
     2.0 * std::f64::consts::FRAC_PI_3,
     4.0 * std::f64::consts::FRAC_PI_3,
+];
+
+/// `modik_kinematics::sin_cos` of the sample angles (test
+/// `the_sample_sines_are_those_of_the_sample_angles`): five joints' rotations at three
+/// angles each per pose need no sine of their own.
+const SAMPLE_SIN_COS: [(Real, Real); 3] = [
+    (0.0, 1.0),
+    (0.866_025_403_784_438_6, -0.500_000_000_000_000_1),
+    (-0.866_025_403_784_438_8, -0.499_999_999_999_999_67),
 ];
 
 /// `WEIGHT[m][k]`: coefficient `m` (of 1, cos, sin) of `f(θ) = a + b·cos θ + c·sin θ` from
@@ -107,7 +118,10 @@ impl Setup {
     }
 
     pub(super) fn rotations(&self, joint: usize) -> [Matrix3<Real>; 3] {
-        std::array::from_fn(|k| rot(&self.h[joint], SAMPLE_ANGLE[k]))
+        std::array::from_fn(|k| {
+            let (s, c) = SAMPLE_SIN_COS[k];
+            rot_sin_cos(&self.h[joint], s, c)
+        })
     }
 }
 
@@ -160,9 +174,10 @@ pub(super) fn left_coefficients(setup: &Setup) -> [SMatrix<Real, 14, 9>; 3] {
             }
         }
     }
-    std::array::from_fn(|m| {
+    // filled in place: an array of them built by value was copied twice over
+    let mut out = [SMatrix::<Real, 14, 9>::zeros(); 3];
+    for (m, out) in out.iter_mut().enumerate() {
         let rm: Matrix3<Real> = (0..3).map(|a| r3[a] * WEIGHT[m][a]).sum();
-        let mut out = SMatrix::<Real, 14, 9>::zeros();
         for (col, u) in unrotated.iter().enumerate() {
             let mut c = out.column_mut(col);
             // p, l, p×l, (p·p)·l − 2(p·l)·p rotate with joint 3; p·p, p·l (6, 7) do not
@@ -175,8 +190,8 @@ pub(super) fn left_coefficients(setup: &Setup) -> [SMatrix<Real, 14, 9>; 3] {
                 c[7] = u[7];
             }
         }
-        out
-    })
+    }
+    out
 }
 
 /// The right side's 8 non-constant products, factored: Householder QR `Q·R` of their 14×8
@@ -262,53 +277,110 @@ impl RightFactor {
     }
 }
 
-/// `(1 + x²)·Σ(q3)` at offset δ (`q3 = δ + 2·atan x`) as coefficients of `x², x, 1`, each
-/// converted to the power basis of `x4, x5` (column `pair(a, b)` multiplies `x4^a·x5^b`).
-pub(super) fn quadratic(sigma: &[B69; 3], delta: Real) -> [B69; 3] {
+/// The 12×12 coefficients `[A0, A1, A2]` of `M(x3) = A2·x3² + A1·x3 + A0`: `(1 + x²)·Σ(q3)`
+/// at offset δ (`q3 = δ + 2·atan x`) as coefficients of `1, x, x²`, each converted to the
+/// power basis of `x4, x5` (column `pair(a, b)` multiplies `x4^a·x5^b`), and stacked: the 6
+/// equations on `x4^a·x5^b` and again on `x4^(a+1)·x5^b`. Made row by row in place (the
+/// arrays of matrices built by value were copied several times over).
+pub(super) fn matrix_polynomial(sigma: &[B69; 3], delta: Real) -> [M12; 3] {
     let (sd, cd) = modik_kinematics::sin_cos(delta);
-    let c = sigma[1] * cd + sigma[2] * sd;
-    let s = sigma[2] * cd - sigma[1] * sd;
-    let trig = [sigma[0] + c, s * 2.0, sigma[0] - c];
-    trig.map(|b| {
-        let mut out = B69::zeros();
-        for j in 0..3 {
-            for k in 0..3 {
-                let col = b.column(pair(j, k));
-                for a in 0..3 {
-                    for e in 0..3 {
-                        let f = HALF_ANGLE[j][a] * HALF_ANGLE[k][e];
-                        if f != 0.0 {
-                            let mut dst = out.column_mut(pair(a, e));
-                            dst += col * f;
+    let mut out = [M12::zeros(); 3];
+    for i in 0..6 {
+        // the row's coefficients of x², x, 1 in the trigonometric basis of q4, q5
+        let mut trig = [[0.0; 9]; 3];
+        for col in 0..9 {
+            let (s0, s1, s2) = (sigma[0][(i, col)], sigma[1][(i, col)], sigma[2][(i, col)]);
+            let c = s1 * cd + s2 * sd;
+            let s = s2 * cd - s1 * sd;
+            trig[0][col] = s0 + c;
+            trig[1][col] = s * 2.0;
+            trig[2][col] = s0 - c;
+        }
+        for (m, t) in out.iter_mut().zip(&trig) {
+            let mut power = [0.0; 9];
+            for j in 0..3 {
+                for k in 0..3 {
+                    let v = t[pair(j, k)];
+                    for a in 0..3 {
+                        for e in 0..3 {
+                            let f = HALF_ANGLE[j][a] * HALF_ANGLE[k][e];
+                            if f != 0.0 {
+                                power[pair(a, e)] += v * f;
+                            }
                         }
                     }
                 }
             }
-        }
-        out
-    })
-}
-
-/// The 12×12 coefficient of one power of `x3`: the 6 equations on `x4^a·x5^b` and again
-/// on `x4^(a+1)·x5^b`.
-pub(super) fn stacked(b: &B69) -> M12 {
-    let mut m = M12::zeros();
-    for i in 0..6 {
-        for a in 0..3 {
-            for e in 0..3 {
-                let v = b[(i, pair(a, e))];
-                m[(i, a * 3 + e)] = v;
-                m[(6 + i, (a + 1) * 3 + e)] = v;
+            for a in 0..3 {
+                for e in 0..3 {
+                    let v = power[pair(a, e)];
+                    m[(i, a * 3 + e)] = v;
+                    m[(6 + i, (a + 1) * 3 + e)] = v;
+                }
             }
         }
     }
-    m
+    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::family::general_6r::tests::{gen6r, motion};
+
+    #[test]
+    fn the_sample_sines_are_those_of_the_sample_angles() {
+        for (&angle, &(s, c)) in SAMPLE_ANGLE.iter().zip(&SAMPLE_SIN_COS) {
+            let (ss, cc) = modik_kinematics::sin_cos(angle);
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (ss.to_bits(), cc.to_bits()),
+                "{angle}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_matrix_polynomial_is_sigma_in_half_angle_tangents() {
+        // M(x)·v, v the monomials x4^a·x5^b, is (1 + x²)(1 + x4²)(1 + x5²) times Σ(q3) on
+        // the products of (1, cos, sin) of q4 and q5 (the top 6 rows; x4 times that below)
+        let sigma: [B69; 3] = std::array::from_fn(|m| {
+            B69::from_fn(|i, j| ((i * 7 + j * 3 + m * 5) as Real * 0.37).sin())
+        });
+        let delta = 0.7;
+        let a = matrix_polynomial(&sigma, delta);
+        for (x, q4, q5) in [(0.3, 1.1, -2.0), (-1.7, 0.4, 2.9), (2.5, -0.8, 0.2)] {
+            let (x, q4, q5): (Real, Real, Real) = (x, q4, q5);
+            let q3: Real = delta + 2.0 * Real::atan(x);
+            let (t4, t5) = ((q4 / 2.0).tan(), (q5 / 2.0).tan());
+            let v = SVector::<Real, 12>::from_fn(|n, _| {
+                t4.powi((n / 3) as i32) * t5.powi((n % 3) as i32)
+            });
+            let mv = (a[2] * (x * x) + a[1] * x + a[0]) * v;
+            let b = |t: Real| [1.0, t.cos(), t.sin()];
+            let (b3, b4, b5) = (b(q3), b(q4), b(q5));
+            let scale = (1.0 + x * x) * (1.0 + t4 * t4) * (1.0 + t5 * t5);
+            for i in 0..6 {
+                let mut expected = 0.0;
+                for m in 0..3 {
+                    for j in 0..3 {
+                        for k in 0..3 {
+                            expected += sigma[m][(i, pair(j, k))] * b3[m] * b4[j] * b5[k];
+                        }
+                    }
+                }
+                expected *= scale;
+                assert!(
+                    (mv[i] - expected).abs() < 1e-9 * (1.0 + expected.abs()),
+                    "{i}"
+                );
+                assert!(
+                    (mv[6 + i] - t4 * expected).abs() < 1e-9 * (1.0 + expected.abs()),
+                    "{i}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn the_sampled_coefficients_reproduce_both_sides() {

@@ -52,8 +52,8 @@ use modik_kinematics::Frame;
 
 use crate::poe::Screw;
 use coefficients::{
-    B69, Eq14, M12, RightFactor, Setup, left_coefficients, pair, quadratic, right_coefficients,
-    stacked,
+    B69, Eq14, M12, RightFactor, Setup, left_coefficients, matrix_polynomial, pair,
+    right_coefficients,
 };
 use spurious::{split_off, spurious_null_space};
 
@@ -246,7 +246,7 @@ struct Reduced {
 fn reduce(setup: &Setup) -> Option<Reduced> {
     let (factor, constant, sigma) = right_eliminated(setup)?;
     OFFSETS.iter().find_map(|&delta| {
-        let a = quadratic(&sigma, delta).map(|b| stacked(&b));
+        let a = matrix_polynomial(&sigma, delta);
         let lu2 = FullLu::new(&a[2]);
         (lu2.pivot_ratio() >= LEADING_RCOND).then_some(Reduced {
             factor,
@@ -270,7 +270,10 @@ fn right_eliminated(setup: &Setup) -> Option<(RightFactor, Eq14, [B69; 3])> {
     c0 -= &constant;
     right.column_mut(0).fill(0.0);
     let null = factor.complement();
-    let sigma: [B69; 3] = std::array::from_fn(|m| null * left[m]);
+    let mut sigma = [B69::zeros(); 3];
+    for (s, l) in sigma.iter_mut().zip(&left) {
+        null.mul_to(l, s);
+    }
     Some((factor, constant, sigma))
 }
 
@@ -313,7 +316,7 @@ fn regular_near_zero(s: &[Screw; 6], g: &Frame, half_width: Real) -> Band {
     };
     // x3 = tan(q3/2): no offset, since x3 = ±∞ (q3 = π) is far from the band, and no
     // regular leading coefficient is needed
-    let a = quadratic(&sigma, 0.0).map(|b| stacked(&b));
+    let a = matrix_polynomial(&sigma, 0.0);
     let hi = (half_width / 2.0).tan();
     let Some(whole) = regularity_bound(&a, 0.0, hi) else {
         return Band::Singular;
