@@ -242,19 +242,19 @@ impl RightFactor {
     /// An orthonormal basis of the complement of the 8 products' span (the last 6 columns
     /// of `Q`, as rows): the combinations of the 14 equations free of them.
     pub(super) fn complement(&self) -> SMatrix<Real, 6, 14> {
-        let mut out = SMatrix::<Real, 6, 14>::zeros();
-        for i in 0..6 {
-            let mut x = [0.0; 14];
-            x[8 + i] = 1.0;
-            // Q = H1⋯H8
-            for k in (0..8).rev() {
-                reflect(&self.qr[k][k + 1..], self.tau[k], &mut x[k..]);
-            }
-            for (j, v) in x.iter().enumerate() {
-                out[(i, j)] = *v;
+        // Q = H1⋯H8 applied to the 6 unit vectors together, reflector by reflector: each
+        // gets the same operations as alone, and the 6 are independent chains of dot
+        // products the processor overlaps (one vector at a time, each waited on the last)
+        let mut x = [[0.0; 14]; 6];
+        for (i, xi) in x.iter_mut().enumerate() {
+            xi[8 + i] = 1.0;
+        }
+        for k in (0..8).rev() {
+            for xi in &mut x {
+                reflect(&self.qr[k][k + 1..], self.tau[k], &mut xi[k..]);
             }
         }
-        out
+        SMatrix::from_fn(|i, j| x[i][j])
     }
 
     /// The least-squares values of the 8 products with `Q·m = rhs`.
