@@ -51,21 +51,25 @@ fn full_pivot<const N: usize>(
     (pi, pj, best)
 }
 
-/// The full-pivot search by magnitude over rows `k..` of `a`, whose columns before `k` hold
-/// zeros (the layout of [`eliminate_whole_rows`]): the same position (the first of the
-/// largest magnitude in row-major order, NaNs never chosen, `(k, k, 0)` when all are zero).
-/// Each row's largest is taken over the whole row in two interleaved maxima, a loop of
-/// known length the optimiser packs into vector instructions, then the entry is found in
-/// the first row that holds the largest; the scalar search compared every entry with the
-/// best so far, a chain of dependent branches.
-fn full_pivot_whole_rows<const N: usize>(a: &[[Real; N]; N], k: usize) -> (usize, usize, Real) {
+/// The full-pivot search by `magnitude` over rows `k..` of `a`, whose columns before `k`
+/// hold zeros (the layout of [`eliminate_whole_rows`]): the same position as the scalar
+/// search (the first of the largest magnitude in row-major order, NaNs never chosen,
+/// `(k, k, 0)` when all are zero). Each row's largest is taken over the whole row in two
+/// interleaved maxima, a loop of known length the optimiser packs into vector
+/// instructions, then the entry is found in the first row that holds the largest; the
+/// scalar search compared every entry with the best so far, a chain of dependent branches.
+pub(crate) fn full_pivot_whole_rows<T, const N: usize>(
+    a: &[[T; N]; N],
+    k: usize,
+    magnitude: impl Fn(&T) -> Real,
+) -> (usize, usize, Real) {
     // `if v > m { v } else { m }`: a NaN `v` leaves `m`, as the scalar `>` search does
     let keep = |m: Real, v: Real| if v > m { v } else { m };
     let (mut pi, mut best) = (k, 0.0);
     for (i, row) in a.iter().enumerate().skip(k) {
         let mut m = [0.0; 2];
-        for (j, &v) in row.iter().enumerate() {
-            m[j % 2] = keep(m[j % 2], v.abs());
+        for (j, v) in row.iter().enumerate() {
+            m[j % 2] = keep(m[j % 2], magnitude(v));
         }
         let largest = keep(m[0], m[1]);
         if largest > best {
@@ -75,7 +79,7 @@ fn full_pivot_whole_rows<const N: usize>(a: &[[Real; N]; N], k: usize) -> (usize
     if best == 0.0 {
         return (k, k, 0.0);
     }
-    let pj = a[pi].iter().position(|v| v.abs() == best).unwrap_or(k);
+    let pj = a[pi].iter().position(|v| magnitude(v) == best).unwrap_or(k);
     (pi, pj, best)
 }
 
@@ -187,7 +191,7 @@ impl<const N: usize> FullLu<N> {
         let mut rows: [usize; N] = std::array::from_fn(|i| i);
         let mut cols = rows;
         for k in 0..N {
-            let (pi, pj, best) = full_pivot_whole_rows(&a, k);
+            let (pi, pj, best) = full_pivot_whole_rows(&a, k, |v| v.abs());
             if best == 0.0 {
                 // the rest is zero: U's remaining diagonal stays 0
                 break;
@@ -402,7 +406,7 @@ mod tests {
                     row[..k].fill(0.0);
                 }
                 let scalar = full_pivot::<9>(k, |i, j| m[i][j].abs());
-                let fast = full_pivot_whole_rows(&m, k);
+                let fast = full_pivot_whole_rows(&m, k, |v: &Real| v.abs());
                 assert_eq!(
                     (scalar.0, scalar.1, scalar.2.to_bits()),
                     (fast.0, fast.1, fast.2.to_bits()),

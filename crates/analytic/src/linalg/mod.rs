@@ -12,7 +12,7 @@ pub(crate) use eigen::hessenberg_eigenvalues;
 #[cfg(test)]
 pub(crate) use eigen::nearest;
 pub(crate) use householder::{hessenberg, reflect, reflector};
-pub(crate) use lu::{FullLu, eliminate_below, null_vector_row_pivoted};
+pub(crate) use lu::{FullLu, eliminate_below, full_pivot_whole_rows, null_vector_row_pivoted};
 
 use crate::Real;
 

@@ -9,7 +9,9 @@ use arrayvec::ArrayVec;
 
 use super::coefficients::M12;
 use crate::Real;
-use crate::linalg::{eliminate_below, hessenberg, hessenberg_eigenvalues, max_abs};
+use crate::linalg::{
+    eliminate_below, full_pivot_whole_rows, hessenberg, hessenberg_eigenvalues, max_abs,
+};
 
 /// A complex entry of `M(i)`.
 pub(super) type C64 = nalgebra::Complex<Real>;
@@ -25,25 +27,6 @@ pub(super) const SPURIOUS_PIVOT: Real = 1e-6;
 /// the companion matrix's and the basis' largest entries (observed: median 1e-15, rarely
 /// up to 1e-12 on the module-kit KCs, whose poses then take the 24×24 path).
 pub(super) const DEFLATED: Real = 1e-12;
-
-/// The full-pivot search by `norm_sqr` over rows `k..` of `m`, whose columns before `k` hold
-/// zeros: the same position (the first of the largest in row-major order, NaNs never
-/// chosen), each row's largest found first (a loop of known length), then its entry.
-fn full_pivot_whole_rows(m: &[[C64; 12]; 12], k: usize) -> (usize, usize, Real) {
-    let keep = |a: Real, v: Real| if v > a { v } else { a };
-    let (mut pi, mut best) = (k, 0.0);
-    for (i, row) in m.iter().enumerate().skip(k) {
-        let largest = row.iter().fold(0.0, |a, z| keep(a, z.norm_sqr()));
-        if largest > best {
-            (pi, best) = (i, largest);
-        }
-    }
-    if best == 0.0 {
-        return (k, k, 0.0);
-    }
-    let pj = m[pi].iter().position(|z| z.norm_sqr() == best).unwrap_or(k);
-    (pi, pj, best)
-}
 
 /// The `R` eigenvalues left once the spurious ones are split off, into `out[..R]` (`scale`:
 /// the largest magnitude in `c`).
@@ -77,7 +60,7 @@ pub(super) fn spurious_null_space(a0: &M12, a1: &M12, a2: &M12) -> Option<ArrayV
     for k in 0..12 {
         // the eliminated columns hold zeros (the multipliers are not needed), so the
         // search and the elimination run over whole rows: loops of known length
-        let (pi, pj, best) = full_pivot_whole_rows(&m, k);
+        let (pi, pj, best) = full_pivot_whole_rows(&m, k, C64::norm_sqr);
         if k == 0 {
             first = best;
         }
