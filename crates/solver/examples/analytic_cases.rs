@@ -11,7 +11,8 @@
 //! (subjects comma-separated: `puma560`, `ur5`, `arm4`, `gen6r`, `iiwa14`, `puma_like`, `spatial4`,
 //! `gen6r_5r` — gen6r with joint 3 locked, a 5R, at its own FK poses — and `gen6r_5r_out`,
 //! the same 5R at FK poses of gen6r; then the rounds over the poses). Every solution is FK-checked here again and its σ_min
-//! compared with the SVD's; `first` is the time of the chain's first solve.
+//! compared with the SVD's; `first` is the time of the chain's first solve, with the minor
+//! page faults it took (Linux).
 
 use std::time::Instant;
 
@@ -19,6 +20,15 @@ use modik_cases::{CaseSet, compare};
 use modik_kinematics::Chain;
 use modik_kinematics::nalgebra::{DMatrix, Isometry3, Matrix6xX};
 use modik_solver::{Mode, Problem, SolveOptions, solve};
+
+/// The process's minor page faults so far (Linux: field 10 of `/proc/self/stat`), which
+/// tell a first solve's cold code and data (pages mapped on first touch) from its own work.
+fn minor_faults() -> Option<u64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // the command name (field 2) is parenthesised and may hold spaces
+    let rest = &stat[stat.rfind(')')? + 2..];
+    rest.split(' ').nth(7)?.parse().ok()
+}
 
 /// A subject: its chain, the locks, its poses and (case robots) the true solutions.
 struct Subject {
@@ -108,12 +118,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // the poses in turn, `reps` rounds: one pose over and over would train the branch
         // predictors on its path
         let mut sets = Vec::new();
+        let mut first_faults = None;
         for _ in 0..reps {
             sets.clear();
             for problem in &problems {
+                let faults = minor_faults();
                 let t = Instant::now();
                 sets.push(solve(problem, &opts)?);
                 us.push(t.elapsed().as_secs_f64() * 1e6);
+                if first_faults.is_none() {
+                    first_faults = Some(minor_faults().zip(faults).map(|(b, a)| b - a));
+                }
             }
         }
         for (((target, reference), problem), set) in subject
@@ -144,7 +159,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let at = |p: f64| us[((us.len() - 1) as f64 * p).round() as usize];
         let mean = us.iter().sum::<f64>() / us.len() as f64;
         println!(
-            "{name:<10} solves {:>5} solutions/pose {:>4.1} recall {} median {:>6.1} µs p95 {:>6.1} µs p99 {:>6.1} µs mean {mean:>6.1} µs first {first:>6.1} µs σ_min rel. err. ≤ {worst_sigma:.1e}",
+            "{name:<10} solves {:>5} solutions/pose {:>4.1} recall {} median {:>6.1} µs p95 {:>6.1} µs p99 {:>6.1} µs mean {mean:>6.1} µs first {first:>6.1} µs{} σ_min rel. err. ≤ {worst_sigma:.1e}",
             us.len(),
             solutions as f64 / subject.targets.len() as f64,
             if truth > 0 {
@@ -155,6 +170,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             at(0.5),
             at(0.95),
             at(0.99),
+            match first_faults.flatten() {
+                Some(n) => format!(" ({n} page faults)"),
+                None => String::new(),
+            },
         );
     }
     Ok(())
