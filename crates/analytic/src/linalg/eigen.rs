@@ -147,88 +147,98 @@ pub(crate) fn hessenberg_eigenvalues<const N: usize>(
                     (r, 0.0, r, 0.0)
                 }
             };
-            // two consecutive small subdiagonal entries start the bulge lower
-            let mut m = iu - 2;
-            let mut v = [0.0; 3];
-            loop {
+            // the first column of (H − s1)(H − s2) from row m, scaled to a sum of magnitudes
+            // of 1
+            let first_column = |h: &[[Real; N]; N], m: usize| {
                 let h21s = h[m + 1][m];
                 let s = (h[m][m] - rt2r).abs() + rt2i.abs() + h21s.abs();
                 let h21s = h[m + 1][m] / s;
-                v[0] = h21s * h[m][m + 1] + (h[m][m] - rt1r) * ((h[m][m] - rt2r) / s)
-                    - rt1i * (rt2i / s);
-                v[1] = h21s * (h[m][m] + h[m + 1][m + 1] - rt1r - rt2r);
-                v[2] = h21s * h[m + 2][m + 1];
+                let mut v = [
+                    h21s * h[m][m + 1] + (h[m][m] - rt1r) * ((h[m][m] - rt2r) / s)
+                        - rt1i * (rt2i / s),
+                    h21s * (h[m][m] + h[m + 1][m + 1] - rt1r - rt2r),
+                    h21s * h[m + 2][m + 1],
+                ];
                 let s = v[0].abs() + v[1].abs() + v[2].abs();
                 for x in &mut v {
                     *x /= s;
                 }
-                if m == l {
-                    break;
-                }
-                let h00 = h[m][m - 1].abs() * (v[1].abs() + v[2].abs());
+                v
+            };
+            // two consecutive small subdiagonal entries start the bulge lower; the test
+            // compares ratios, so it takes the column unscaled (no divisions: it runs at
+            // every row of the active block in every sweep), and only the chosen row's is
+            // scaled
+            let mut m = iu - 2;
+            while m > l {
+                let h21 = h[m + 1][m];
+                let w0 = h21 * h[m][m + 1] + (h[m][m] - rt1r) * (h[m][m] - rt2r) - rt1i * rt2i;
+                let w1 = h21 * (h[m][m] + h[m + 1][m + 1] - rt1r - rt2r);
+                let w2 = h21 * h[m + 2][m + 1];
+                let h00 = h[m][m - 1].abs() * (w1.abs() + w2.abs());
                 let h11 =
-                    v[0].abs() * (h[m - 1][m - 1].abs() + h[m][m].abs() + h[m + 1][m + 1].abs());
+                    w0.abs() * (h[m - 1][m - 1].abs() + h[m][m].abs() + h[m + 1][m + 1].abs());
                 if h00 <= ulp * h11 {
                     break;
                 }
                 m -= 1;
             }
-            // the double-shift QR sweep, chasing the bulge down the active block l..=i
-            for k in m..iu {
-                let nr = 3.min(iu - k + 1);
+            let mut v = first_column(h, m);
+            // the double-shift QR sweep, chasing the bulge down the active block l..=i: steps
+            // on three rows up to the last, which has two
+            for k in m..iu - 1 {
                 if k > m {
-                    for (r, x) in v[..nr].iter_mut().enumerate() {
-                        *x = h[k + r][k - 1];
-                    }
+                    v = [h[k][k - 1], h[k + 1][k - 1], h[k + 2][k - 1]];
                 }
-                let (beta, t1) = reflector(v[0], &mut v[1..nr]);
+                let (beta, t1) = reflector(v[0], &mut v[1..3]);
                 if k > m {
                     h[k][k - 1] = beta;
                     h[k + 1][k - 1] = 0.0;
-                    if k + 2 < iu + 1 {
-                        h[k + 2][k - 1] = 0.0;
-                    }
+                    h[k + 2][k - 1] = 0.0;
                 } else if m > l {
                     // not −h[k][k−1]: that fails when v[1], v[2] underflow
                     h[k][k - 1] *= 1.0 - t1;
                 }
-                let v2 = v[1];
-                let t2 = t1 * v2;
-                if nr == 3 {
-                    let v3 = v[2];
-                    let t3 = t1 * v3;
-                    let [r0, r1, r2] = h
-                        .get_disjoint_mut([k, k + 1, k + 2])
-                        .expect("three distinct rows");
-                    for ((a, b), c) in r0[k..=iu]
-                        .iter_mut()
-                        .zip(&mut r1[k..=iu])
-                        .zip(&mut r2[k..=iu])
-                    {
-                        let sum = *a + v2 * *b + v3 * *c;
-                        *a -= sum * t1;
-                        *b -= sum * t2;
-                        *c -= sum * t3;
-                    }
-                    for row in &mut h[l..=(k + 3).min(iu)] {
-                        let sum = row[k] + v2 * row[k + 1] + v3 * row[k + 2];
-                        row[k] -= sum * t1;
-                        row[k + 1] -= sum * t2;
-                        row[k + 2] -= sum * t3;
-                    }
-                } else {
-                    let [r0, r1] = h.get_disjoint_mut([k, k + 1]).expect("two distinct rows");
-                    for (a, b) in r0[k..=iu].iter_mut().zip(&mut r1[k..=iu]) {
-                        let sum = *a + v2 * *b;
-                        *a -= sum * t1;
-                        *b -= sum * t2;
-                    }
-                    for row in &mut h[l..=iu] {
-                        let sum = row[k] + v2 * row[k + 1];
-                        row[k] -= sum * t1;
-                        row[k + 1] -= sum * t2;
-                    }
+                let (v2, v3) = (v[1], v[2]);
+                let (t2, t3) = (t1 * v2, t1 * v3);
+                let [r0, r1, r2] = h
+                    .get_disjoint_mut([k, k + 1, k + 2])
+                    .expect("three distinct rows");
+                for ((a, b), c) in r0[k..=iu]
+                    .iter_mut()
+                    .zip(&mut r1[k..=iu])
+                    .zip(&mut r2[k..=iu])
+                {
+                    let sum = *a + v2 * *b + v3 * *c;
+                    *a -= sum * t1;
+                    *b -= sum * t2;
+                    *c -= sum * t3;
                 }
+                for row in &mut h[l..=(k + 3).min(iu)] {
+                    let sum = row[k] + v2 * row[k + 1] + v3 * row[k + 2];
+                    row[k] -= sum * t1;
+                    row[k + 1] -= sum * t2;
+                    row[k + 2] -= sum * t3;
+                }
+            }
+            // the last step (m ≤ iu − 2, so the bulge came down to it)
+            let k = iu - 1;
+            let mut x = [h[k + 1][k - 1]];
+            let (beta, t1) = reflector(h[k][k - 1], &mut x);
+            h[k][k - 1] = beta;
+            h[k + 1][k - 1] = 0.0;
+            let v2 = x[0];
+            let t2 = t1 * v2;
+            let [r0, r1] = h.get_disjoint_mut([k, k + 1]).expect("two distinct rows");
+            for (a, b) in r0[k..=iu].iter_mut().zip(&mut r1[k..=iu]) {
+                let sum = *a + v2 * *b;
+                *a -= sum * t1;
+                *b -= sum * t2;
+            }
+            for row in &mut h[l..=iu] {
+                let sum = row[k] + v2 * row[k + 1];
+                row[k] -= sum * t1;
+                row[k + 1] -= sum * t2;
             }
         }
         if !converged {
