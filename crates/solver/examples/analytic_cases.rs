@@ -122,7 +122,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for _ in 0..reps {
             sets.clear();
             for problem in &problems {
-                let faults = minor_faults();
+                // read only around the first solve: the system call and its parsing,
+                // between two solves, would leave the next one colder caches
+                let faults = first_faults.is_none().then(minor_faults).flatten();
                 let t = Instant::now();
                 sets.push(solve(problem, &opts)?);
                 us.push(t.elapsed().as_secs_f64() * 1e6);
