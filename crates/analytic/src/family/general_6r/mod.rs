@@ -517,14 +517,9 @@ fn solve_numbering(s: &[Screw], g: &Frame, out: &mut Candidates) {
             // m12[pair(j, k) − 1]: c2 at pair(0, 1), s2 at (0, 2), c1 at (1, 0), s1 at (2, 0)
             let q1 = m12[pair(2, 0) - 1].atan2(m12[pair(1, 0) - 1]);
             let q2 = m12[pair(0, 2) - 1].atan2(m12[pair(0, 1) - 1]);
-            let mut e = Frame {
-                r: Matrix3::identity(),
-                t: Vector3::zeros(),
-            };
-            for (k, &q) in [q1, q2, q3, q4, q5].iter().enumerate() {
-                e = e.mul(&s[k].motion(q));
-            }
-            let r6 = e.r.transpose() * g.r;
+            // q6 needs the orientation after joint 5 alone, and q3–q5's rotations are made
+            let r15 = s[0].rotation(q1) * s[1].rotation(q2) * r3 * r4 * r5;
+            let r6 = r15.transpose() * g.r;
             let h6 = s[5].axis;
             let ry = r6 * y;
             let q6 = h6.dot(&y.cross(&ry)).atan2(y.dot(&ry));
