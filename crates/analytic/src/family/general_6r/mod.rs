@@ -47,7 +47,9 @@ use nalgebra::{Matrix3, SVector, Vector3};
 use super::{Candidates, Raw};
 use crate::Real;
 use crate::axes::{perpendicular, special_pair};
-use crate::linalg::{FullLu, hessenberg, hessenberg_eigenvalues, max_abs, null_vector_row_pivoted};
+use crate::linalg::{
+    FullLu, hessenberg, hessenberg_eigenvalues, max_abs_of_rows, null_vector_row_pivoted,
+};
 use modik_kinematics::Frame;
 
 use crate::poe::Screw;
@@ -389,14 +391,13 @@ fn companion(r: &Reduced, c: &mut [[Real; 24]; 24]) -> Option<Real> {
     let b: [[Real; 24]; 12] =
         std::array::from_fn(|i| std::array::from_fn(|j| r.a[j / 12][(i, j % 12)]));
     let x = r.lu2.solve_columns(&b);
-    // the identity block's 1, and the largest of the rest, checked as it is written
-    let mut largest: Real = 1.0;
     for (row, xr) in c[12..].iter_mut().zip(&x) {
         for (e, &v) in row.iter_mut().zip(xr) {
             *e = -v;
-            largest = max_abs(largest, v);
         }
     }
+    // the identity block's 1, and the largest of the rest
+    let largest = max_abs_of_rows(1.0, &x);
     largest.is_finite().then_some(largest)
 }
 

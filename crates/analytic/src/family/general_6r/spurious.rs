@@ -11,6 +11,7 @@ use super::coefficients::M12;
 use crate::Real;
 use crate::linalg::{
     eliminate_below, full_pivot_whole_rows, hessenberg, hessenberg_eigenvalues, max_abs,
+    max_abs_of_rows,
 };
 
 /// A complex entry of `M(i)`.
@@ -141,7 +142,7 @@ pub(super) fn deflate<const W: usize, const R: usize>(
             v[12 + i][2 * f + 1] = z.re;
         }
     }
-    let scale_v = v.iter().flatten().copied().fold(0.0, max_abs);
+    let scale_v = max_abs_of_rows(0.0, &v);
     // C·V: the top half is V's bottom half (C = [0 I; X0 X1])
     let mut cv = [[0.0; W]; 24];
     cv[..12].copy_from_slice(&v[12..]);
@@ -186,7 +187,7 @@ pub(super) fn deflate<const W: usize, const R: usize>(
     }
     let (p, r) = order.split_at(W);
     let cvp: [[Real; W]; W] = std::array::from_fn(|k| cv[p[k]]);
-    let mut off: Real = 0.0;
+    let mut off = [0.0; W];
     for (gr, &ri) in g.iter().zip(r) {
         let mut x = cv[ri];
         for (&gk, row) in gr.iter().zip(&cvp) {
@@ -194,8 +195,11 @@ pub(super) fn deflate<const W: usize, const R: usize>(
                 *xj -= gk * y;
             }
         }
-        off = x.iter().copied().fold(off, max_abs);
+        for (m, &v) in off.iter_mut().zip(&x) {
+            *m = max_abs(*m, v);
+        }
     }
+    let off = max_abs_of_rows(0.0, &[off]);
     if off.is_nan() || off > DEFLATED * scale_c * scale_v {
         return None;
     }
