@@ -159,6 +159,11 @@ pub struct SweepOptions {
     pub deterministic_timings: bool,
     /// The static-torque stage (default: off; the `torque_ok` columns are then null).
     pub static_torque: Option<StaticTorque>,
+    /// KCs spread evenly over the stream that a top-K search ([`Sweep::search`]) evaluates
+    /// before its walk, so that the walk prunes against a good K-th best from its start
+    /// (default: `None`, one in 1000 of the stream, at most 131 072; `Some(0)`: none). The
+    /// answer does not depend on it, only the time and what is pruned.
+    pub search_sample: Option<u64>,
 }
 
 impl Default for SweepOptions {
@@ -180,6 +185,7 @@ impl Default for SweepOptions {
             cache_entries: 16_384,
             deterministic_timings: false,
             static_torque: None,
+            search_sample: None,
         }
     }
 }

@@ -516,7 +516,14 @@ pub(crate) fn search(
     remove_stale_temporaries(out)?;
     let evaluator = Evaluator::new(&sweep.task, o);
     let start = Instant::now();
-    let found = crate::search::search(&sweep.candidates, &evaluator, &o.ranking, k, progress)?;
+    let found = crate::search::search(
+        &sweep.candidates,
+        &evaluator,
+        &o.ranking,
+        k,
+        o.search_sample,
+        progress,
+    )?;
     let sweep_seconds = start.elapsed().as_secs_f64();
     let start = Instant::now();
     let kcs: Vec<KcRow> = found.rows.iter().map(|(k, _)| k.clone()).collect();

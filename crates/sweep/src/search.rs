@@ -64,6 +64,10 @@ pub struct SearchStats {
     /// the KC cannot enter (the rest not solved).
     #[serde(default)]
     pub stopped_early: u64,
+    /// KCs of the sample evaluated before the walk (which meets them again and counts them
+    /// above as it treats them).
+    #[serde(default)]
+    pub sampled: u64,
 }
 
 /// One KC's rows, with what the ranking compares.
@@ -85,7 +89,9 @@ impl<'r> Best<'r> {
         }
     }
 
-    /// Whether a KC later in the stream whose keys are at best `bound` can still enter.
+    /// Whether a KC whose keys are at best `bound`, and whose id is at least `bound.kc`, can
+    /// still enter. Ties go to the smaller id, so a tie with the K-th best enters only from
+    /// before it in the stream (which only the sampled KCs evaluated first can be).
     pub(crate) fn may_enter(&self, bound: &Ranked) -> bool {
         if self.rows.len() < self.k {
             return true;
@@ -93,15 +99,15 @@ impl<'r> Best<'r> {
         let Some(last) = self.rows.last() else {
             return false;
         };
-        // a later KC loses a tie on the id
-        let later = Ranked {
-            kc: u64::MAX,
-            ..*bound
-        };
-        self.ranking.compare(&later, &last.0).is_lt()
+        self.ranking.compare(bound, &last.0).is_lt()
     }
 
+    /// Takes a KC's rows into the best K if they rank there (once: a KC offered again, when
+    /// the walk meets a sampled KC, is the same rows).
     pub(crate) fn offer(&mut self, s: Scored) {
+        if self.rows.iter().any(|r| r.0.kc == s.0.kc) {
+            return;
+        }
         let at = self
             .rows
             .partition_point(|r| self.ranking.compare(&r.0, &s.0).is_lt());
@@ -407,12 +413,37 @@ impl<'c> Tree<'c> {
     }
 }
 
-/// The best keys a KC with `reached_at_most` reachable points, and these DOF, modules and
-/// mass (lower bounds), can have.
-fn optimistic(reached_at_most: u32, points: u32, dof: usize, modules: usize, mass: Real) -> Ranked {
+/// The automatic sample: this share of the stream…
+const SAMPLE_SHARE: u64 = 1000;
+/// … and at most this many KCs (on two cores, seconds of a search that takes hours).
+const SAMPLE_MAX: u64 = 1 << 17;
+
+/// The automatic sample size for a stream of `total` KCs
+/// ([`SweepOptions::search_sample`](crate::SweepOptions::search_sample)).
+pub(crate) fn default_sample(total: u64) -> u64 {
+    (total / SAMPLE_SHARE).min(SAMPLE_MAX)
+}
+
+/// The ids of a sample of `n` KCs spread evenly over a stream of `total` (all of them when
+/// `n ≥ total`), in stream order.
+fn sample_ids(total: u64, n: u64) -> impl Iterator<Item = u64> {
+    let n = n.min(total);
+    (0..n).map(move |i| (u128::from(i) * u128::from(total) / u128::from(n)) as u64 + 1)
+}
+
+/// The best keys a KC with id at least `first`, `reached_at_most` reachable points, and
+/// these DOF, modules and mass (lower bounds), can have.
+fn optimistic(
+    first: u64,
+    reached_at_most: u32,
+    points: u32,
+    dof: usize,
+    modules: usize,
+    mass: Real,
+) -> Ranked {
     let all = reached_at_most >= points;
     Ranked {
-        kc: u64::MAX,
+        kc: first,
         total_free: if reached_at_most == 0 { 0 } else { u64::MAX },
         // the rounding of the URDF masses and of the sum: a lower bound, not the value
         mass: mass * (1.0 - 1e-9) - 1e-9,
@@ -475,6 +506,7 @@ pub(crate) fn search(
     evaluator: &Evaluator<'_>,
     ranking: &Ranking,
     k: usize,
+    sample: Option<u64>,
     progress: &dyn crate::Progress,
 ) -> Result<Found> {
     let n_points = evaluator.targets().len() as u32;
@@ -489,12 +521,16 @@ pub(crate) fn search(
     let mut stream = candidates::Stream::new(source)?;
     let total = stream.total();
     progress.total(Some(total));
+    let sample = sample.unwrap_or_else(|| default_sample(total));
 
+    // `sampling`: KCs evaluated ahead of the walk for a good K-th best from the start,
+    // counted apart (the walk meets them again)
     let run_batch = |batch: &mut Vec<(u64, Item)>,
                      best: &mut Best<'_>,
                      stats: &mut SearchStats,
                      counts: &mut crate::StageCounts,
-                     pruned: &mut Vec<(u64, u64)>|
+                     pruned: &mut Vec<(u64, u64)>,
+                     sampling: bool|
      -> Result<()> {
         let results = batch
             .par_iter()
@@ -509,13 +545,16 @@ pub(crate) fn search(
                     let built = candidates::build(source, *kc, item).map_err(wrap)?;
                     let reach = evaluator.points_within_reach(&built.chain);
                     let bound = optimistic(
+                        *kc,
                         reach,
                         n_points,
                         built.chain.dof(),
                         built.module_count,
                         built.mass,
                     );
-                    progress.advance(1);
+                    if !sampling {
+                        progress.advance(1);
+                    }
                     if !best.may_enter(&bound) {
                         return Ok(None);
                     }
@@ -533,6 +572,13 @@ pub(crate) fn search(
             )
             .collect::<Result<Vec<_>>>()?;
         for ((kc, _), r) in batch.iter().zip(results) {
+            if sampling {
+                stats.sampled += 1;
+                if let Some(Ok(s)) = r {
+                    best.offer(s);
+                }
+                continue;
+            }
             match r {
                 None => {
                     stats.kc_pruned += 1;
@@ -566,7 +612,14 @@ pub(crate) fn search(
             for (kc, item) in stream {
                 batch.push((kc, item));
                 if batch.len() == BATCH {
-                    run_batch(&mut batch, &mut best, &mut stats, &mut counts, &mut pruned)?;
+                    run_batch(
+                        &mut batch,
+                        &mut best,
+                        &mut stats,
+                        &mut counts,
+                        &mut pruned,
+                        false,
+                    )?;
                 }
             }
         }
@@ -577,6 +630,30 @@ pub(crate) fn search(
             limit,
             ..
         } => {
+            // a sample spread over the stream first: its best K bound the walk from the
+            // start, where the walk's own first KCs may all be poor
+            for id in sample_ids(total, sample) {
+                stream.seek(id - 1);
+                batch.extend(stream.next());
+                if batch.len() == BATCH {
+                    run_batch(
+                        &mut batch,
+                        &mut best,
+                        &mut stats,
+                        &mut counts,
+                        &mut pruned,
+                        true,
+                    )?;
+                }
+            }
+            run_batch(
+                &mut batch,
+                &mut best,
+                &mut stats,
+                &mut counts,
+                &mut pruned,
+                true,
+            )?;
             let limit = limit.unwrap_or(u64::MAX);
             let mut walk = Enumeration::new(catalog, inventory, rules.clone())?;
             let mut tree = Tree::new(catalog, rules, evaluator);
@@ -599,7 +676,9 @@ pub(crate) fn search(
                 let own = candidate.is_some();
                 let reach = tree.points_within_reach(&part, walk.stock(), walk.node_dof(), own);
                 let place = tree.places.last().expect("a place");
+                // the subtree's ids follow those passed
                 let bound = optimistic(
+                    passed + 1,
                     reach,
                     n_points,
                     walk.node_dof().max(rules.min_dof),
@@ -623,7 +702,14 @@ pub(crate) fn search(
                     passed += 1;
                     batch.push((c.id, Item::Catalog(c)));
                     if batch.len() == BATCH {
-                        run_batch(&mut batch, &mut best, &mut stats, &mut counts, &mut pruned)?;
+                        run_batch(
+                            &mut batch,
+                            &mut best,
+                            &mut stats,
+                            &mut counts,
+                            &mut pruned,
+                            false,
+                        )?;
                     }
                 }
                 if passed >= limit {
@@ -632,7 +718,14 @@ pub(crate) fn search(
             }
         }
     }
-    run_batch(&mut batch, &mut best, &mut stats, &mut counts, &mut pruned)?;
+    run_batch(
+        &mut batch,
+        &mut best,
+        &mut stats,
+        &mut counts,
+        &mut pruned,
+        false,
+    )?;
     Ok(Found {
         rows: best.into_rows(),
         stats,
@@ -731,6 +824,7 @@ mod tests {
                 let own = candidate.is_some();
                 let reach = tree.points_within_reach(&part, walk.stock(), walk.node_dof(), own);
                 bounds.push(optimistic(
+                    u64::MAX,
                     reach,
                     n,
                     walk.node_dof().max(rules.min_dof),
@@ -777,6 +871,21 @@ mod tests {
         assert!(cut > 500, "the prefix bound never excluded a point ({cut})");
     }
 
+    #[test]
+    fn the_sample_spreads_over_the_stream_in_order() {
+        let ids: Vec<u64> = sample_ids(10, 4).collect();
+        assert_eq!(ids, [1, 3, 6, 8]);
+        assert_eq!(sample_ids(5, 9).collect::<Vec<_>>(), [1, 2, 3, 4, 5]);
+        assert_eq!(sample_ids(7, 0).count(), 0);
+        // no overflow at the ends of the id range
+        let far: Vec<u64> = sample_ids(u64::MAX, 3).collect();
+        assert_eq!(far[0], 1);
+        assert!(far.windows(2).all(|w| w[0] < w[1]) && far[2] < u64::MAX);
+        assert_eq!(default_sample(1_174_181_460), 1 << 17);
+        assert_eq!(default_sample(50_000), 50);
+        assert_eq!(default_sample(999), 0);
+    }
+
     /// Bounds are necessary conditions, seen from the answer: no subtree or KC the search
     /// leaves out holds a KC that the exhaustive sweep ranks among the best K.
     #[test]
@@ -798,15 +907,23 @@ mod tests {
         all.sort_by_key(|k| k.rank);
         let evaluator = Evaluator::new(&sweep.task, &sweep.options);
         let mut pruned_somewhere = 0;
-        for k in [1, 10, 50] {
+        for (k, sample) in [
+            (1, None),
+            (10, None),
+            (50, None),
+            (10, Some(40)),
+            (50, Some(200)),
+        ] {
             let found = search(
                 &sweep.candidates,
                 &evaluator,
                 &sweep.options.ranking,
                 k,
+                sample,
                 &(),
             )
             .unwrap();
+            assert_eq!(found.stats.sampled, sample.unwrap_or(0));
             pruned_somewhere += found.pruned.len();
             let left_out: u64 = found.pruned.iter().map(|(a, b)| b - a + 1).sum();
             assert_eq!(
@@ -814,7 +931,10 @@ mod tests {
                 found.stats.prefix_pruned_kcs + found.stats.kc_pruned + found.stats.stopped_early,
                 "K {k}"
             );
-            for row in &all[..k] {
+            // a sampled KC is in the best K before the walk meets it, which may then leave
+            // it out (its bound ties with itself)
+            let sampled: Vec<u64> = sample_ids(found.total, sample.unwrap_or(0)).collect();
+            for row in all[..k].iter().filter(|r| !sampled.contains(&r.kc)) {
                 assert!(
                     !found
                         .pruned

@@ -112,12 +112,31 @@ fn exhaustive(sweep: &Sweep) -> (Vec<KcRow>, Vec<PointRow>) {
     )
 }
 
-/// Runs the search for each K and compares it with the exhaustive tables; returns the
-/// fewest KCs the search evaluated (over the K).
+/// Runs the search for each K, without a sample evaluated first and with samples of a few
+/// and of a third of the KCs (whose best K then sit later in the stream than KCs the walk
+/// meets, ties included), and compares it with the exhaustive tables; returns the fewest
+/// KCs the search evaluated (over the K, without a sample).
 fn same_as_exhaustive(task: Task, source: CandidateSource, o: SweepOptions, ks: &[usize]) -> u64 {
-    let what = format!("ranking {}", o.ranking);
-    let sweep = Sweep::new(task, source, o).unwrap();
-    let (all, points) = exhaustive(&sweep);
+    let (all, points) = exhaustive(&Sweep::new(task.clone(), source.clone(), o.clone()).unwrap());
+    let mut evaluated = u64::MAX;
+    for sample in [0, 7, all.len() as u64 / 3] {
+        let o = SweepOptions {
+            search_sample: Some(sample),
+            ..o.clone()
+        };
+        let sampled = Sweep::new(task.clone(), source.clone(), o).unwrap();
+        let e = search_as_exhaustive(&sampled, &all, &points, ks);
+        if sample == 0 {
+            evaluated = e;
+        }
+    }
+    evaluated
+}
+
+/// [`same_as_exhaustive`] for one sample size.
+fn search_as_exhaustive(sweep: &Sweep, all: &[KcRow], points: &[PointRow], ks: &[usize]) -> u64 {
+    let o = sweep.options();
+    let what = format!("ranking {}, sample {:?}", o.ranking, o.search_sample);
     let mut evaluated = u64::MAX;
     for &k in ks {
         let out = tempfile::tempdir().unwrap();
@@ -142,6 +161,7 @@ fn same_as_exhaustive(task: Task, source: CandidateSource, o: SweepOptions, ks: 
             "{what}, K {k}: every KC is pruned, stopped or evaluated once"
         );
         assert_eq!(report.manifest.counts.kcs, s.evaluated);
+        assert_eq!(s.sampled, o.search_sample.unwrap().min(all.len() as u64));
         evaluated = evaluated.min(s.evaluated);
     }
     evaluated
@@ -233,7 +253,12 @@ fn search_output_does_not_depend_on_threads() {
     let shipped = Inventory::from_file(repo().join("modules/wmrr_inventory.ron")).unwrap();
     let src = source(shipped.clone(), 6, Some(600));
     let task = task_of(&src, 250, 3, 0);
-    let sweep = Sweep::new(task, src, options(Ranking::default(), false)).unwrap();
+    // with a sample evaluated first, in batches like the walk's
+    let o = SweepOptions {
+        search_sample: Some(60),
+        ..options(Ranking::default(), false)
+    };
+    let sweep = Sweep::new(task, src, o).unwrap();
     let mut outs = Vec::new();
     for threads in [1, 2, 3] {
         let out = tempfile::tempdir().unwrap();

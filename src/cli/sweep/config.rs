@@ -293,6 +293,7 @@ impl SweepConfig {
             top: args.top.unwrap_or(SweepOptions::default().top),
             cache_entries: args.cache_entries,
             deterministic_timings: args.deterministic_timings,
+            search_sample: args.search_sample,
             static_torque: if args.static_torque {
                 Some(StaticTorque {
                     gravity: parse_fixed::<3>(&args.model.gravity, "--gravity")?,

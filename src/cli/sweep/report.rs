@@ -191,6 +191,7 @@ fn print_summary(
         let _ = writeln!(
             s,
             "search: the best {} of {} KCs × {} task points -> {}\n  \
+             {} KCs sampled across the stream first; \
              {} partial assemblies visited; pruned {} subtrees ({} KCs) by the prefix bound \
              and {} KCs by their own reach bound; {} KCs stopped at a task point that showed \
              they cannot enter; {} KCs evaluated ({} pairs):",
@@ -198,6 +199,7 @@ fn print_summary(
             m.candidates,
             m.task_points,
             out.display(),
+            st.sampled,
             st.nodes,
             st.prefix_pruned_subtrees,
             st.prefix_pruned_kcs,
