@@ -55,55 +55,88 @@ pub(crate) struct Reach {
     drift: Real,
 }
 
+/// A joint at rest (q = 0) in the base frame, as [`Reach`] sees it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RestJoint {
+    /// The joint frame's origin (on the axis).
+    pub(crate) origin: Vector3<Real>,
+    /// The axis direction (unit).
+    pub(crate) axis: Vector3<Real>,
+    /// Revolute or continuous (else prismatic).
+    pub(crate) rotational: bool,
+    /// The largest travel of a prismatic joint (m), 0 for a rotational one.
+    pub(crate) travel: Real,
+}
+
 impl Reach {
     pub(crate) fn of(chain: &Chain) -> Reach {
-        let joints = chain.joints();
         // origins and axis directions in the base frame at q = 0
         let mut frame = modik_kinematics::nalgebra::Isometry3::identity();
-        let (mut origins, mut axes) = (Vec::new(), Vec::new());
-        for j in joints {
-            frame *= j.origin;
-            origins.push(frame.translation.vector);
-            axes.push(frame.rotation * j.axis.into_inner());
-        }
+        let joints: Vec<RestJoint> = chain
+            .joints()
+            .iter()
+            .map(|j| {
+                frame *= j.origin;
+                let prismatic = j.kind == JointKind::Prismatic;
+                RestJoint {
+                    origin: frame.translation.vector,
+                    axis: frame.rotation * j.axis.into_inner(),
+                    rotational: j.kind.is_rotational(),
+                    travel: if prismatic {
+                        j.lower.abs().max(j.upper.abs())
+                    } else {
+                        0.0
+                    },
+                }
+            })
+            .collect();
+        Reach::of_rest(&joints, &(frame * chain.tip_offset()))
+    }
+
+    /// The bound of a chain given by its joints at rest and its tip frame at rest (base
+    /// frame): what [`Reach::of`] computes from a [`Chain`], for a chain not built yet.
+    pub(crate) fn of_rest(
+        joints: &[RestJoint],
+        tip: &modik_kinematics::nalgebra::Isometry3<Real>,
+    ) -> Reach {
         // a rotation leaves the points of its axis line where they are, and an origin on
         // the lines of every earlier joint stays on them as they turn
         let (mut fixed, mut drift) = (0, 0.0);
         for k in 1..joints.len() {
-            if !joints[k - 1].kind.is_rotational() {
+            if !joints[k - 1].rotational {
                 break;
             }
-            let distances: Vec<Real> = (0..k)
-                .map(|i| {
-                    let v = origins[k] - origins[i];
-                    (v - axes[i] * axes[i].dot(&v)).norm()
-                })
-                .collect();
-            if distances.iter().all(|&d| d <= ON_AXIS) {
+            let mut on_axes = true;
+            let mut sum = 0.0;
+            for i in 0..k {
+                let v = joints[k].origin - joints[i].origin;
+                let d = (v - joints[i].axis * joints[i].axis.dot(&v)).norm();
+                on_axes &= d <= ON_AXIS;
+                sum += d;
+            }
+            if on_axes {
                 fixed = k;
-                drift = 2.0 * distances.iter().sum::<Real>();
+                drift = 2.0 * sum;
             }
         }
-        let lengths: Vec<Real> = joints
-            .iter()
-            .skip(fixed + 1)
-            .map(|j| j.origin.translation.vector.norm())
-            .collect();
-        let travel: Real = joints
-            .iter()
-            .skip(fixed)
-            .filter(|j| j.kind == JointKind::Prismatic)
-            .map(|j| j.lower.abs().max(j.upper.abs()))
-            .sum();
-        let sum: Real = lengths.iter().sum();
-        let longest = lengths.iter().copied().fold(0.0, Real::max);
-        let last_revolute = joints
-            .last()
-            .is_some_and(|j| j.kind != JointKind::Prismatic);
+        // the link lengths after the fixed origin: consecutive joint origins' distances
+        let (mut sum, mut longest): (Real, Real) = (0.0, 0.0);
+        for w in joints.get(fixed..).unwrap_or_default().windows(2) {
+            let l = (w[1].origin - w[0].origin).norm();
+            sum += l;
+            longest = longest.max(l);
+        }
+        let travel: Real = joints.iter().skip(fixed).map(|j| j.travel).sum();
+        let last = joints.last();
+        // from the last joint's origin, or from the base without joints
+        let tip_length =
+            (tip.translation.vector - last.map_or_else(Vector3::zeros, |j| j.origin)).norm();
         Reach {
-            centre: origins.get(fixed).copied().unwrap_or_default(),
-            reach: sum + chain.tip_offset().translation.vector.norm() + travel,
-            wrist_in_tip: last_revolute.then(|| chain.tip_offset().inverse().translation.vector),
+            centre: joints.get(fixed).map(|j| j.origin).unwrap_or_default(),
+            reach: sum + tip_length + travel,
+            wrist_in_tip: last
+                .filter(|j| j.rotational)
+                .map(|j| tip.inverse_transform_point(&j.origin.into()).coords),
             wrist_max: sum + travel,
             wrist_min: (2.0 * longest - sum - travel).max(0.0),
             drift,
@@ -114,7 +147,20 @@ impl Reach {
     /// `tol_o` (rad): a tip pose within them moves the wrist point by at most
     /// `tol_p + tol_o·|wrist offset|`.
     pub(crate) fn admits(&self, target: &Target, tol_p: Real, tol_o: Real) -> bool {
-        let slack = |r: Real| tol_p + REACH_SLACK * (1.0 + r) + self.drift;
+        self.admits_within(target, tol_p, tol_o, REACH_SLACK)
+    }
+
+    /// [`Reach::admits`] with the slack `relative` (m per m of the radius) in place of the
+    /// rounding slack of URDF numbers: a bound computed from other numbers for the same
+    /// geometry needs its own.
+    pub(crate) fn admits_within(
+        &self,
+        target: &Target,
+        tol_p: Real,
+        tol_o: Real,
+        relative: Real,
+    ) -> bool {
+        let slack = |r: Real| tol_p + relative * (1.0 + r) + self.drift;
         if (target.position() - self.centre).norm() > self.reach + slack(self.reach) {
             return false;
         }

@@ -37,7 +37,7 @@ use serde::{Deserialize, Serialize};
 use crate::Real;
 use crate::candidates::{self, CandidateSource, Item};
 use crate::error::{Error, Result};
-use crate::evaluate::Evaluator;
+use crate::evaluate::{Evaluator, Reach, RestJoint};
 use crate::rank::{Ranked, Ranking};
 use crate::table::{KcRow, PointRow};
 use crate::task::Target;
@@ -211,6 +211,8 @@ struct Place {
     len: Real,
     /// Mass of the parts.
     mass: Real,
+    /// How many of the tree's joints at rest are this place's (from the root).
+    joints: usize,
 }
 
 impl Place {
@@ -246,6 +248,10 @@ struct Tree<'c> {
     modules: Vec<ModuleReach>,
     points: Points,
     places: Vec<Place>,
+    /// The joints at rest of the current state, root first: a complete assembly's reach
+    /// bound before it is built.
+    joints: Vec<RestJoint>,
+    targets: Vec<Target>,
 }
 
 impl<'c> Tree<'c> {
@@ -271,7 +277,46 @@ impl<'c> Tree<'c> {
                 tol_o,
             },
             places: Vec::new(),
+            joints: Vec::new(),
+            targets: targets.to_vec(),
         }
+    }
+
+    /// The joint of module `m` placed at `frame`, at rest.
+    fn rest_joint(&self, m: usize, frame: &Isometry3<Real>) -> Option<RestJoint> {
+        let j = self.catalog.modules()[m].joint.as_ref()?;
+        let at = frame * self.catalog.joint_at_rest(m)?;
+        Some(RestJoint {
+            origin: at.translation.vector,
+            axis: at.rotation * Vector3::from(j.axis),
+            rotational: j.kind != JointType::Prismatic,
+            travel: travel(self.catalog, m),
+        })
+    }
+
+    /// The reach bound of the current state's own assembly (`part` its tip module), from
+    /// the joints and the tip at rest; `None` when the module gives no tip.
+    fn own_reach(&self, part: &SerialPart) -> Option<Reach> {
+        let place = self.places.last().expect("a place");
+        let tip = self.catalog.tip_at_rest(part.module, part.via)?;
+        Some(Reach::of_rest(
+            &self.joints[..place.joints],
+            &(place.frame * tip),
+        ))
+    }
+
+    /// How many task points the current state's own assembly (complete: `part` is its tip
+    /// module) can reach, by the bound its built chain gets ([`Reach::of_rest`] on the
+    /// joints and the tip at rest), before it is built.
+    fn own_points_within_reach(&self, part: &SerialPart) -> u32 {
+        let Some(reach) = self.own_reach(part) else {
+            return self.targets.len() as u32;
+        };
+        let pts = &self.points;
+        self.targets
+            .iter()
+            .filter(|t| reach.admits_within(t, pts.tol_p, pts.tol_o, SLACK))
+            .count() as u32
     }
 
     /// Moves the place stack to the walk's new state (its last part `part` at `depth`).
@@ -305,6 +350,7 @@ impl<'c> Tree<'c> {
                     next.last_joint = origin;
                     next.last_travel = travel(self.catalog, m);
                 }
+                next.joints = p.joints;
                 next
             }
             _ => {
@@ -317,9 +363,16 @@ impl<'c> Tree<'c> {
                     last_travel: travel(self.catalog, m),
                     len: 0.0,
                     mass: info.mass,
+                    joints: 0,
                 }
             }
         };
+        let mut place = place;
+        self.joints.truncate(place.joints);
+        if let Some(j) = self.rest_joint(m, &place.frame) {
+            self.joints.push(j);
+            place.joints += 1;
+        }
         self.places.push(place);
     }
 
@@ -700,7 +753,25 @@ pub(crate) fn search(
                 }
                 if let Some(c) = candidate {
                     passed += 1;
-                    batch.push((c.id, Item::Catalog(c)));
+                    // the bound the KC's own chain gives, from the tree: a KC it rules out
+                    // is not built
+                    let own_bound = optimistic(
+                        c.id,
+                        tree.own_points_within_reach(&part),
+                        n_points,
+                        walk.node_dof().max(rules.min_dof),
+                        depth,
+                        place.mass,
+                    );
+                    if !best.may_enter(&own_bound) {
+                        stats.kc_pruned += 1;
+                        if cfg!(test) {
+                            pruned.push((c.id, c.id));
+                        }
+                        progress.advance(1);
+                    } else {
+                        batch.push((c.id, Item::Catalog(c)));
+                    }
                     if batch.len() == BATCH {
                         run_batch(
                             &mut batch,
@@ -786,6 +857,7 @@ mod tests {
         .collect();
         let mut checked = 0;
         let mut cut = 0;
+        let mut own_cut = 0;
         for (max_dof, limit, picks) in [(6, 600, [3, 300, 550]), (3, 2000, [10, 900, 1900])] {
             let source = shipped(max_dof, limit);
             let task = task(&source, &picks);
@@ -832,12 +904,25 @@ mod tests {
                     tree.places.last().unwrap().mass,
                 ));
                 let Some(c) = candidate else { continue };
+                let item = Item::Catalog(c.clone());
+                let built = build(&source, c.id, &item).unwrap();
+                // the tree's bound of a complete assembly admits what its chain's admits
+                let from_tree = tree.own_reach(&part).expect("a tip");
+                let from_chain = crate::evaluate::Reach::of(&built.chain);
+                let (tol_p, tol_o) = evaluator.tolerances();
+                for (i, t) in evaluator.targets().iter().enumerate() {
+                    let chain_admits = from_chain.admits(t, tol_p, tol_o);
+                    assert!(
+                        !chain_admits || from_tree.admits_within(t, tol_p, tol_o, SLACK),
+                        "kc {}: point {i} admitted by the chain's reach bound, not the tree's",
+                        c.id
+                    );
+                    own_cut += usize::from(!chain_admits);
+                }
                 // every 4th KC through the whole filter chain (collision, IK)
                 if c.id % 4 != 0 {
                     continue;
                 }
-                let item = Item::Catalog(c.clone());
-                let built = build(&source, c.id, &item).unwrap();
                 let (row, points) = evaluator.evaluate(c.id, &built).unwrap();
                 let solved = points.iter().filter(|p| p.solutions > 0).count() as u32;
                 let kc_reach = evaluator.points_within_reach(&built.chain);
@@ -869,6 +954,10 @@ mod tests {
         }
         assert!(checked > 500, "{checked} KCs checked");
         assert!(cut > 500, "the prefix bound never excluded a point ({cut})");
+        assert!(
+            own_cut > 500,
+            "the KCs' reach bound never excluded a point ({own_cut})"
+        );
     }
 
     #[test]
