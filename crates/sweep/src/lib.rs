@@ -161,7 +161,7 @@ pub struct SweepOptions {
     pub static_torque: Option<StaticTorque>,
     /// KCs spread evenly over the stream that a top-K search ([`Sweep::search`]) evaluates
     /// before its walk, so that the walk prunes against a good K-th best from its start
-    /// (default: `None`, one in 1000 of the stream, at most 131 072; `Some(0)`: none). The
+    /// (default: `None`, one in 1000 of the stream, at most 1 048 576; `Some(0)`: none). The
     /// answer does not depend on it, only the time and what is pruned.
     pub search_sample: Option<u64>,
 }

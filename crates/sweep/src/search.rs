@@ -468,8 +468,9 @@ impl<'c> Tree<'c> {
 
 /// The automatic sample: this share of the stream…
 const SAMPLE_SHARE: u64 = 1000;
-/// … and at most this many KCs (on two cores, seconds of a search that takes hours).
-const SAMPLE_MAX: u64 = 1 << 17;
+/// … and at most this many KCs (on two cores, 20 s of a search that takes an hour, where
+/// 2^17 left the K-th best a point short and the walk a quarter slower).
+const SAMPLE_MAX: u64 = 1 << 20;
 
 /// The automatic sample size for a stream of `total` KCs
 /// ([`SweepOptions::search_sample`](crate::SweepOptions::search_sample)).
@@ -970,7 +971,7 @@ mod tests {
         let far: Vec<u64> = sample_ids(u64::MAX, 3).collect();
         assert_eq!(far[0], 1);
         assert!(far.windows(2).all(|w| w[0] < w[1]) && far[2] < u64::MAX);
-        assert_eq!(default_sample(1_174_181_460), 1 << 17);
+        assert_eq!(default_sample(1_174_181_460), 1 << 20);
         assert_eq!(default_sample(50_000), 50);
         assert_eq!(default_sample(999), 0);
     }

@@ -109,7 +109,7 @@ pub(crate) struct SweepArgs {
     pub(crate) cache_entries: usize,
     /// KCs spread evenly over the stream that --top evaluates before its walk, so that the
     /// walk prunes against a good K-th best from the start (default: one in 1000 of the
-    /// stream, at most 131072; 0: none). The answer does not depend on it.
+    /// stream, at most 1048576; 0: none). The answer does not depend on it.
     #[arg(long, value_name = "N")]
     pub(crate) search_sample: Option<u64>,
     /// Filter stage 4: the gravity torque at each collision-free solution (URDF inertials)
