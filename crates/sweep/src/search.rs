@@ -660,20 +660,26 @@ pub(crate) fn search(
         batch.clear();
         Ok(())
     };
+    // evaluates the queued KCs (`true`: the sample's) and updates the best K
+    macro_rules! flush {
+        ($sampling:expr) => {
+            run_batch(
+                &mut batch,
+                &mut best,
+                &mut stats,
+                &mut counts,
+                &mut pruned,
+                $sampling,
+            )?
+        };
+    }
 
     match source {
         CandidateSource::Robots(_) => {
             for (kc, item) in stream {
                 batch.push((kc, item));
                 if batch.len() == BATCH {
-                    run_batch(
-                        &mut batch,
-                        &mut best,
-                        &mut stats,
-                        &mut counts,
-                        &mut pruned,
-                        false,
-                    )?;
+                    flush!(false);
                 }
             }
         }
@@ -690,24 +696,10 @@ pub(crate) fn search(
                 stream.seek(id - 1);
                 batch.extend(stream.next());
                 if batch.len() == BATCH {
-                    run_batch(
-                        &mut batch,
-                        &mut best,
-                        &mut stats,
-                        &mut counts,
-                        &mut pruned,
-                        true,
-                    )?;
+                    flush!(true);
                 }
             }
-            run_batch(
-                &mut batch,
-                &mut best,
-                &mut stats,
-                &mut counts,
-                &mut pruned,
-                true,
-            )?;
+            flush!(true);
             let limit = limit.unwrap_or(u64::MAX);
             let mut walk = Enumeration::new(catalog, inventory, rules.clone())?;
             let mut tree = Tree::new(catalog, rules, evaluator);
@@ -774,14 +766,7 @@ pub(crate) fn search(
                         batch.push((c.id, Item::Catalog(c)));
                     }
                     if batch.len() == BATCH {
-                        run_batch(
-                            &mut batch,
-                            &mut best,
-                            &mut stats,
-                            &mut counts,
-                            &mut pruned,
-                            false,
-                        )?;
+                        flush!(false);
                     }
                 }
                 if passed >= limit {
@@ -790,14 +775,7 @@ pub(crate) fn search(
             }
         }
     }
-    run_batch(
-        &mut batch,
-        &mut best,
-        &mut stats,
-        &mut counts,
-        &mut pruned,
-        false,
-    )?;
+    flush!(false);
     Ok(Found {
         rows: best.into_rows(),
         stats,
