@@ -383,9 +383,8 @@ fn regularity_bound(a: &[M12; 3], x: Real, radius: Real) -> Option<Real> {
 /// The companion matrix `[0 I; −A2⁻¹·A0 −A2⁻¹·A1]` of the quadratic eigenproblem, into
 /// `c` (made in place: it is 4.6 kB); returns its largest magnitude, `None` when not finite.
 fn companion(r: &Reduced, c: &mut [[Real; 24]; 24]) -> Option<Real> {
-    // every entry written once (no zeroing of the whole first)
+    *c = [[0.0; 24]; 24];
     for (i, row) in c.iter_mut().take(12).enumerate() {
-        *row = [0.0; 24];
         row[12 + i] = 1.0;
     }
     // A2⁻¹·[A0 A1], its 24 columns solved at once
@@ -478,20 +477,18 @@ fn solve_numbering(s: &[Screw], g: &Frame, out: &mut Candidates) {
             continue;
         };
         let q3 = delta + 2.0 * x3.atan();
-        // (q4, q5) of each monomial vector found (`None`: a vector they cannot be read from)
-        let mut angles: ArrayVec<Option<(Real, Real)>, 2> = ArrayVec::new();
+        let mut vectors: ArrayVec<SVector<Real, 12>, 2> = ArrayVec::new();
         // a root with a near twin (a double root split by rounding, whose two null vectors
         // need not differ) takes the null-plane path below for both
         let twin = (0..real.len()).any(|k| {
             k != n && !consumed[k] && (real[k].0 - x3).abs() <= TWIN_ROOTS * (1.0 + x3.abs())
         });
         let plane = if twin { null_plane_monomials(&m) } else { None };
-        let plane_angles = plane.and_then(|[a, b]| monomial_angles(&a).zip(monomial_angles(&b)));
-        if let Some((a, b)) = plane_angles {
-            angles.extend([Some(a), Some(b)]);
+        if let Some(pair) = plane.filter(|p| p.iter().all(|v| monomial_angles(v).is_some())) {
+            vectors.extend(pair);
             consume_nearest(&real, n, &mut consumed);
-        } else if let Some(a) = monomial_angles(&v) {
-            angles.push(Some(a));
+        } else if monomial_angles(&v).is_some() {
+            vectors.push(v);
         } else {
             // two solutions sharing x3 (or nearly: two close roots) make the null space a
             // plane, and the vector found a mix of their monomial vectors, from which no
@@ -501,11 +498,11 @@ fn solve_numbering(s: &[Screw], g: &Frame, out: &mut Candidates) {
                 fail(out, "two solutions share the eliminated joint's angle");
                 continue;
             };
-            angles.extend(pair.iter().map(monomial_angles));
+            vectors.extend(pair);
             consume_nearest(&real, n, &mut consumed);
         }
-        for a in angles {
-            let Some((q4, q5)) = a else {
+        for v in vectors {
+            let Some((q4, q5)) = monomial_angles(&v) else {
                 fail(out, "two solutions share the eliminated joint's angle");
                 continue;
             };
