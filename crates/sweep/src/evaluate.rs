@@ -40,7 +40,11 @@ const ON_AXIS: Real = 1e-9;
 /// - for a pose target and a revolute last joint, the last joint's origin — fixed by the
 ///   target pose alone, since the joint turns about an axis through it — is within the link
 ///   lengths between the fixed origin and the last joint (the tool offset does not count),
-///   and no nearer than the longest of them minus the others (reverse triangle inequality).
+///   and no nearer than the longest of them minus the others (reverse triangle inequality);
+/// - for a pose target and a chain of revolute joints, the last two joints seen from the
+///   tip ([`Wrist`]): the origin of the joint two before the last can only be on the torus
+///   those two joints sweep about the fixed last joint's origin, and its distance from the
+///   fixed origin is bounded by the joints between (exactly when there are at most two).
 #[derive(Debug)]
 pub(crate) struct Reach {
     centre: Vector3<Real>,
@@ -53,6 +57,264 @@ pub(crate) struct Reach {
     wrist_min: Real,
     /// How far the fixed origin may move after all (m): twice its distances to the axes.
     drift: Real,
+    /// The last joints seen from a pose target; `None` with a prismatic joint.
+    wrist: Option<Wrist>,
+}
+
+/// Where the last joints of a revolute chain can put the points of the *meeting* joint's
+/// axis — the joint two before the last, or the fixed origin's joint when that is later —
+/// for a pose target, against how far from the fixed origin the joints before can put them.
+///
+/// A pose target fixes the tip frame, so the last joint's origin and axis; the joint before
+/// turns with it about that axis, and a point of the meeting joint's axis (which no turn of
+/// the meeting joint moves) turns about the joint before's axis. So each such point lies on
+/// a torus fixed by the target (a circle or a point with fewer joints after it), while the
+/// fixed origin sees it at a distance in a range the joints between allow: some point of
+/// the torus must be at such a distance. The meeting origin and points of its axis on
+/// either side are tested, each a necessary condition; points apart on the axis see the
+/// axis's direction, which the origin alone does not.
+#[derive(Debug, Clone)]
+struct Wrist {
+    /// The last joint's origin and axis in the tip frame.
+    last: (Vector3<Real>, Vector3<Real>),
+    probes: [Probe; PROBES.len()],
+}
+
+/// Where the points of the meeting axis are tested: their offsets (m) from its origin.
+const PROBES: [Real; 3] = [0.0, 0.3, -0.3];
+
+/// One point of the meeting axis, as [`Wrist`] tests it.
+#[derive(Debug, Clone, Copy)]
+struct Probe {
+    /// Where the last joints can put it, in the tip frame at the last joint's zero.
+    set: ProbeSet,
+    /// Fewest and most distance from the fixed origin at any angles of the joints between.
+    lo: Real,
+    hi: Real,
+    /// Farthest any point of the set lies from the last joint's origin (m).
+    spread: Real,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum ProbeSet {
+    /// On the last axis: fixed.
+    Point(Vector3<Real>),
+    /// Turned about the last axis only: centre, axis, radius.
+    Circle(Vector3<Real>, Vector3<Real>, Real),
+    /// A circle about the joint before the last, turned about the last axis.
+    Torus(Vector3<Real>, Vector3<Real>, Real),
+}
+
+/// Fewest and most distance from point `x` to the circle of centre `c`, unit axis `n` and
+/// radius `r`.
+fn circle_distances(
+    x: &Vector3<Real>,
+    c: &Vector3<Real>,
+    n: &Vector3<Real>,
+    r: Real,
+) -> (Real, Real) {
+    let v = x - c;
+    let h = n.dot(&v);
+    let rho = (v - n * h).norm();
+    (
+        (h * h + (rho - r).powi(2)).sqrt(),
+        (h * h + (rho + r).powi(2)).sqrt(),
+    )
+}
+
+/// Arcs the search of [`somewhere_at_most`] starts from.
+const ARCS: usize = 16;
+
+/// Per depth of the arc search: an arc's half width, and the cosine and sine of half of it
+/// (how far its halves' centres lie from its own).
+static HALVES: std::sync::LazyLock<[(Real, Real, Real); 48]> = std::sync::LazyLock::new(|| {
+    std::array::from_fn(|d| {
+        let h = std::f64::consts::PI / ARCS as Real * (0.5 as Real).powi(d as i32);
+        let (sin, cos) = (h / 2.0).sin_cos();
+        (h, cos, sin)
+    })
+});
+
+/// Cosine and sine of the centres of the first arcs.
+static STARTS: std::sync::LazyLock<[(Real, Real); ARCS]> = std::sync::LazyLock::new(|| {
+    std::array::from_fn(|i| {
+        let (sin, cos) = ((2 * i + 1) as Real * std::f64::consts::PI / ARCS as Real).sin_cos();
+        (cos, sin)
+    })
+});
+
+/// Whether `g(cos θ, sin θ) ≤ level` for some angle θ, where `g` changes by at most `lip`
+/// per radian: `false` only when every angle is shown above the level (branch and bound
+/// over arcs, depth first, the centres turned by the angle-sum formulas rather than
+/// evaluated anew); undecided after a fixed budget of evaluations counts as `true`.
+fn somewhere_at_most(g: impl Fn(Real, Real) -> Real, lip: Real, level: Real) -> bool {
+    const BUDGET: usize = 2048;
+    /// `Some(true)`: a point at most the level; `None`: the budget ran out
+    fn arc(
+        g: &impl Fn(Real, Real) -> Real,
+        (lip, level): (Real, Real),
+        (c, s, depth): (Real, Real, usize),
+        evaluations: &mut usize,
+    ) -> Option<bool> {
+        let v = g(c, s);
+        *evaluations += 1;
+        if v <= level {
+            return Some(true);
+        }
+        let halves = &*HALVES;
+        let (h, ch, sh) = halves[depth];
+        if v - lip * h > level {
+            return Some(false);
+        }
+        if *evaluations >= BUDGET || depth + 1 >= halves.len() {
+            return None;
+        }
+        for (c, s) in [
+            (c * ch + s * sh, s * ch - c * sh),
+            (c * ch - s * sh, s * ch + c * sh),
+        ] {
+            if arc(g, (lip, level), (c, s, depth + 1), evaluations) != Some(false) {
+                return Some(true);
+            }
+        }
+        Some(false)
+    }
+    let mut evaluations = 0;
+    STARTS
+        .iter()
+        .any(|&(c, s)| arc(&g, (lip, level), (c, s, 0), &mut evaluations) != Some(false))
+}
+
+/// The circle point `x` makes about the line through `o` along unit `a`: centre, radius.
+fn circle_about(o: &Vector3<Real>, a: &Vector3<Real>, x: &Vector3<Real>) -> (Vector3<Real>, Real) {
+    let c = o + a * a.dot(&(x - o));
+    (c, (x - c).norm())
+}
+
+impl Wrist {
+    /// The wrist of revolute `joints` (at rest, base frame) with tip frame `tip`, whose
+    /// fixed origin is joint `k`'s.
+    fn of(
+        joints: &[RestJoint],
+        tip: &modik_kinematics::nalgebra::Isometry3<Real>,
+        k: usize,
+    ) -> Option<Wrist> {
+        let n = joints.len();
+        if n == 0 || joints.iter().any(|j| !j.rotational) {
+            return None;
+        }
+        let m = k.max(n.saturating_sub(3));
+        let origin = |i: usize| joints[i].origin;
+        let seg = |i: usize| (origin(i + 1) - origin(i)).norm();
+        let in_tip = |x: &Vector3<Real>| tip.inverse_transform_point(&(*x).into()).coords;
+        let w = in_tip(&origin(n - 1));
+        let a = tip.inverse_transform_vector(&joints[n - 1].axis);
+        let probe = |offset: Real| {
+            let x = origin(m) + joints[m].axis * offset;
+            // the joints between the fixed origin and the point: exact through the first that
+            // moves it (one turn about an axis), then the link lengths
+            let (lo, hi) = if m <= k + 1 {
+                let d = (x - origin(k)).norm();
+                (d, d)
+            } else {
+                let j = &joints[k + 1];
+                let y = if m == k + 2 { x } else { origin(k + 2) };
+                let (c, r) = circle_about(&j.origin, &j.axis, &y);
+                let (mut lo, mut hi) = circle_distances(&origin(k), &c, &j.axis, r);
+                let rest = (k + 2..m)
+                    .map(seg)
+                    .chain((m > k + 2).then(|| (x - origin(m - 1)).norm()));
+                for l in rest {
+                    lo = (lo - l).max(l - hi).max(0.0);
+                    hi += l;
+                }
+                (lo, hi)
+            };
+            let xt = in_tip(&x);
+            let (set, spread) = if m == n - 1 {
+                (ProbeSet::Point(xt), 0.0)
+            } else if m == n - 2 {
+                let (c, r) = circle_about(&w, &a, &xt);
+                (ProbeSet::Circle(c, a, r), (xt - w).norm())
+            } else {
+                let p = in_tip(&origin(n - 2));
+                let b = tip.inverse_transform_vector(&joints[n - 2].axis);
+                let (c, r) = circle_about(&p, &b, &xt);
+                (ProbeSet::Torus(c, b, r), (p - w).norm() + (xt - p).norm())
+            };
+            Probe {
+                set,
+                lo,
+                hi,
+                spread,
+            }
+        };
+        Some(Wrist {
+            last: (w, a),
+            probes: PROBES.map(probe),
+        })
+    }
+
+    /// Whether every probe's set, for a target whose tip frame puts the fixed origin at `f`
+    /// (tip frame), has a point at a distance in its `[lo − slack, hi + slack]` from it;
+    /// `slack(spread, hi)` is the slack of a probe.
+    fn admits(&self, f: &Vector3<Real>, slack: impl Fn(Real, Real) -> Real) -> bool {
+        self.probes.iter().all(|probe| {
+            let s = slack(probe.spread, probe.hi);
+            probe.admits(&self.last, f, probe.lo - s, probe.hi + s)
+        })
+    }
+}
+
+impl Probe {
+    fn admits(
+        &self,
+        (w, a): &(Vector3<Real>, Vector3<Real>),
+        f: &Vector3<Real>,
+        low: Real,
+        high: Real,
+    ) -> bool {
+        match self.set {
+            ProbeSet::Point(x) => {
+                let d = (f - x).norm();
+                d >= low && d <= high
+            }
+            ProbeSet::Circle(c, n, r) => {
+                let (near, far) = circle_distances(f, &c, &n, r);
+                near <= high && far >= low
+            }
+            ProbeSet::Torus(c, n, r) => {
+                // the torus turns about the last axis: turn the fixed origin the other way,
+                // to w + u∥ + u⊥ cos θ − (a × u) sin θ, whose offset v from the circle's
+                // centre has |v|² and its height along the circle's axis linear in cos θ
+                // and sin θ
+                let u = f - w;
+                let along = a * a.dot(&u);
+                let (across, side) = (u - along, a.cross(&u));
+                let e = w + along - c;
+                let (q0, q1, q2) = (
+                    e.norm_squared() + across.norm_squared(),
+                    2.0 * e.dot(&across),
+                    2.0 * e.dot(&side),
+                );
+                let (h0, h1, h2) = (n.dot(&e), n.dot(&across), n.dot(&side));
+                let distances = |cos: Real, sin: Real| {
+                    let v2 = q0 + q1 * cos - q2 * sin;
+                    let h = h0 + h1 * cos - h2 * sin;
+                    let rho = (v2 - h * h).max(0.0).sqrt();
+                    (
+                        (v2 + r * r - 2.0 * r * rho).max(0.0).sqrt(),
+                        (v2 + r * r + 2.0 * r * rho).max(0.0).sqrt(),
+                    )
+                };
+                // a turn by δ moves the torus's points, or the turned origin, by at most
+                // their distance from the axis times δ
+                let lip = self.spread.min(across.norm());
+                somewhere_at_most(|c, s| distances(c, s).0, lip, high)
+                    && (low <= 0.0 || somewhere_at_most(|c, s| -distances(c, s).1, lip, -low))
+            }
+        }
+    }
 }
 
 /// A joint at rest (q = 0) in the base frame, as [`Reach`] sees it.
@@ -101,7 +363,7 @@ impl Reach {
     ) -> Reach {
         // a rotation leaves the points of its axis line where they are, and an origin on
         // the lines of every earlier joint stays on them as they turn
-        let (mut fixed, mut drift) = (0, 0.0);
+        let (mut fixed, mut drift): (usize, Real) = (0, 0.0);
         for k in 1..joints.len() {
             if !joints[k - 1].rotational {
                 break;
@@ -140,6 +402,7 @@ impl Reach {
             wrist_max: sum + travel,
             wrist_min: (2.0 * longest - sum - travel).max(0.0),
             drift,
+            wrist: Wrist::of(joints, tip, fixed),
         }
     }
 
@@ -160,6 +423,18 @@ impl Reach {
         tol_o: Real,
         relative: Real,
     ) -> bool {
+        self.admits_coarse_within(target, tol_p, tol_o, relative)
+            && self.admits_wrist_within(target, tol_p, tol_o, relative)
+    }
+
+    /// The tests of [`Reach::admits_within`] but the wrist's: a few operations each.
+    pub(crate) fn admits_coarse_within(
+        &self,
+        target: &Target,
+        tol_p: Real,
+        tol_o: Real,
+        relative: Real,
+    ) -> bool {
         let slack = |r: Real| tol_p + relative * (1.0 + r) + self.drift;
         if (target.position() - self.centre).norm() > self.reach + slack(self.reach) {
             return false;
@@ -171,6 +446,27 @@ impl Reach {
             return d <= self.wrist_max + s && d + s >= self.wrist_min;
         }
         true
+    }
+
+    /// The wrist's test of [`Reach::admits_within`] ([`Wrist`]): a search over the last
+    /// joint's angle.
+    pub(crate) fn admits_wrist_within(
+        &self,
+        target: &Target,
+        tol_p: Real,
+        tol_o: Real,
+        relative: Real,
+    ) -> bool {
+        let (Target::Pose(t), Some(wrist)) = (target, &self.wrist) else {
+            return true;
+        };
+        // a tip within the tolerances moves each point x of the set (tip frame) by at most
+        // tol_p + tol_o·|x|
+        let f = t.inverse_transform_point(&self.centre.into()).coords;
+        let farthest = wrist.last.0.norm();
+        wrist.admits(&f, |spread, hi| {
+            tol_p + tol_o * (farthest + spread) + relative * (1.0 + hi) + self.drift
+        })
     }
 }
 
@@ -568,6 +864,8 @@ fn free_length(families: &[SelfMotionFamily], free: &[bool]) -> Real {
 
 #[cfg(test)]
 mod tests {
+    use std::f64::consts::TAU;
+
     use modik_kinematics::nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
     use super::*;
@@ -583,6 +881,135 @@ mod tests {
             }
         }
         out
+    }
+
+    /// A pseudo-random number in [0, 1) from a counter.
+    fn unit(state: &mut u64) -> Real {
+        *state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (*state >> 11) as Real / (1u64 << 53) as Real
+    }
+
+    /// A revolute chain at rest: joint `i + 1`'s origin sometimes on joint `i`'s axis, or
+    /// the axes the same, so the fixed origin lies at several depths.
+    fn random_chain(n: usize, state: &mut u64) -> (Vec<RestJoint>, Isometry3<Real>) {
+        let vector = |s: &mut u64, scale: Real| {
+            Vector3::new(unit(s) - 0.5, unit(s) - 0.5, unit(s) - 0.5) * scale
+        };
+        let mut joints: Vec<RestJoint> = Vec::new();
+        for i in 0..n {
+            let (origin, axis) = match (i, unit(state)) {
+                (0, _) => (vector(state, 0.2), vector(state, 2.0).normalize()),
+                (_, u) if u < 0.25 => {
+                    // on the axis before
+                    let p = &joints[i - 1];
+                    (
+                        p.origin + p.axis * (unit(state) - 0.5),
+                        vector(state, 2.0).normalize(),
+                    )
+                }
+                (_, u) if u < 0.35 => {
+                    let p = &joints[i - 1];
+                    (p.origin + p.axis * (unit(state) - 0.5), p.axis)
+                }
+                _ => (
+                    joints[i - 1].origin + vector(state, 0.6),
+                    vector(state, 2.0).normalize(),
+                ),
+            };
+            joints.push(RestJoint {
+                origin,
+                axis,
+                rotational: true,
+                travel: 0.0,
+            });
+        }
+        let tip = Isometry3::from_parts(
+            Translation3::from(joints[n - 1].origin + vector(state, 0.4)),
+            UnitQuaternion::from_scaled_axis(vector(state, 6.0)),
+        );
+        (joints, tip)
+    }
+
+    /// The tip pose of `joints` at angles `q`: each joint turns everything after it about
+    /// its axis at rest, the last first.
+    fn fk_at_rest(joints: &[RestJoint], tip: &Isometry3<Real>, q: &[Real]) -> Isometry3<Real> {
+        let mut pose = *tip;
+        for (j, &angle) in joints.iter().zip(q).rev() {
+            let about = Translation3::from(j.origin);
+            let turn = UnitQuaternion::from_axis_angle(
+                &modik_kinematics::nalgebra::Unit::new_unchecked(j.axis),
+                angle,
+            );
+            pose = about * turn * about.inverse() * pose;
+        }
+        pose
+    }
+
+    #[test]
+    fn the_wrist_bound_admits_every_pose_a_revolute_chain_reaches() {
+        let (tol_p, tol_o) = (1e-6, 1e-6);
+        let mut state = 7;
+        let (mut tried, mut coarse_only) = (0, 0);
+        for c in 0..400 {
+            let n = 1 + c % 7;
+            let (joints, tip) = random_chain(n, &mut state);
+            let reach = Reach::of_rest(&joints, &tip);
+            for _ in 0..20 {
+                let q: Vec<Real> = (0..n).map(|_| (unit(&mut state) - 0.5) * TAU).collect();
+                let pose = fk_at_rest(&joints, &tip, &q);
+                // moved by 0.9 of each tolerance: the orientation turned on either side
+                let turn = UnitQuaternion::from_euler_angles(0.9 * tol_o, 0.0, 0.0);
+                let shift = Translation3::new(0.0, 0.9 * tol_p, 0.0).vector;
+                let moved = |rotation| {
+                    Isometry3::from_parts(
+                        Translation3::from(pose.translation.vector + shift),
+                        rotation,
+                    )
+                };
+                for target in [
+                    pose,
+                    moved(pose.rotation * turn),
+                    moved(turn * pose.rotation),
+                ] {
+                    assert!(
+                        reach.admits(&Target::Pose(target), tol_p, tol_o),
+                        "chain {c} ({n} joints) q {q:?}"
+                    );
+                }
+                // a pose the coarse tests admit (the same position, turned): the wrist's
+                // test must find some of them out of reach
+                let turned = Isometry3::from_parts(
+                    pose.translation,
+                    UnitQuaternion::from_scaled_axis(
+                        Vector3::new(unit(&mut state), unit(&mut state), unit(&mut state)) * 3.0,
+                    ),
+                );
+                let t = Target::Pose(turned);
+                if reach.admits_coarse_within(&t, tol_p, tol_o, REACH_SLACK) {
+                    tried += 1;
+                    coarse_only += usize::from(!reach.admits(&t, tol_p, tol_o));
+                }
+            }
+        }
+        assert!(
+            coarse_only * 5 > tried,
+            "the wrist's test rejected {coarse_only} of {tried} poses the coarse tests admit"
+        );
+    }
+
+    #[test]
+    fn the_arc_search_finds_a_low_point_and_proves_none_below_the_minimum() {
+        // cos(θ − 1) from cos θ and sin θ
+        let (s1, c1) = (1.0 as Real).sin_cos();
+        let g = |c: Real, s: Real| c * c1 + s * s1;
+        assert!(somewhere_at_most(g, 1.0, -0.999_999));
+        assert!(!somewhere_at_most(g, 1.0, -1.000_1));
+        // a minimum of 0 between the first arcs' centres: the proof refines down to it
+        let h = |c: Real, s: Real| g(c, s) + 1.0;
+        assert!(!somewhere_at_most(h, 1.0, -1e-3));
+        assert!(somewhere_at_most(h, 1.0, 1e-3));
     }
 
     #[test]

@@ -19,9 +19,12 @@
 //! the points within reach bound `reached` (and `min-free` is 0 unless all are), the DOF,
 //! module count and mass of the parts so far bound `dof`, `modules` and `mass` from below.
 //!
-//! **KC bound.** An assembly that passes is built, and the filter chain's own reach bound
-//! (the wrist of a pose target included, [`crate::evaluate::Reach`]) bounds `reached`
-//! again with its exact DOF, modules and mass before any IK runs.
+//! **KC bound.** A complete assembly's own reach bound ([`crate::evaluate::Reach`], the
+//! last joint's origin and the torus of the last two joints for a pose target included)
+//! bounds `reached` with its exact DOF, modules and mass, from the joints the walk placed
+//! at rest, before it is built: the coarse tests in the walk, the wrist's torus search in
+//! the batch's threads. What passes is built and evaluated, point by point, until its
+//! points so far show it cannot enter.
 //!
 //! The walk collects the KCs that pass into batches of [`BATCH`], evaluated in parallel;
 //! the K-th best is updated between batches, so what is pruned, and the manifest's counts,
@@ -305,18 +308,19 @@ impl<'c> Tree<'c> {
         ))
     }
 
-    /// How many task points the current state's own assembly (complete: `part` is its tip
-    /// module) can reach, by the bound its built chain gets ([`Reach::of_rest`] on the
-    /// joints and the tip at rest), before it is built.
-    fn own_points_within_reach(&self, part: &SerialPart) -> u32 {
-        let Some(reach) = self.own_reach(part) else {
-            return self.targets.len() as u32;
-        };
+    /// The reach bound of the current state's own assembly (complete: `part` is its tip
+    /// module) as its built chain gets it ([`Reach::of_rest`] on the joints and the tip at
+    /// rest), before it is built, with how many points pass its coarse tests; `None` when
+    /// the assembly gives no tip.
+    fn own_coarse(&self, part: &SerialPart) -> Option<(Reach, u32)> {
+        let reach = self.own_reach(part)?;
         let pts = &self.points;
-        self.targets
+        let reached = self
+            .targets
             .iter()
-            .filter(|t| reach.admits_within(t, pts.tol_p, pts.tol_o, SLACK))
-            .count() as u32
+            .filter(|t| reach.admits_coarse_within(t, pts.tol_p, pts.tol_o, SLACK))
+            .count() as u32;
+        Some((reach, reached))
     }
 
     /// Moves the place stack to the walk's new state (its last part `part` at `depth`).
@@ -466,6 +470,47 @@ impl<'c> Tree<'c> {
     }
 }
 
+/// A KC of the walk that passed its own bound's coarse tests, queued for the rest.
+struct Own {
+    reach: Reach,
+    /// Points through the coarse tests.
+    reached: u32,
+    /// The bound's other keys: [`optimistic`]'s arguments.
+    kc: u64,
+    dof: usize,
+    modules: usize,
+    mass: Real,
+}
+
+impl Own {
+    /// Whether the KC may still enter after the wrist's tests of the points through the
+    /// coarse ones (the costly test, run in the batch's threads and only while the answer
+    /// is open): each point it rejects lowers the points it may reach.
+    fn may_enter(&self, targets: &[Target], (tol_p, tol_o): (Real, Real), best: &Best<'_>) -> bool {
+        let mut reached = self.reached;
+        for t in targets
+            .iter()
+            .filter(|t| self.reach.admits_coarse_within(t, tol_p, tol_o, SLACK))
+        {
+            if !self.reach.admits_wrist_within(t, tol_p, tol_o, SLACK) {
+                reached -= 1;
+                let bound = optimistic(
+                    self.kc,
+                    reached,
+                    targets.len() as u32,
+                    self.dof,
+                    self.modules,
+                    self.mass,
+                );
+                if !best.may_enter(&bound) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+}
+
 /// The automatic sample: this share of the stream…
 const SAMPLE_SHARE: u64 = 1000;
 /// … and at most this many KCs (on two cores, 20 s of a search that takes an hour, where
@@ -570,7 +615,7 @@ pub(crate) fn search(
         ..SearchStats::default()
     };
     let mut counts = crate::StageCounts::default();
-    let mut batch: Vec<(u64, Item)> = Vec::with_capacity(BATCH);
+    let mut batch: Vec<(u64, Item, Option<Own>)> = Vec::with_capacity(BATCH);
     let mut pruned: Vec<(u64, u64)> = Vec::new();
     let mut stream = candidates::Stream::new(source)?;
     let total = stream.total();
@@ -579,7 +624,7 @@ pub(crate) fn search(
 
     // `sampling`: KCs evaluated ahead of the walk for a good K-th best from the start,
     // counted apart (the walk meets them again)
-    let run_batch = |batch: &mut Vec<(u64, Item)>,
+    let run_batch = |batch: &mut Vec<(u64, Item, Option<Own>)>,
                      best: &mut Best<'_>,
                      stats: &mut SearchStats,
                      counts: &mut crate::StageCounts,
@@ -590,7 +635,15 @@ pub(crate) fn search(
             .par_iter()
             // `Some(Err(()))`: stopped early
             .map(
-                |(kc, item)| -> Result<Option<std::result::Result<Scored, ()>>> {
+                |(kc, item, own)| -> Result<Option<std::result::Result<Scored, ()>>> {
+                    if let Some(own) = own
+                        && !own.may_enter(evaluator.targets(), evaluator.tolerances(), best)
+                    {
+                        if !sampling {
+                            progress.advance(1);
+                        }
+                        return Ok(None);
+                    }
                     let wrap = |e: Error| Error::Candidate {
                         kc: *kc,
                         name: candidates::candidate_name(source, item),
@@ -625,7 +678,7 @@ pub(crate) fn search(
                 },
             )
             .collect::<Result<Vec<_>>>()?;
-        for ((kc, _), r) in batch.iter().zip(results) {
+        for ((kc, _, _), r) in batch.iter().zip(results) {
             if sampling {
                 stats.sampled += 1;
                 if let Some(Ok(s)) = r {
@@ -677,7 +730,7 @@ pub(crate) fn search(
     match source {
         CandidateSource::Robots(_) => {
             for (kc, item) in stream {
-                batch.push((kc, item));
+                batch.push((kc, item, None));
                 if batch.len() == BATCH {
                     flush!(false);
                 }
@@ -694,7 +747,7 @@ pub(crate) fn search(
             // start, where the walk's own first KCs may all be poor
             for id in sample_ids(total, sample) {
                 stream.seek(id - 1);
-                batch.extend(stream.next());
+                batch.extend(stream.next().map(|(kc, item)| (kc, item, None)));
                 if batch.len() == BATCH {
                     flush!(true);
                 }
@@ -747,23 +800,27 @@ pub(crate) fn search(
                 if let Some(c) = candidate {
                     passed += 1;
                     // the bound the KC's own chain gives, from the tree: a KC it rules out
-                    // is not built
-                    let own_bound = optimistic(
-                        c.id,
-                        tree.own_points_within_reach(&part),
-                        n_points,
-                        walk.node_dof().max(rules.min_dof),
-                        depth,
-                        place.mass,
-                    );
-                    if !best.may_enter(&own_bound) {
+                    // is not built (its coarse tests here, the wrist's in the batch)
+                    let dof = walk.node_dof().max(rules.min_dof);
+                    let coarse = tree.own_coarse(&part);
+                    let reached = coarse.as_ref().map_or(n_points, |(_, n)| *n);
+                    let own_bound = optimistic(c.id, reached, n_points, dof, depth, place.mass);
+                    if best.may_enter(&own_bound) {
+                        let own = coarse.map(|(reach, reached)| Own {
+                            reach,
+                            reached,
+                            kc: c.id,
+                            dof,
+                            modules: depth,
+                            mass: place.mass,
+                        });
+                        batch.push((c.id, Item::Catalog(c), own));
+                    } else {
                         stats.kc_pruned += 1;
                         if cfg!(test) {
                             pruned.push((c.id, c.id));
                         }
                         progress.advance(1);
-                    } else {
-                        batch.push((c.id, Item::Catalog(c)));
                     }
                     if batch.len() == BATCH {
                         flush!(false);
