@@ -479,6 +479,10 @@ pub(crate) struct Solved {
     families: Vec<SelfMotionFamily>,
 }
 
+/// A point's IK on one KC: the key's solutions, them on the KC's chain, and which of those
+/// pass the FK check.
+type Found = (Arc<Solved>, Vec<Solution>, Vec<bool>);
+
 #[derive(Debug)]
 struct Solution {
     q: Vec<Real>,
@@ -694,7 +698,13 @@ impl<'a> Evaluator<'a> {
         // when the first collision-free solution needs it
         let mut dynamics: Option<(Dynamics, DynamicsData, Vec<Real>)> = None;
         let canonical = std::cell::OnceCell::new();
+        // first every point's IK and FK check, then the collision checks: a KC that misses
+        // a point is dropped before any collision check (the allowed-collision matrix, its
+        // costliest part, is sampled for it), its solutions so far bounding the
+        // collision-free counts from above
         let mut rows = Vec::with_capacity(self.targets.len());
+        let mut bounds = Vec::with_capacity(self.targets.len());
+        let mut found: Vec<Option<Found>> = Vec::with_capacity(self.targets.len());
         for (i, target) in self.targets.iter().enumerate() {
             let start = Instant::now();
             let point = i as u32;
@@ -711,6 +721,7 @@ impl<'a> Evaluator<'a> {
                 families: None,
                 free_length: None,
             };
+            let mut here = None;
             if row.reach_ok {
                 let locks: Vec<(usize, Real)> = self.task.points[i]
                     .locks
@@ -759,51 +770,72 @@ impl<'a> Evaluator<'a> {
                     })
                     .collect();
                 row.solutions = verified.iter().filter(|&&ok| ok).count() as u32;
-                let mut free = vec![false; candidates.len()];
-                if row.solutions > 0 {
-                    if checker.is_none() {
-                        checker = Some(self.checker(built)?);
-                    }
-                    let c = checker.as_ref().expect("just built");
-                    for ((s, _), free) in candidates
-                        .iter()
-                        .zip(&verified)
-                        .zip(&mut free)
-                        .filter(|((_, ok), _)| **ok)
-                    {
-                        if c.is_collision_free(&s.q)? {
-                            *free = true;
-                            row.collision_free += 1;
-                            if let Some(model_options) = &self.torque {
-                                if dynamics.is_none() {
-                                    let model =
-                                        Dynamics::from_urdf(built.urdf(), chain, model_options)?;
-                                    let data = model.data();
-                                    let tau = vec![0.0; model.dof()];
-                                    dynamics = Some((model, data, tau));
-                                }
-                                let (model, data, tau) = dynamics.as_mut().expect("just built");
-                                if Self::within_effort(model, data, &s.q, tau)? {
-                                    *row.torque_ok.get_or_insert(0) += 1;
-                                }
-                            }
-                            if let Some(x) = s.sigma_min {
-                                row.best_sigma_min =
-                                    Some(row.best_sigma_min.map_or(x, |b: Real| b.max(x)));
-                            }
-                        }
-                    }
-                }
-                if !solved.families.is_empty() {
-                    row.families = Some(solved.families.len() as u32);
-                    row.free_length = Some(free_length(&solved.families, &free));
-                }
+                here = Some((solved, candidates, verified));
             }
             if !self.deterministic {
                 row.seconds = start.elapsed().as_secs_f64();
             }
+            // at most every solution collision-free (and holding)
+            bounds.push(PointRow {
+                collision_free: row.solutions,
+                torque_ok: row.torque_ok.map(|_| row.solutions),
+                ..row.clone()
+            });
             rows.push(row);
-            if rows.len() < self.targets.len() && stop(&rows, &admits) {
+            found.push(here);
+            if stop(&bounds, &admits) {
+                return Ok(None);
+            }
+        }
+        for (i, here) in found.into_iter().enumerate() {
+            let Some((solved, candidates, verified)) = here else {
+                continue;
+            };
+            let start = Instant::now();
+            let row = &mut rows[i];
+            let mut free = vec![false; candidates.len()];
+            if row.solutions > 0 {
+                if checker.is_none() {
+                    checker = Some(self.checker(built)?);
+                }
+                let c = checker.as_ref().expect("just built");
+                for ((s, _), free) in candidates
+                    .iter()
+                    .zip(&verified)
+                    .zip(&mut free)
+                    .filter(|((_, ok), _)| **ok)
+                {
+                    if c.is_collision_free(&s.q)? {
+                        *free = true;
+                        row.collision_free += 1;
+                        if let Some(model_options) = &self.torque {
+                            if dynamics.is_none() {
+                                let model =
+                                    Dynamics::from_urdf(built.urdf(), chain, model_options)?;
+                                let data = model.data();
+                                let tau = vec![0.0; model.dof()];
+                                dynamics = Some((model, data, tau));
+                            }
+                            let (model, data, tau) = dynamics.as_mut().expect("just built");
+                            if Self::within_effort(model, data, &s.q, tau)? {
+                                *row.torque_ok.get_or_insert(0) += 1;
+                            }
+                        }
+                        if let Some(x) = s.sigma_min {
+                            row.best_sigma_min =
+                                Some(row.best_sigma_min.map_or(x, |b: Real| b.max(x)));
+                        }
+                    }
+                }
+            }
+            if !solved.families.is_empty() {
+                row.families = Some(solved.families.len() as u32);
+                row.free_length = Some(free_length(&solved.families, &free));
+            }
+            if !self.deterministic {
+                row.seconds += start.elapsed().as_secs_f64();
+            }
+            if i + 1 < self.targets.len() && stop(&rows[..=i], &admits) {
                 return Ok(None);
             }
         }
