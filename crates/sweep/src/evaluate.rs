@@ -317,6 +317,25 @@ impl Probe {
     }
 }
 
+/// The slack of a reach test: the solver's position (m) and orientation (rad) tolerances,
+/// and the rounding slack (m per m of the radius) of the numbers the bound comes from.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Within {
+    pub(crate) position: Real,
+    pub(crate) orientation: Real,
+    pub(crate) relative: Real,
+}
+
+impl Within {
+    pub(crate) fn new(position: Real, orientation: Real, relative: Real) -> Within {
+        Within {
+            position,
+            orientation,
+            relative,
+        }
+    }
+}
+
 /// A joint at rest (q = 0) in the base frame, as [`Reach`] sees it.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct RestJoint {
@@ -410,31 +429,19 @@ impl Reach {
     /// `tol_o` (rad): a tip pose within them moves the wrist point by at most
     /// `tol_p + tol_o·|wrist offset|`.
     pub(crate) fn admits(&self, target: &Target, tol_p: Real, tol_o: Real) -> bool {
-        self.admits_within(target, tol_p, tol_o, REACH_SLACK)
+        self.admits_within(target, Within::new(tol_p, tol_o, REACH_SLACK))
     }
 
     /// [`Reach::admits`] with the slack `relative` (m per m of the radius) in place of the
     /// rounding slack of URDF numbers: a bound computed from other numbers for the same
     /// geometry needs its own.
-    pub(crate) fn admits_within(
-        &self,
-        target: &Target,
-        tol_p: Real,
-        tol_o: Real,
-        relative: Real,
-    ) -> bool {
-        self.admits_coarse_within(target, tol_p, tol_o, relative)
-            && self.admits_wrist_within(target, tol_p, tol_o, relative)
+    pub(crate) fn admits_within(&self, target: &Target, tol: Within) -> bool {
+        self.admits_coarse_within(target, tol) && self.admits_wrist_within(target, tol)
     }
 
     /// The tests of [`Reach::admits_within`] but the wrist's: a few operations each.
-    pub(crate) fn admits_coarse_within(
-        &self,
-        target: &Target,
-        tol_p: Real,
-        tol_o: Real,
-        relative: Real,
-    ) -> bool {
+    pub(crate) fn admits_coarse_within(&self, target: &Target, tol: Within) -> bool {
+        let (tol_p, tol_o, relative) = (tol.position, tol.orientation, tol.relative);
         let slack = |r: Real| tol_p + relative * (1.0 + r) + self.drift;
         if (target.position() - self.centre).norm() > self.reach + slack(self.reach) {
             return false;
@@ -450,13 +457,8 @@ impl Reach {
 
     /// The wrist's test of [`Reach::admits_within`] ([`Wrist`]): a search over the last
     /// joint's angle.
-    pub(crate) fn admits_wrist_within(
-        &self,
-        target: &Target,
-        tol_p: Real,
-        tol_o: Real,
-        relative: Real,
-    ) -> bool {
+    pub(crate) fn admits_wrist_within(&self, target: &Target, tol: Within) -> bool {
+        let (tol_p, tol_o, relative) = (tol.position, tol.orientation, tol.relative);
         let (Target::Pose(t), Some(wrist)) = (target, &self.wrist) else {
             return true;
         };
@@ -1019,7 +1021,7 @@ mod tests {
                     ),
                 );
                 let t = Target::Pose(turned);
-                if reach.admits_coarse_within(&t, tol_p, tol_o, REACH_SLACK) {
+                if reach.admits_coarse_within(&t, Within::new(tol_p, tol_o, REACH_SLACK)) {
                     tried += 1;
                     coarse_only += usize::from(!reach.admits(&t, tol_p, tol_o));
                 }

@@ -40,7 +40,7 @@ use serde::{Deserialize, Serialize};
 use crate::Real;
 use crate::candidates::{self, CandidateSource, Item};
 use crate::error::{Error, Result};
-use crate::evaluate::{Evaluator, Reach, RestJoint};
+use crate::evaluate::{Evaluator, Reach, RestJoint, Within};
 use crate::rank::{Ranked, Ranking};
 use crate::table::{KcRow, PointRow};
 use crate::task::Target;
@@ -318,7 +318,7 @@ impl<'c> Tree<'c> {
         let reached = self
             .targets
             .iter()
-            .filter(|t| reach.admits_coarse_within(t, pts.tol_p, pts.tol_o, SLACK))
+            .filter(|t| reach.admits_coarse_within(t, Within::new(pts.tol_p, pts.tol_o, SLACK)))
             .count() as u32;
         Some((reach, reached))
     }
@@ -488,11 +488,14 @@ impl Own {
     /// is open): each point it rejects lowers the points it may reach.
     fn may_enter(&self, targets: &[Target], (tol_p, tol_o): (Real, Real), best: &Best<'_>) -> bool {
         let mut reached = self.reached;
-        for t in targets
-            .iter()
-            .filter(|t| self.reach.admits_coarse_within(t, tol_p, tol_o, SLACK))
-        {
-            if !self.reach.admits_wrist_within(t, tol_p, tol_o, SLACK) {
+        for t in targets.iter().filter(|t| {
+            self.reach
+                .admits_coarse_within(t, Within::new(tol_p, tol_o, SLACK))
+        }) {
+            if !self
+                .reach
+                .admits_wrist_within(t, Within::new(tol_p, tol_o, SLACK))
+            {
                 reached -= 1;
                 let bound = optimistic(
                     self.kc,
@@ -949,7 +952,8 @@ mod tests {
                 for (i, t) in evaluator.targets().iter().enumerate() {
                     let chain_admits = from_chain.admits(t, tol_p, tol_o);
                     assert!(
-                        !chain_admits || from_tree.admits_within(t, tol_p, tol_o, SLACK),
+                        !chain_admits
+                            || from_tree.admits_within(t, Within::new(tol_p, tol_o, SLACK)),
                         "kc {}: point {i} admitted by the chain's reach bound, not the tree's",
                         c.id
                     );
